@@ -32,13 +32,12 @@ Vec3 = tuple[Any, Any, Any]
 # ---------------------------------------------------------------------------------------------
 
 
-def cross(a: Vec3, b: Vec3, scale: float = 1.0) -> Vec3:
-    """``scale * (a × b)`` on components."""
-    k = scale
+def cross(a: Vec3, b: Vec3) -> Vec3:
+    """``a × b`` on components."""
     return (
-        _sp((k, a[1], b[2]), (-k, a[2], b[1])),
-        _sp((k, a[2], b[0]), (-k, a[0], b[2])),
-        _sp((k, a[0], b[1]), (-k, a[1], b[0])),
+        _sp((a[1], b[2]), (-1.0, a[2], b[1])),
+        _sp((a[2], b[0]), (-1.0, a[0], b[2])),
+        _sp((a[0], b[1]), (-1.0, a[1], b[0])),
     )
 
 
@@ -74,7 +73,8 @@ def quat_conjugate(q: Quat) -> Quat:
 def quat_rotate(q: Quat, v: Vec3) -> Vec3:
     """``R(q) @ v`` as ``v + w t + u × t`` with ``u = xyz(q)``, ``t = 2 u × v``."""
     w, x, y, z = q
-    t = cross((x, y, z), v, scale=2.0)
+    c = cross((x, y, z), v)
+    t = (c[0] + c[0], c[1] + c[1], c[2] + c[2])  # an add, not two multiplications by 2
     return (
         _sp((v[0],), (w, t[0]), (y, t[2]), (-1.0, z, t[1])),
         _sp((v[1],), (w, t[1]), (z, t[0]), (-1.0, x, t[2])),

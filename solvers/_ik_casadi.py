@@ -61,28 +61,21 @@ def solve_ik_casadi(
     key = _NLPKey(
         solver, int(max_iterations), float(tolerance), tuple(sorted((options or {}).items()))
     )
-    nlp, verify, bounds = _build_nlp(chain, key)
-    limits = JointLimits.of(chain)
+    solve = _build_solve(chain, key)
     count = math.prod(batch)
     starts = np.broadcast_to(np.asarray(q0, np.float64), (*batch, chain.dof)).reshape(-1, chain.dof)
     parameters = np.asarray(coordinates.parameters(), np.float64).reshape(-1, 7)
-    solutions = np.empty((count, chain.dof))
+    results = np.empty((count, chain.dof + 9))
     iterations = np.empty(count, np.int32)
     for i in range(count):
-        result = nlp(x0=starts[i], p=parameters[i], **bounds)
-        solutions[i] = result["x"].full().ravel()
-        iterations[i] = nlp.stats().get("iter_count", -1)
-    # IPOPT may end a hair outside a bound it relaxed; the limits are hard.
-    solutions = np.clip(solutions, limits.lower, limits.upper)
-    # Verified by forward kinematics, built from the same semantic operations as the cost.
-    fk, position_error, rotation_error = (
-        value.full() for value in verify(solutions.T, parameters.T)
-    )
-    position_error = position_error.reshape(batch).astype(dtype)
-    rotation_error = rotation_error.reshape(batch).astype(dtype)
+        results[i] = solve(starts[i], parameters[i]).full().ravel()
+        iterations[i] = solve.stats().get("iter_count", -1)
+    solutions, fk, errors = np.split(results, [chain.dof, chain.dof + 7], axis=1)
+    position_error = errors[:, 0].reshape(batch).astype(dtype)
+    rotation_error = errors[:, 1].reshape(batch).astype(dtype)
     # The chain's own tip semantics, valid for SE3 coordinates by construction.
     achieved = gs.Pose._make(
-        chain.pose_semantics(), gs.SE3._from_stored(fk.T.reshape(*batch, 7).astype(dtype))
+        chain.pose_semantics(), gs.SE3._from_stored(fk.reshape(*batch, 7).astype(dtype))
     )
     return IKSolution(
         q=solutions.reshape(*batch, chain.dof).astype(dtype),
@@ -134,24 +127,33 @@ def _se3_of_parameters(p: Any) -> gs.SE3:
 
 
 @functools.lru_cache(maxsize=32)
-def _build_nlp(chain: gs.KinematicChain, key: _NLPKey) -> tuple[Any, Any, dict[str, Any]]:
-    """The NLP solver, a vectorised FK check ``(q, p) -> (FK wxyz_xyz, |dt|, angle)`` and
-    the joint-limit bounds as CasADi matrices (converted once, not per solve)."""
+def _build_solve(chain: gs.KinematicChain, key: _NLPKey) -> Any:
+    """One CasADi Function ``(q0, p) -> [q, FK(q) wxyz_xyz, |dt|, angle]`` (a column).
+
+    It runs the NLP solver from ``q0`` for the target parameters ``p``, clips the solution to
+    the joint limits (IPOPT may end a hair outside a bound it relaxed; the limits are hard)
+    and verifies it by forward kinematics built from the same semantic operations as the
+    cost, all in one call: no per-solve conversions between the steps. Its ``stats()`` are
+    the solver's.
+    """
     import casadi
 
     q, p, cost = ik_nlp_expressions(chain)
-    target = _se3_of_parameters(p)
     achieved = chain.pose(cast(Any, q)).coordinates
-    position_error, rotation_error = pose_errors(target, achieved)
+    position_error, rotation_error = pose_errors(_se3_of_parameters(p), achieved)
     verify = casadi.Function(
-        "verify", [q, p], [achieved.parameters(), position_error, rotation_error]
+        "ik_verify", [q, p], [achieved.parameters(), position_error, rotation_error]
     )
     options = nlpsol_options(key.solver, key.max_iterations, key.tolerance)
     options.update(dict(key.extra))
     nlp = casadi.nlpsol("ik", key.solver, {"x": q, "p": p, "f": cost}, options)
     limits = JointLimits.of(chain)
-    bounds = {"lbx": casadi.DM(limits.lower), "ubx": casadi.DM(limits.upper)}
-    return nlp, verify, bounds
+    lower, upper = casadi.DM(limits.lower), casadi.DM(limits.upper)
+    start, target = casadi.MX.sym("q0", chain.dof), casadi.MX.sym("p", 7)
+    solution = nlp(x0=start, p=target, lbx=lower, ubx=upper)["x"]
+    solution = casadi.fmin(casadi.fmax(solution, lower), upper)
+    checked = verify(solution, target)
+    return casadi.Function("ik_solve", [start, target], [casadi.vertcat(solution, *checked)])
 
 
 __all__ = ["IKSolution", "ik_nlp_expressions", "nlpsol_options", "solve_ik_casadi"]

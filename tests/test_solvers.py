@@ -470,7 +470,7 @@ def no_numeric_work(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, int]]
         return wrapper
 
     monkeypatch.setattr(_ik_jax, "_kernel", counting("kernel", _ik_jax._kernel))
-    monkeypatch.setattr(_ik_casadi, "_build_nlp", counting("nlp", _ik_casadi._build_nlp))
+    monkeypatch.setattr(_ik_casadi, "_build_solve", counting("nlp", _ik_casadi._build_solve))
     monkeypatch.setattr(casadi, "nlpsol", counting("nlpsol", casadi.nlpsol))
     yield calls
 
@@ -632,10 +632,10 @@ def test_casadi_function_equals_jax_fk(name: str) -> None:
 
 def test_casadi_nlp_is_built_once_per_chain_and_options(spray_target: gs.Pose) -> None:
     solvers.solve_ik_casadi(SPRAY, spray_target)
-    before = _ik_casadi._build_nlp.cache_info()
+    before = _ik_casadi._build_solve.cache_info()
     other = gs.examples_data.pose_e_b(np.float64)
     solution = solvers.solve_ik_casadi(SPRAY, other)
-    after = _ik_casadi._build_nlp.cache_info()
+    after = _ik_casadi._build_solve.cache_info()
     assert after.misses == before.misses and after.hits == before.hits + 1
     assert bool(solution.converged)
 
