@@ -3,8 +3,9 @@
 Implementations compared, side by side in one process (see ``README.md``):
 
 ``geosem``
-    ``geosem_jax.SE3``/``SO3`` methods under ``jax.jit``; groups stored as separate component
-    arrays (the library's layout), points ``(N, 3)`` and tangents ``(N, 6)`` interleaved.
+    ``geosem_jax.SE3``/``SO3`` methods under ``jax.jit``; groups stored as one interleaved
+    parameter array ``(N, 7)``/``(N, 4)`` (the library's layout), points ``(N, 3)`` and
+    tangents ``(N, 6)`` interleaved.
 ``hand_aos``
     Hand-written fused quaternion kernels on interleaved arrays ``(N, 7)``/``(N, 4)``/
     ``(N, 6)``/``(N, 3)``, written the usual way: components ``x[..., i]``, result
