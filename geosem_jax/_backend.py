@@ -34,6 +34,8 @@ class Backend:
     """Components -> a ``(*batch, n)`` array (JAX) or an ``n x 1`` column (CasADi)."""
     unstack: Callable[[Any, int], tuple[Any, ...]]
     """A ``(*batch, n)`` array (or ``n``-vector) -> its ``n`` components."""
+    once: Callable[[Any], Any]
+    """The value itself, evaluated once per element (see :func:`computed_once`)."""
     is_jax: bool
 
 
@@ -59,6 +61,28 @@ def _jax_unstack(array: Any, n: int) -> tuple[Any, ...]:
     return tuple(jnp.moveaxis(array, -1, 0))
 
 
+@jax.custom_jvp
+def computed_once(x: jax.Array) -> jax.Array:
+    """``x``, made to be evaluated once per element by XLA:CPU.
+
+    XLA:CPU counts elementwise arithmetic, ``sin``/``cos`` and ``atan2`` as cheap and
+    re-evaluates a shared value inside *every* fused consumer that needs it: each of the 7
+    outputs of a 6-joint pose would recompute all 12 joint sines and cosines (measured with
+    ``jnp.sin``: 42 ``sine`` ops in the optimised HLO, 3-4x slower), each of the 6 outputs of
+    ``SE3.log`` its ``atan2``. ``optimization_barrier`` does not help on CPU (it is expanded
+    before fusion), but a division is never duplicated, and ``x / 1`` is exact: so dividing by
+    a ``1`` that XLA does not fold (``0 * x + 1``; floating ``0 * x`` is not simplified without
+    fast-math) materialises ``x`` once. Values are unchanged, and so are derivatives (the
+    custom JVP passes the tangent through). Should XLA ever fold it, only the speed changes.
+    """
+    return x / (0.0 * x + 1.0)
+
+
+@computed_once.defjvp
+def _computed_once_jvp(primals: tuple[Any, ...], tangents: tuple[Any, ...]) -> tuple[Any, Any]:
+    return computed_once(primals[0]), tangents[0]
+
+
 JAX = Backend(
     name="jax",
     sin=jnp.sin,
@@ -70,6 +94,7 @@ JAX = Backend(
     matrix=_jax_matrix,
     vector=_jax_vector,
     unstack=_jax_unstack,
+    once=computed_once,
     is_jax=True,
 )
 
@@ -107,6 +132,7 @@ def _casadi_backend() -> Backend:
             matrix=matrix,
             vector=vector,
             unstack=unstack,
+            once=lambda x: x,  # an expression graph evaluates each node once anyway
             is_jax=False,
         )
     return _CASADI_BACKEND

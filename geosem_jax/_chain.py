@@ -16,8 +16,8 @@ Speed comes from the structure of a URDF chain, resolved in Python before anythi
   nothing, and the traced graph holds only the arithmetic that the numbers need;
 - ``cos(q/2)`` and ``sin(q/2)`` come from one shared range reduction and two short
   polynomials (:func:`_cos_sin`), ~18x faster than XLA:CPU's ``cos``/``sin`` beyond
-  ``|x| > pi/4``, and each is evaluated once (:func:`_computed_once`) instead of once per
-  fused output.
+  ``|x| > pi/4``, and each is evaluated once (``_backend.computed_once``) instead of once
+  per fused output.
 
 Alternatives measured (shipped robot, N = 1e5 float32, 2-core CPU, ``jax.jit(chain.pose)``):
 plain ``jnp.cos``/``jnp.sin`` re-evaluated in every output fusion ~3-6 M poses/s; evaluated
@@ -25,7 +25,7 @@ once ~12-15 M/s; with :func:`_cos_sin` ~25-35 M/s (``benchmarks/kinematics.py``)
 Jacobian is packed entry-major then transposed (2x faster than stacking on the minor axes).
 SE3 stores one packed ``(N, 7)`` array, written by a single fusion that would recompute the
 whole chain for each of its 7 entries (10 M/s); so the running transform is materialised after
-every moving joint (:func:`_computed_once`), ~50 M/s. (With the earlier one-leaf-per-component
+every moving joint (``computed_once``), ~50 M/s. (With the earlier one-leaf-per-component
 storage, that materialisation was slower: more memory traffic than the arithmetic it saved.)
 """
 
@@ -42,6 +42,7 @@ from jax.typing import ArrayLike
 from jaxtyping import Array, Float
 
 from geosem_jax._backend import Backend, backend_for, is_casadi, is_concrete
+from geosem_jax._backend import computed_once as _computed_once
 from geosem_jax._labels import validate_label
 from geosem_jax._numerics import horner
 from geosem_jax._numerics import sum_of_products as _sp
@@ -158,28 +159,6 @@ def _cos_sin_jvp(primals: tuple[Any, ...], tangents: tuple[Any, ...]) -> tuple[A
     (x,), (dx,) = primals, tangents
     cos, sin = _cos_sin(x)
     return (cos, sin), (-sin * dx, cos * dx)
-
-
-@jax.custom_jvp
-def _computed_once(x: jax.Array) -> jax.Array:
-    """``x``, made to be evaluated once per element by XLA:CPU.
-
-    XLA:CPU counts elementwise arithmetic and ``sin``/``cos`` as cheap and re-evaluates a shared
-    value inside *every* fused consumer that needs it: each of the 7 outputs of a 6-joint pose
-    would recompute all 12 joint sines and cosines (measured with ``jnp.sin``: 42 ``sine`` ops
-    in the optimised HLO, 3-4x slower). ``optimization_barrier`` does not help on CPU (it is
-    expanded before fusion), but a division is never duplicated, and ``x / 1`` is exact: so
-    dividing by a ``1`` that XLA does not fold (``0 * x + 1``; floating ``0 * x`` is not
-    simplified without fast-math) materialises ``x`` once. Values are unchanged, and so are
-    derivatives (the custom JVP passes the tangent through). Should XLA ever fold it, only the
-    speed changes.
-    """
-    return x / (0.0 * x + 1.0)
-
-
-@_computed_once.defjvp
-def _computed_once_jvp(primals: tuple[Any, ...], tangents: tuple[Any, ...]) -> tuple[Any, Any]:
-    return _computed_once(primals[0]), tangents[0]
 
 
 class _MathOps:

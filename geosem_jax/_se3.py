@@ -75,7 +75,7 @@ def se3_exp(ops: Backend, v: Vec3, omega: Vec3) -> tuple[Any, ...]:
     exact series near ``t = 0`` (``V`` is *not* replaced by ``I`` or ``R`` there).
     """
     theta_sq = dot(omega, omega)
-    a, b = coefficient_a(ops, theta_sq), coefficient_b(ops, theta_sq)
+    a, b = ops.once(coefficient_a(ops, theta_sq)), ops.once(coefficient_b(ops, theta_sq))
     return so3_exp(ops, omega) + apply_identity_plus(a, b, omega, v)
 
 
@@ -87,7 +87,7 @@ def se3_log(ops: Backend, c: tuple[Any, ...]) -> tuple[Vec3, Vec3]:
     n_sq = c[1] * c[1] + c[2] * c[2] + c[3] * c[3]
     small = theta_sq < threshold_sq(ops, theta_sq)
     cot_half = ops.abs(c[0]) / ops.sqrt(ops.where(small, 1.0, n_sq))
-    v = apply_identity_plus(-0.5, coefficient_c(ops, theta_sq, cot_half), omega, c[4:])
+    v = apply_identity_plus(-0.5, ops.once(coefficient_c(ops, theta_sq, cot_half)), omega, c[4:])
     return v, omega
 
 

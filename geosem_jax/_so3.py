@@ -138,7 +138,7 @@ def so3_exp(ops: Backend, omega: Vec3) -> Quat:
         t = ops.sqrt(t_sq)
         return ops.sin(0.5 * t) / t
 
-    s = series_or_exact(ops, theta_sq, exact, _HALF_SINC_HALF)
+    s = ops.once(series_or_exact(ops, theta_sq, exact, _HALF_SINC_HALF))
     c = series_or_exact(ops, theta_sq, lambda t_sq: ops.cos(0.5 * ops.sqrt(t_sq)), _COS_HALF)
     return (c, s * omega[0], s * omega[1], s * omega[2])
 
@@ -166,7 +166,7 @@ def so3_log(ops: Backend, q: Quat) -> Vec3:
     w_safe = ops.where(small, w, 1.0)
     r_sq = n_sq / (w_safe * w_safe)
     series = 2.0 / w_safe * (1.0 - r_sq / 3.0 + r_sq * r_sq / 5.0)
-    factor = ops.where(small, series, 2.0 * ops.atan2(n, w) / n)
+    factor = ops.once(ops.where(small, series, 2.0 * ops.atan2(n, w) / n))
     return (factor * x, factor * y, factor * z)
 
 
