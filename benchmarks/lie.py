@@ -4,7 +4,8 @@ Implementations compared, side by side in one process (see ``README.md``):
 
 ``geosem``
     ``geosem_jax.SE3``/``SO3`` methods under ``jax.jit``; groups stored as one interleaved
-    parameter array ``(N, 7)``/``(N, 4)`` (the library's layout), points ``(N, 3)`` and
+    parameter array ``(N, 8)``/``(N, 4)`` (the library's layout: SE3's ``wxyz_xyz`` row
+    padded with a zero), points ``(N, 3)`` and
     tangents ``(N, 6)`` interleaved.
 ``hand_aos``
     Hand-written fused quaternion kernels on interleaved arrays ``(N, 7)``/``(N, 4)``/
@@ -24,6 +25,13 @@ Implementations compared, side by side in one process (see ``README.md``):
 ``hand_packed``
     The same maths on one component-major array ``(k, N)`` in and out (structure of arrays
     in a single buffer): how separate components would do with one output buffer.
+``hand_split``
+    (SE3 ops) the transform as two arrays, quaternions ``(N, 4)`` and translations ``(N, 3)``
+    (a two-leaf storage), unpacked and packed as in ``hand_aos_t``; a group result is two
+    arrays.
+``hand_pad8``
+    (SE3 ops) the transform as one ``(N, 8)`` array, the ``(N, 7)`` row padded with a zero
+    (a power-of-two row stride); a group result is ``(N, 8)`` too.
 ``hand_best``
     Derived: the fastest of the ``hand_*`` rows (``best_of`` names it).
 ``jaxlie``
@@ -222,6 +230,37 @@ def _mixed(kernel: Callable[..., Comps], kinds: tuple[str, ...], vector_out: boo
         comps = [_unpack_t(a) if k in VECTOR_KINDS else a for k, a in zip(kinds, args, strict=True)]
         out = kernel(*comps)
         return _pack_t(out) if vector_out else out
+
+    return fn
+
+
+SE3_KINDS = ("se3", "se3_log")
+
+
+def _split(kernel: Callable[..., Comps], kinds: tuple[str, ...], group_out: bool) -> Callable:
+    """Transforms as ``(quaternions (N, 4), translations (N, 3))`` pairs, in and out."""
+
+    def fn(*args: Any) -> Any:
+        comps = [
+            _unpack_t(a[0]) + _unpack_t(a[1]) if k in SE3_KINDS else _unpack_t(a)
+            for k, a in zip(kinds, args, strict=True)
+        ]
+        out = kernel(*comps)
+        return (_pack_t(out[:4]), _pack_t(out[4:])) if group_out else _pack_t(out)
+
+    return fn
+
+
+def _pad8(kernel: Callable[..., Comps], kinds: tuple[str, ...], group_out: bool) -> Callable:
+    """Transforms as ``(N, 8)`` rows (``wxyz_xyz`` and a zero), in and out."""
+
+    def fn(*args: Any) -> Any:
+        comps = [
+            _unpack_t(a)[:7] if k in SE3_KINDS else _unpack_t(a)
+            for k, a in zip(kinds, args, strict=True)
+        ]
+        out = kernel(*comps)
+        return _pack_t(out + (jnp.zeros_like(out[0]),)) if group_out else _pack_t(out)
 
     return fn
 
@@ -445,6 +484,27 @@ def _cases(op: Op, xs: list[np.ndarray]) -> tuple[list[Case], dict[str, Callable
         )
         cases.append(Case("hand_mixed", _mixed(op.kernel, op.inputs, vector_out), mixed_args))
         to_canon["hand_mixed"] = (lambda y: y) if vector_out else to_canon["hand_soa"]
+    if any(k in SE3_KINDS for k in op.inputs):
+        group_out = not vector_out and op.out_width == 7
+        split_args = tuple(
+            (
+                jnp.asarray(np.ascontiguousarray(x[:, :4])),
+                jnp.asarray(np.ascontiguousarray(x[:, 4:])),
+            )
+            if k in SE3_KINDS
+            else jnp.asarray(x)
+            for k, x in zip(op.inputs, xs, strict=True)
+        )
+        cases.append(Case("hand_split", _split(op.kernel, op.inputs, group_out), split_args))
+        to_canon["hand_split"] = (lambda y: jnp.concatenate(y, -1)) if group_out else (lambda y: y)
+        pad_args = tuple(
+            jnp.asarray(np.concatenate([x, np.zeros_like(x[:, :1])], -1))
+            if k in SE3_KINDS
+            else jnp.asarray(x)
+            for k, x in zip(op.inputs, xs, strict=True)
+        )
+        cases.append(Case("hand_pad8", _pad8(op.kernel, op.inputs, group_out), pad_args))
+        to_canon["hand_pad8"] = (lambda y: y[:, :7]) if group_out else (lambda y: y)
     packed_args = tuple(jnp.asarray(np.ascontiguousarray(x.T)) for x in xs)
     cases.append(Case("hand_packed", _aos(op.kernel, tuple, _pack_rows), packed_args))
     to_canon["hand_packed"] = lambda y: y.T
@@ -507,7 +567,7 @@ def run_op(op: Op, config: Config) -> list[Row]:
             row["check"] = checks[row["impl"]]
     out: list[Row] = []
     order = ["geosem", "hand_best", "hand_aos", "hand_aos_t", "hand_soa", "hand_mixed"]
-    order += ["hand_packed", "jaxlie", "copy", "copy_soa", "copy_flat"]
+    order += ["hand_split", "hand_pad8", "hand_packed", "jaxlie", "copy", "copy_soa", "copy_flat"]
     for n in sizes:
         op_rows = [r for r in rows if r["N"] == n]
         op_rows += derive_best(op_rows, prefix="hand_", name="hand_best")

@@ -1,12 +1,15 @@
 """Shared machinery of the matrix Lie groups: storage, pytree protocol, batching, ``@``.
 
 Storage (measured, ``benchmarks/lie.py``): a batch of group elements is ONE interleaved array
-of parameters, shape ``(*batch_axes, parameters_dim)`` (``wxyz`` for SO3, ``wxyz_xyz`` for
-SE3) — the pytree's single leaf. The kernels read it as components (``moveaxis(p, -1, 0)``)
-and write it back by stacking on a new leading axis and moving it last; XLA:CPU compiles a
-whole operation to one fused loop that reaches the memory bound. (Separate component leaves
-cost one kernel per output component, each re-reading the inputs: ~2x slower for compose and
-inverse.) CasADi elements keep their parameters as a tuple of scalar expressions.
+of parameters, shape ``(*batch_axes, storage_dim)`` — ``wxyz`` for SO3 (4), ``wxyz_xyz``
+and one zero for SE3 (8) — the pytree's single leaf. The kernels read it as components
+(``moveaxis(p, -1, 0)``) and write it back by stacking on a new leading axis and moving it
+last; XLA:CPU compiles a whole operation to one fused loop. The zero pads SE3's row to a
+power-of-two stride: de-interleaving rows of 7 floats costs the vectorised loops many
+two-source permutes, rows of 8 a few (SE3 compose ~1.5x faster, for one more float of
+memory). Separate component leaves cost one kernel per output component, each re-reading
+the inputs (~2x slower compose and inverse). ``parameters()`` drops the padding. CasADi
+elements keep their parameters as a tuple of scalar expressions.
 """
 
 import abc
@@ -37,7 +40,9 @@ class LieGroup(abc.ABC):
     matrix_dim: ClassVar[int]
     """Size of the square matrix representation."""
     parameters_dim: ClassVar[int]
-    """Number of stored parameters (components)."""
+    """Number of parameters (components)."""
+    storage_dim: ClassVar[int]
+    """Length of the stored last axis: ``parameters_dim`` padded with zeros to a power of two."""
     tangent_dim: ClassVar[int]
     """Dimension of the tangent space (the Lie algebra)."""
     space_dim: ClassVar[int] = 3
@@ -61,8 +66,19 @@ class LieGroup(abc.ABC):
         """From ``parameters_dim`` components (broadcast against each other)."""
         ops = backend_for(*components)
         if ops.is_jax:
-            return cls._from_stored(ops.vector(components))
+            padding = (0.0,) * (cls.storage_dim - cls.parameters_dim)
+            return cls._from_stored(ops.vector(tuple(components) + padding))
         return cls._from_stored(tuple(components))
+
+    @classmethod
+    def _from_parameters_array(cls, parameters: Any) -> Self:
+        """From an array ``(*batch, parameters_dim)`` of valid parameters (no checks)."""
+        parameters = jnp.asarray(parameters)
+        extra = cls.storage_dim - cls.parameters_dim
+        if extra:
+            padding = jnp.zeros((*parameters.shape[:-1], extra), parameters.dtype)
+            parameters = jnp.concatenate([parameters, padding], axis=-1)
+        return cls._from_stored(parameters)
 
     _from_broadcast_components = _from_components
 
@@ -72,7 +88,7 @@ class LieGroup(abc.ABC):
         p = self._p
         if isinstance(p, tuple):
             return p
-        return tuple(jnp.moveaxis(p, -1, 0))
+        return tuple(jnp.moveaxis(p, -1, 0))[: self.parameters_dim]
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"{type(self).__name__} is immutable")
@@ -134,9 +150,7 @@ class LieGroup(abc.ABC):
 
     def broadcast_to(self, batch_axes: tuple[int, ...]) -> Self:
         """This element repeated over ``batch_axes`` (numpy broadcasting rules)."""
-        return type(self)._from_stored(
-            jnp.broadcast_to(self._p, (*batch_axes, self.parameters_dim))
-        )
+        return type(self)._from_stored(jnp.broadcast_to(self._p, (*batch_axes, self.storage_dim)))
 
     # -- group operations ---------------------------------------------------------------------
     def __matmul__(self, other: Any) -> Any:

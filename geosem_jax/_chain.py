@@ -23,7 +23,7 @@ Alternatives measured (shipped robot, N = 1e5 float32, 2-core CPU, ``jax.jit(cha
 plain ``jnp.cos``/``jnp.sin`` re-evaluated in every output fusion ~3-6 M poses/s; evaluated
 once ~12-15 M/s; with :func:`_cos_sin` ~25-35 M/s (``benchmarks/kinematics.py``). The
 Jacobian is packed entry-major then transposed (2x faster than stacking on the minor axes).
-SE3 stores one packed ``(N, 7)`` array, written by a single fusion that would recompute the
+SE3 stores one packed ``(N, 8)`` array, written by a single fusion that would recompute the
 whole chain for each of its 7 entries (10 M/s); so the running transform is materialised after
 every moving joint (``computed_once``), ~50 M/s. (With the earlier one-leaf-per-component
 storage, that materialisation was slower: more memory traffic than the arithmetic it saved.)
@@ -584,7 +584,7 @@ class KinematicChain:
             else:
                 anchor = _compose(anchor, step.local(ops, q))
                 if ops.is_jax:
-                    # Materialise the running transform: the packed (N, 7) output is written by
+                    # Materialise the running transform: the packed (N, 8) output is written by
                     # one fusion, which would otherwise recompute the whole chain per entry.
                     anchor = tuple(c if isinstance(c, float) else _computed_once(c) for c in anchor)
                 if needed or want_moving:

@@ -190,6 +190,7 @@ class SE3(LieGroup):
     __slots__ = ()
     matrix_dim = 4
     parameters_dim = 7
+    storage_dim = 8
     tangent_dim = 6
 
     # -- constructors -------------------------------------------------------------------------
@@ -340,13 +341,13 @@ class SE3(LieGroup):
         """The translation part ``t``, shape ``(*batch, 3)``."""
         if isinstance(self._p, tuple):
             return self.ops.vector(self._p[4:])
-        return self._p[..., 4:]
+        return self._p[..., 4:7]
 
     def parameters(self) -> Float[Array, "*batch 7"]:
-        """The stored parameters interleaved as ``wxyz_xyz``, shape ``(*batch, 7)``."""
+        """The parameters interleaved as ``wxyz_xyz``, shape ``(*batch, 7)``."""
         if isinstance(self._p, tuple):
             return self.ops.vector(self._p)
-        return self._p
+        return self._p[..., :7]
 
     def as_quaternion_wxyz(self) -> Float[Array, "*batch 4"]:
         """The rotation as unit quaternions ``wxyz``."""

@@ -263,6 +263,7 @@ class SO3(LieGroup):
     __slots__ = ()
     matrix_dim = 3
     parameters_dim = 4
+    storage_dim = 4
     tangent_dim = 3
 
     # -- constructors -------------------------------------------------------------------------

@@ -75,7 +75,7 @@ def solve_ik_casadi(
     rotation_error = errors[:, 1].reshape(batch).astype(dtype)
     # The chain's own tip semantics, valid for SE3 coordinates by construction.
     achieved = gs.Pose._make(
-        chain.pose_semantics(), gs.SE3._from_stored(fk.reshape(*batch, 7).astype(dtype))
+        chain.pose_semantics(), gs.SE3._from_parameters_array(fk.reshape(*batch, 7).astype(dtype))
     )
     return IKSolution(
         q=solutions.reshape(*batch, chain.dof).astype(dtype),

@@ -1152,3 +1152,22 @@ def test_groups_are_immutable_and_built_by_named_constructors() -> None:
         x.foo = 1
     assert (gs.SO3.tangent_dim, gs.SO3.parameters_dim, gs.SO3.matrix_dim) == (3, 4, 3)
     assert (gs.SE3.tangent_dim, gs.SE3.parameters_dim, gs.SE3.matrix_dim) == (6, 7, 4)
+
+
+def test_se3_storage_pads_its_row_with_a_zero_that_stays_zero() -> None:
+    key = jax.random.PRNGKey(3)
+    a = gs.SE3.sample_uniform(key, (5,))
+    b = gs.SE3.exp(jax.random.normal(key, (5, 6)))
+    results = [a @ b, a.inverse(), a.normalize(), gs.SE3.from_matrix(a.as_matrix()), a[1:3]]
+    results += [jax.jit(lambda x, y: x @ y)(a, b), jax.vmap(lambda x: x.inverse())(a)]
+    for t in results:
+        (leaf,) = jax.tree_util.tree_leaves(t)
+        assert leaf.shape[-1] == gs.SE3.storage_dim == 8
+        np.testing.assert_array_equal(np.asarray(leaf[..., 7]), 0.0)
+        assert t.parameters().shape == (*t.batch_axes, 7)
+    np.testing.assert_allclose(
+        np.asarray(gs.SE3.from_parameters(a.parameters()).parameters()),
+        np.asarray(a.parameters()),
+        atol=1e-6,
+    )
+    assert gs.SO3.storage_dim == gs.SO3.parameters_dim == 4
