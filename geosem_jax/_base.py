@@ -71,14 +71,19 @@ class LieGroup(abc.ABC):
         return cls._from_stored(tuple(components))
 
     @classmethod
-    def _from_parameters_array(cls, parameters: Any) -> Self:
-        """From an array ``(*batch, parameters_dim)`` of valid parameters (no checks)."""
-        parameters = jnp.asarray(parameters)
+    def _from_parameters_array(cls, parameters: np.ndarray) -> Self:
+        """From a NumPy array ``(*batch, parameters_dim)`` of valid parameters (no checks, no
+        JAX dispatch: host-side solvers hand their results back through this)."""
         extra = cls.storage_dim - cls.parameters_dim
         if extra:
-            padding = jnp.zeros((*parameters.shape[:-1], extra), parameters.dtype)
-            parameters = jnp.concatenate([parameters, padding], axis=-1)
+            padding = np.zeros((*parameters.shape[:-1], extra), parameters.dtype)
+            parameters = np.concatenate([parameters, padding], axis=-1)
         return cls._from_stored(parameters)
+
+    def _parameters_numpy(self) -> np.ndarray:
+        """The parameters ``(*batch, parameters_dim)`` of a concrete element as a NumPy array
+        (no JAX dispatch)."""
+        return np.asarray(self._p)[..., : self.parameters_dim]
 
     _from_broadcast_components = _from_components
 

@@ -64,7 +64,7 @@ def solve_ik_casadi(
     solve = _build_solve(chain, key)
     count = math.prod(batch)
     starts = np.broadcast_to(np.asarray(q0, np.float64), (*batch, chain.dof)).reshape(-1, chain.dof)
-    parameters = np.asarray(coordinates.parameters(), np.float64).reshape(-1, 7)
+    parameters = coordinates._parameters_numpy().astype(np.float64).reshape(-1, 7)
     results = np.empty((count, chain.dof + 9))
     iterations = np.empty(count, np.int32)
     for i in range(count):
