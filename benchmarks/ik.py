@@ -242,15 +242,17 @@ def _solve_ik_rows(config: Config, targets: np.ndarray) -> list[Row]:
     return rows
 
 
-def _solve_ik_casadi_row(config: Config, targets: np.ndarray) -> Row:
+def _solve_ik_casadi_row(config: Config, targets: np.ndarray, num_seeds: int = 1) -> Row:
     chain = gs.examples_data.spray_robot_chain()
     n = QUICK_SUBSAMPLE if config.quick else len(targets)
-    config.log(f"  {GROUP}.random_targets solve_ik_casadi: {n} targets in a loop")
+    impl = "solve_ik_casadi" if num_seeds == 1 else f"solve_ik_casadi_s{num_seeds}"
+    config.log(f"  {GROUP}.random_targets {impl}: {n} targets in a loop")
     with jax.enable_x64(True):
         poses = [_pose(m, jnp.float64) for m in targets[:n]]
         solve = functools.partial(
             solvers.solve_ik_casadi,
             chain,
+            num_seeds=num_seeds,
             position_tolerance=SUCCESS_POSITION,
             rotation_tolerance=SUCCESS_ROTATION,
         )
@@ -271,6 +273,7 @@ def _solve_ik_casadi_row(config: Config, targets: np.ndarray) -> Row:
     timing = _manual_timing(total * scale, max(0.0, first - per_call[0]), per_call)
     extra: dict[str, Any] = {
         "solver": "solve_ik_casadi",
+        "num_seeds": num_seeds,
         "per_target_median_s": np.median(per_call),
     }
     if n < len(targets):
@@ -279,7 +282,7 @@ def _solve_ik_casadi_row(config: Config, targets: np.ndarray) -> Row:
     return make_row(
         GROUP,
         "random_targets",
-        "solve_ik_casadi",
+        impl,
         len(targets),
         "float64",
         timing,
@@ -609,6 +612,7 @@ def ik(config: Config) -> list[Row]:
         _, targets = _targets(config.seed)
         rows += _solve_ik_rows(config, targets)
         rows.append(_solve_ik_casadi_row(config, targets))
+        rows.append(_solve_ik_casadi_row(config, targets, num_seeds=8))
         rows += _pinocchio_rows(config, targets)
     if config.wants(GROUP, "spray_pose"):
         rows += _spray_pose_rows(config)

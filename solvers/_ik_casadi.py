@@ -15,7 +15,14 @@ from typing import Any, cast
 import numpy as np
 
 import geosem_jax as gs
-from solvers._problem import IKSolution, JointLimits, check_start, check_target, pose_errors
+from solvers._problem import (
+    DEFAULT_KEY,
+    IKSolution,
+    JointLimits,
+    check_start,
+    check_target,
+    pose_errors,
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,6 +42,8 @@ def solve_ik_casadi(
     max_iterations: int = 200,
     tolerance: float = 1e-14,
     options: dict[str, Any] | None = None,
+    num_seeds: int = 1,
+    key: Any = None,
     position_tolerance: float = 1e-6,
     rotation_tolerance: float = 1e-6,
 ) -> IKSolution:
@@ -48,6 +57,10 @@ def solve_ik_casadi(
         solver: a CasADi ``nlpsol`` plugin (``"ipopt"``).
         max_iterations, tolerance: the solver's iteration cap and convergence tolerance.
         options: extra ``nlpsol`` options (e.g. ``{"ipopt.linear_solver": "mumps"}``).
+        num_seeds: starts per target: ``q0`` and, while the FK check of the best solution so
+            far fails, up to ``num_seeds - 1`` random joint vectors within the limits (drawn
+            with ``key``, default ``PRNGKey(0)``, as :func:`solvers.solve_ik` draws them); the
+            solution closest to the target is kept.
         position_tolerance, rotation_tolerance: ``converged`` is decided by forward
             kinematics of the returned ``q`` against the target, never by the solver's status.
 
@@ -58,18 +71,38 @@ def solve_ik_casadi(
     coordinates = target.coordinates
     batch, dtype = coordinates.batch_axes, coordinates.dtype
     q0 = check_start(chain, q0, batch)
-    key = _NLPKey(
+    nlp_key = _NLPKey(
         solver, int(max_iterations), float(tolerance), tuple(sorted((options or {}).items()))
     )
-    solve = _build_solve(chain, key)
+    solve = _build_solve(chain, nlp_key)
     count = math.prod(batch)
     starts = np.broadcast_to(np.asarray(q0, np.float64), (*batch, chain.dof)).reshape(-1, chain.dof)
     parameters = coordinates._parameters_numpy().astype(np.float64).reshape(-1, 7)
+    if int(num_seeds) < 1:
+        raise ValueError(f"num_seeds must be >= 1, got {num_seeds}")
+    random_starts = None
+    if num_seeds > 1:
+        random_starts = np.asarray(
+            JointLimits.of(chain).sample(
+                DEFAULT_KEY if key is None else key, (count, int(num_seeds) - 1), np.float32
+            ),
+            np.float64,
+        )
+    tolerances = np.array([position_tolerance, rotation_tolerance])
     results = np.empty((count, chain.dof + 9))
     iterations = np.empty(count, np.int32)
     for i in range(count):
-        results[i] = solve(starts[i], parameters[i]).full().ravel()
-        iterations[i] = solve.stats().get("iter_count", -1)
+        best = np.inf
+        for seed in range(int(num_seeds)):
+            start = starts[i] if random_starts is None or seed == 0 else random_starts[i, seed - 1]
+            result = solve(start, parameters[i]).full().ravel()
+            # Worst error relative to its tolerance: <= 1 means converged.
+            score = float(np.max(result[-2:] / tolerances))
+            if score < best:
+                best, results[i] = score, result
+                iterations[i] = solve.stats().get("iter_count", -1)
+            if best <= 1.0:
+                break
     solutions, fk, errors = np.split(results, [chain.dof, chain.dof + 7], axis=1)
     position_error = errors[:, 0].reshape(batch).astype(dtype)
     rotation_error = errors[:, 1].reshape(batch).astype(dtype)

@@ -21,6 +21,7 @@ import geosem_jax as gs
 from geosem_jax._so3 import cross, quat_conjugate, quat_rotate
 from solvers import _linalg
 from solvers._problem import (
+    DEFAULT_KEY,
     IKSolution,
     JointLimits,
     check_start,
@@ -83,11 +84,8 @@ def solve_ik(
         raise ValueError("num_seeds and max_iterations must be >= 1")
     q0 = check_start(chain, q0, target.coordinates.batch_axes)
     if key is None:
-        key = _DEFAULT_KEY
+        key = DEFAULT_KEY
     return _kernel(chain, options)(target, q0, key)
-
-
-_DEFAULT_KEY = np.zeros(2, np.uint32)  # == jax.random.PRNGKey(0), without a device call
 
 
 @functools.lru_cache(maxsize=64)

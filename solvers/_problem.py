@@ -75,11 +75,15 @@ class JointLimits:
         q = jnp.where(self.angular, q - 2 * np.pi * turns, q)
         return jnp.clip(q, self.lower.astype(q.dtype), self.upper.astype(q.dtype))
 
-    def sample(self, key: jax.Array, shape: tuple[int, ...], dtype: Any) -> jax.Array:
+    def sample(self, key: jax.Array | np.ndarray, shape: tuple[int, ...], dtype: Any) -> jax.Array:
         """Uniform joint vectors within the limits (angles within ±π where unbounded)."""
         low = np.where(np.isfinite(self.lower), self.lower, -np.pi)
         high = np.where(np.isfinite(self.upper), self.upper, np.pi)
         return jax.random.uniform(key, (*shape, len(low)), dtype=dtype, minval=low, maxval=high)
+
+
+DEFAULT_KEY = np.zeros(2, np.uint32)
+"""``jax.random.PRNGKey(0)``, without a device call: the default key for random seeds."""
 
 
 @functools.lru_cache(maxsize=64)

@@ -656,3 +656,23 @@ def test_target_semantics_are_enforced_whatever_the_check_mode(mode: str) -> Non
         for solve in (solvers.solve_ik, solvers.solve_ik_casadi):
             with pytest.raises(gs.SemanticError, match="Interface check"):
                 solve(SPRAY, inverted)
+
+
+def test_solve_ik_casadi_restarts_from_random_seeds_until_the_fk_check_passes() -> None:
+    q_true = _random_joints(SPRAY, np.random.default_rng(11), 40)
+    matrices = _fk_of(SPRAY)(q_true)
+    target = _target(SPRAY, matrices)
+    single = solvers.solve_ik_casadi(SPRAY, target)
+    seeded = solvers.solve_ik_casadi(SPRAY, target, num_seeds=6, key=jax.random.PRNGKey(1))
+    assert_honest(SPRAY, single, matrices)
+    assert_honest(SPRAY, seeded, matrices)
+    converged_single, converged_seeded = np.asarray(single.converged), np.asarray(seeded.converged)
+    # IPOPT from the default start stops at a wrong pose for some of these targets.
+    assert not converged_single.all()
+    assert np.mean(converged_seeded) >= 0.95 and np.all(converged_seeded | ~converged_single)
+    # Where the default start converged, no restart was made: the same solve is kept.
+    np.testing.assert_array_equal(
+        np.asarray(seeded.q)[converged_single], np.asarray(single.q)[converged_single]
+    )
+    with pytest.raises(ValueError, match="num_seeds"):
+        solvers.solve_ik_casadi(SPRAY, target, num_seeds=0)
