@@ -16,6 +16,9 @@ Three comparisons, side by side in one process (CPU):
         ``solvers.solve_ik_casadi`` called once per target in a Python loop (float64 targets:
         IPOPT computes in float64). ``--quick`` times the first ``QUICK_SUBSAMPLE`` targets and
         extrapolates linearly (``extrapolated_from``).
+    ``solve_ik_casadi_s8``
+        The same loop with ``num_seeds=8``: IPOPT restarts from random joint vectors within
+        the limits while the FK check of a target fails.
     ``pin_dls``, ``pin_dls_limits``
         Pinocchio's classic damped-least-squares IK loop (the example of its documentation:
         ``err = log6(oMdes.actInv(oMi))``, ``J = Jlog6(.) @ computeJointJacobian(...)``,
