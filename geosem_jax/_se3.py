@@ -22,7 +22,6 @@ from geosem_jax._numerics import (
     check_finite,
     check_trailing_shape,
     series_or_exact,
-    threshold_sq,
 )
 from geosem_jax._numerics import sum_of_products as _sp
 from geosem_jax._so3 import (
@@ -44,7 +43,7 @@ from geosem_jax._so3 import (
     rows_identity_plus,
     scale,
     so3_exp,
-    so3_log,
+    so3_log_parts,
 )
 
 Rows3 = tuple[Vec3, Vec3, Vec3]
@@ -81,12 +80,7 @@ def se3_exp(ops: Backend, v: Vec3, omega: Vec3) -> tuple[Any, ...]:
 
 def se3_log(ops: Backend, c: tuple[Any, ...]) -> tuple[Vec3, Vec3]:
     """``(v, omega)`` with ``exp((v, omega)) == c``: ``v = V(omega)^-1 t``."""
-    omega = so3_log(ops, c[:4])
-    theta_sq = dot(omega, omega)
-    # cot(t/2) = |w| / |xyz| for the unit quaternion; |xyz| made safe where the series is used.
-    n_sq = c[1] * c[1] + c[2] * c[2] + c[3] * c[3]
-    small = theta_sq < threshold_sq(ops, theta_sq)
-    cot_half = ops.abs(c[0]) / ops.sqrt(ops.where(small, 1.0, n_sq))
+    omega, theta_sq, cot_half = so3_log_parts(ops, c[:4])
     v = apply_identity_plus(-0.5, ops.once(coefficient_c(ops, theta_sq, cot_half)), omega, c[4:])
     return v, omega
 

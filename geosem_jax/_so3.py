@@ -158,6 +158,12 @@ def so3_log(ops: Backend, q: Quat) -> Vec3:
     flipped when needed); near ``n = 0`` the factor is its series ``2/w (1 - r²/3 + r⁴/5)``
     with ``r = n / w``.
     """
+    return so3_log_parts(ops, q)[0]
+
+
+def so3_log_parts(ops: Backend, q: Quat) -> tuple[Vec3, Any, Any]:
+    """``(omega, theta_sq, cot_half)`` of :func:`so3_log`: also the squared angle and
+    ``cot(theta/2) = w / n`` (finite everywhere; only meaningful away from ``theta = 0``)."""
     sign = ops.where(q[0] < 0, -1.0, 1.0)
     w, x, y, z = (sign * q[0], sign * q[1], sign * q[2], sign * q[3])
     n_sq = x * x + y * y + z * z
@@ -167,7 +173,7 @@ def so3_log(ops: Backend, q: Quat) -> Vec3:
     r_sq = n_sq / (w_safe * w_safe)
     series = 2.0 / w_safe * (1.0 - r_sq / 3.0 + r_sq * r_sq / 5.0)
     factor = ops.once(ops.where(small, series, 2.0 * ops.atan2(n, w) / n))
-    return (factor * x, factor * y, factor * z)
+    return (factor * x, factor * y, factor * z), factor * factor * n_sq, w / n
 
 
 # Coefficients of the SO3 Jacobians, each with its series in t**2.
