@@ -27,6 +27,10 @@ SE3 stores one packed ``(N, 8)`` array, written by a single fusion that would re
 whole chain for each of its 7 entries (10 M/s); so the running transform is materialised after
 every moving joint (``computed_once``), ~50 M/s. (With the earlier one-leaf-per-component
 storage, that materialisation was slower: more memory traffic than the arithmetic it saved.)
+The half-angle cosines and sines of all joints are computed and materialised as one stacked
+array (one kernel instead of two per joint), and up to ``_STACKED_ANCHORS_MAX_BATCH``
+configurations so is each running transform: at N = 1e3 XLA:CPU's per-kernel launch cost
+dominated (FK 192 -> 97 µs), at N = 1e5 the tip pose went 1.91 -> 1.62 ms.
 """
 
 import decimal
@@ -224,8 +228,14 @@ class _Step:
         elif self.kind == "prismatic":
             self.d = _snapped(_quat_rotate(q_local, cast(Vec3, self.axis)))
 
-    def local(self, ops: Backend, q: tuple[Any, ...]) -> Components:
-        """The transform of this link w.r.t. the last moving joint's child (or the base)."""
+    def local(
+        self, ops: Backend, q: tuple[Any, ...], half_angles: Mapping[int, tuple[Any, Any]]
+    ) -> Components:
+        """The transform of this link w.r.t. the last moving joint's child (or the base).
+
+        ``half_angles`` maps a revolute joint's index to ``(cos(q/2), sin(q/2))`` where they
+        were evaluated for all joints at once (JAX); missing, they are evaluated here.
+        """
         if self.kind == "fixed":
             return self.a + self.t0
         angle = q[self.index]
@@ -233,12 +243,10 @@ class _Step:
             return self.a + tuple(
                 _sp((t,), (d, angle)) for t, d in zip(self.t0, self.d, strict=True)
             )
-        half = 0.5 * angle
-        if ops.is_jax:
-            c, s = _cos_sin(half)
-            c, s = _computed_once(c), _computed_once(s)
+        if self.index in half_angles:
+            c, s = half_angles[self.index]
         else:
-            c, s = ops.cos(half), ops.sin(half)
+            c, s = ops.cos(0.5 * angle), ops.sin(0.5 * angle)
         rotation = tuple(_sp((a, c), (b, s)) for a, b in zip(self.a, self.b, strict=True))
         return rotation + self.t0
 
@@ -576,25 +584,40 @@ class KinematicChain:
         frames: dict[str, Components] = {self._base: anchor}
         if last == self._base:
             return frames
-        if not ops.is_jax and not (want_all or want_moving):
-            frames[last] = self._tip_right_to_left(ops, q, last)
-            return frames
+        if not ops.is_jax:
+            if not (want_all or want_moving):
+                frames[last] = self._tip_right_to_left(ops, q, last)
+                return frames
+            half_angles: Mapping[int, tuple[Any, Any]] = {}
+        else:
+            half_angles = self._half_angles(q)
+            stack_anchors = bool(q) and np.size(q[0]) <= _STACKED_ANCHORS_MAX_BATCH
         for step in self._steps:
             needed = want_all or step.link == last
             if step.kind == "fixed":
                 if needed:
-                    frames[step.link] = _compose(anchor, step.local(ops, q))
+                    frames[step.link] = _compose(anchor, step.local(ops, q, half_angles))
             else:
-                anchor = _compose(anchor, step.local(ops, q))
+                anchor = _compose(anchor, step.local(ops, q, half_angles))
                 if ops.is_jax:
                     # Materialise the running transform: the packed (N, 8) output is written by
                     # one fusion, which would otherwise recompute the whole chain per entry.
-                    anchor = tuple(c if isinstance(c, float) else _computed_once(c) for c in anchor)
+                    anchor = _computed_once_all(anchor, stacked=stack_anchors)
                 if needed or want_moving:
                     frames[step.link] = anchor
             if step.link == last:
                 break
         return frames
+
+    def _half_angles(self, q: tuple[Any, ...]) -> dict[int, tuple[Any, Any]]:
+        """``{index: (cos(q/2), sin(q/2))}`` of the revolute joints, by :func:`_cos_sin` on all
+        of them at once and materialised together: one XLA:CPU kernel, not two per joint."""
+        indices = [s.index for s in self._steps if s.kind in ("revolute", "continuous")]
+        if not indices:
+            return {}
+        halves = 0.5 * jnp.stack([q[i] for i in indices])
+        cos, sin = _computed_once_all(_cos_sin(halves))
+        return {i: (cos[k], sin[k]) for k, i in enumerate(indices)}
 
     def _tip_right_to_left(self, ops: Backend, q: tuple[Any, ...], last: str) -> Components:
         """The pose of ``last`` as the same product of joint transforms, associated from the
@@ -608,13 +631,35 @@ class KinematicChain:
         factors = []
         for step in self._steps:
             if step.kind != "fixed" or step.link == last:
-                factors.append(step.local(ops, q))
+                factors.append(step.local(ops, q, {}))
             if step.link == last:
                 break
         product = factors[-1]
         for factor in reversed(factors[:-1]):
             product = _compose(factor, product)
         return product
+
+
+_STACKED_ANCHORS_MAX_BATCH = 8192
+"""Up to this batch size the running transform is materialised as one stacked array (one
+kernel per joint), above it component by component (one kernel per component). Measured on
+the spray robot, ``jit(chain.pose)``, float32: stacked 71 vs 110 µs at N = 1e3, 154 vs 164 µs
+at 4e3, 470 vs 434 µs at 1.6e4, 2.17 vs 1.55 ms at 1e5 (XLA:CPU launches a kernel in a few
+µs, but its loop over a stacked output branches per element)."""
+
+
+def _computed_once_all(components: tuple[Any, ...], stacked: bool = True) -> tuple[Any, ...]:
+    """The components, their arrays evaluated once per element (:func:`computed_once`): by
+    ONE kernel when ``stacked`` (stack, materialise, unstack), else one kernel each. Python
+    floats stay constants."""
+    arrays = [c for c in components if not isinstance(c, float)]
+    if not arrays:
+        return components
+    if stacked:
+        done = iter(_computed_once(jnp.stack(jnp.broadcast_arrays(*arrays))))
+    else:
+        done = iter([_computed_once(c) for c in arrays])
+    return tuple(c if isinstance(c, float) else next(done) for c in components)
 
 
 def _materialize(

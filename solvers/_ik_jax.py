@@ -71,6 +71,9 @@ def solve_ik(
             is this close to the target (metres, radians).
 
     Jit-compiled once per chain, options and batch shape; never raises inside ``jit``.
+    Random reachable targets of the shipped 6-DOF robot: one start solves ~90 %;
+    ``num_seeds=16, max_iterations=15`` ~99.6 % and ``num_seeds=12, max_iterations=20``
+    ~99.8 % (``python -m benchmarks --only ik``).
     """
     target = check_target(chain, target)
     options = LMOptions(
