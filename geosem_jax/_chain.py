@@ -246,7 +246,8 @@ class _Step:
         if self.index in half_angles:
             c, s = half_angles[self.index]
         else:
-            c, s = ops.cos(0.5 * angle), ops.sin(0.5 * angle)
+            half = 0.5 * angle
+            c, s = ops.cos(half), ops.sin(half)
         rotation = tuple(_sp((a, c), (b, s)) for a, b in zip(self.a, self.b, strict=True))
         return rotation + self.t0
 
