@@ -13,13 +13,31 @@ elements keep their parameters as a tuple of scalar expressions.
 """
 
 import abc
-from typing import Any, ClassVar, Self
+import functools
+from collections.abc import Callable
+from typing import Any, ClassVar, Self, TypeVar
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from geosem_jax._backend import Backend, backend_for
+
+_Constructor = TypeVar("_Constructor", bound=Callable[..., Any])
+
+
+def accepts_shape_structs(constructor: _Constructor) -> _Constructor:
+    """Let a classmethod constructor take ``jax.ShapeDtypeStruct`` arrays: it is then traced
+    under ``jax.eval_shape`` and returns an element without numbers (for ``gs.check``)."""
+
+    @functools.wraps(constructor)
+    def wrapper(cls: Any, *args: Any, **kwargs: Any) -> Any:
+        leaves = jax.tree_util.tree_leaves((args, kwargs))
+        if any(isinstance(leaf, jax.ShapeDtypeStruct) for leaf in leaves):
+            return jax.eval_shape(lambda *a, **k: constructor(cls, *a, **k), *args, **kwargs)
+        return constructor(cls, *args, **kwargs)
+
+    return wrapper  # type: ignore[return-value]
 
 
 def batch_index(index: Any) -> tuple[Any, ...]:

@@ -780,8 +780,33 @@ class JointJacobian:
             raise ValueError(f"qdot must have shape (*batch, {dof}), got shape {qdot.shape}")
         return Twist._make(self._semantics, jnp.einsum("...ij,...j->...i", self._matrix, qdot))
 
+    # -- the matrix as an array: J @ qdot is the twist, np.asarray(J) / J[...] the numbers --
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """``(*batch, 6, dof)``."""
+        return tuple(np.shape(self._matrix))
+
+    @property
+    def dtype(self) -> Any:
+        return self._matrix.dtype
+
+    @property
+    def ndim(self) -> int:
+        return len(self.shape)
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        return np.asarray(self._matrix, dtype=dtype)
+
+    def __getitem__(self, index: Any) -> Any:
+        """Entries of the matrix (an array, without semantics)."""
+        return self._matrix[index]
+
+    def __matmul__(self, qdot: JointValues) -> Twist:
+        """``J @ qdot`` is :meth:`twist`: the Twist with this Jacobian's semantics."""
+        return self.twist(qdot)
+
     def __repr__(self) -> str:
-        return f"JointJacobian({self._semantics}, shape={tuple(np.shape(self._matrix))})"
+        return f"JointJacobian({self._semantics}, shape={self.shape})"
 
 
 jax.tree_util.register_pytree_node(

@@ -69,6 +69,9 @@ class Relation:
         kind = cls.coordinates_kind
         if kind in ("SE3", "SO3"):
             expected = SE3 if kind == "SE3" else SO3
+            if _is_abstract(coordinates):
+                # Matrices without numbers, for gs.check: an abstract SE3/SO3 of that batch.
+                return expected.from_matrix(coordinates)
             if not isinstance(coordinates, expected):
                 raise TypeError(
                     f"{cls.__name__} coordinates must be an {kind}, "
@@ -182,6 +185,10 @@ class _Vector(Relation):
     """Relations with vector coordinates: frame changes rotate them."""
 
     __slots__ = ()
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        """``np.asarray(x)``: the coordinates (the semantics stay behind)."""
+        return np.asarray(self._coordinates, dtype=dtype)
 
     def change_coordinate_frame(self, orientation: "Orientation") -> Self:
         """Express in a new frame; ``orientation`` is Orientation(current frame w.r.t. new one)."""
@@ -310,6 +317,12 @@ class _Matrix(Relation):
 
     __slots__ = ()
 
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        raise TypeError(
+            f"np.asarray of a {type(self).__name__} is ambiguous: take "
+            f"x.coordinates.as_matrix() or x.coordinates.parameters()"
+        )
+
     def __matmul__(self, other: Any) -> Any:
         if not isinstance(other, type(self)):
             return NotImplemented
@@ -382,10 +395,15 @@ def compose_relations(x: Relation, y: Relation) -> Relation:
     raise TypeError(f"{type(x).__name__} relations do not compose")
 
 
-def power_relations(wrench: Wrench, twist: Twist) -> Any:
-    """``f · v + tau · omega`` after the semantic check; shape ``batch``."""
-    if not isinstance(wrench, Wrench) or not isinstance(twist, Twist):
-        raise TypeError("power needs a Wrench and a Twist")
+def power_relations(wrench: Relation, twist: Relation) -> Any:
+    """``f · v + tau · omega`` after the semantic check; shape ``batch``. Also ``f · v`` of a
+    Force and a LinearVelocity and ``tau · omega`` of a Torque and an AngularVelocity."""
+    if not isinstance(wrench, Relation) or not isinstance(twist, Relation):
+        raise TypeError(
+            f"power needs relations (Wrench and Twist, Force and LinearVelocity, or Torque and "
+            f"AngularVelocity), got {type(wrench).__name__} and {type(twist).__name__}"
+        )
+    # The rule names the pairs it defines and raises on any other.
     _rules.power_semantics(wrench.semantics, twist.semantics)
     return (
         (wrench.coordinates * twist.coordinates).sum(axis=-1)

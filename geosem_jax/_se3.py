@@ -15,7 +15,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from geosem_jax._backend import Backend, backend_for, is_concrete
-from geosem_jax._base import LieGroup
+from geosem_jax._base import LieGroup, accepts_shape_structs
 from geosem_jax._numerics import (
     ROTATION_TOLERANCE,
     alternating_series,
@@ -196,6 +196,7 @@ class SE3(LieGroup):
         return cls._from_components((one, zero, zero, zero, zero, zero, zero))
 
     @classmethod
+    @accepts_shape_structs
     def from_rotation_translation(
         cls, rotation: SO3, translation: Float[Array, "*batch 3"]
     ) -> Self:
@@ -212,6 +213,7 @@ class SE3(LieGroup):
         )
 
     @classmethod
+    @accepts_shape_structs
     def from_translation(cls, translation: Float[Array, "*batch 3"]) -> Self:
         """A pure translation."""
         ops = backend_for(translation)
@@ -224,6 +226,7 @@ class SE3(LieGroup):
         return cls.from_rotation_translation(SO3.identity(shape, translation.dtype), translation)
 
     @classmethod
+    @accepts_shape_structs
     def from_parameters(cls, wxyz_xyz: Float[Array, "*batch 7"]) -> Self:
         """From the interleaved layout ``wxyz_xyz``, shape ``(*batch, 7)``."""
         ops = backend_for(wxyz_xyz)
@@ -239,6 +242,7 @@ class SE3(LieGroup):
         )
 
     @classmethod
+    @accepts_shape_structs
     def from_matrix(cls, matrix: Float[Array, "*batch 4 4"]) -> Self:
         """From homogeneous matrices ``[[R, t], [0, 1]]``, shape ``(*batch, 4, 4)``."""
         ops = backend_for(matrix)
@@ -260,26 +264,31 @@ class SE3(LieGroup):
         )
 
     @classmethod
+    @accepts_shape_structs
     def from_quaternion_wxyz(cls, wxyz: Any, translation: Any = None) -> Self:
         """From unit quaternions ``wxyz`` ``(*batch, 4)`` and optional translations."""
         return cls._with_translation(SO3.from_quaternion_wxyz(wxyz), translation)
 
     @classmethod
+    @accepts_shape_structs
     def from_quaternion_xyzw(cls, xyzw: Any, translation: Any = None) -> Self:
         """From unit quaternions ``xyzw`` (ROS/scipy order) and optional translations."""
         return cls._with_translation(SO3.from_quaternion_xyzw(xyzw), translation)
 
     @classmethod
+    @accepts_shape_structs
     def from_rpy(cls, roll: Any, pitch: Any, yaw: Any, translation: Any = None) -> Self:
         """KDL ``Frame(Rotation::RPY(roll, pitch, yaw), translation)``."""
         return cls._with_translation(SO3.from_rpy(roll, pitch, yaw), translation)
 
     @classmethod
+    @accepts_shape_structs
     def from_euler_zyx(cls, z: Any, y: Any, x: Any, translation: Any = None) -> Self:
         """KDL ``Frame(Rotation::EulerZYX(z, y, x), translation)``."""
         return cls._with_translation(SO3.from_euler_zyx(z, y, x), translation)
 
     @classmethod
+    @accepts_shape_structs
     def from_axis_angle(cls, axis: Any, angle: Any, translation: Any = None) -> Self:
         """Rotation by ``angle`` about ``axis``, then the optional translation."""
         return cls._with_translation(SO3.from_axis_angle(axis, angle), translation)
@@ -293,6 +302,7 @@ class SE3(LieGroup):
         return cls.from_rotation_translation(rotation, translation)
 
     @classmethod
+    @accepts_shape_structs
     def exp(cls, xi: Float[Array, "*batch 6"]) -> Self:
         """``exp(hat(xi))`` for twists ``xi = (v, omega)``, shape ``(*batch, 6)``."""
         ops = backend_for(xi)

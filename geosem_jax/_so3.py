@@ -13,7 +13,7 @@ import numpy as np
 from jaxtyping import Array, Float
 
 from geosem_jax._backend import Backend, backend_for, is_concrete
-from geosem_jax._base import LieGroup
+from geosem_jax._base import LieGroup, accepts_shape_structs
 from geosem_jax._numerics import (
     ROTATION_TOLERANCE,
     alternating_series,
@@ -281,6 +281,7 @@ class SO3(LieGroup):
         return cls._from_components((one, zero, zero, zero))
 
     @classmethod
+    @accepts_shape_structs
     def from_quaternion_wxyz(cls, wxyz: Float[Array, "*batch 4"]) -> Self:
         """From unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)`` (normalised here)."""
         ops = backend_for(wxyz)
@@ -292,6 +293,7 @@ class SO3(LieGroup):
         return cls._from_components(quat_normalize(ops, ops.unstack(wxyz, 4)))
 
     @classmethod
+    @accepts_shape_structs
     def from_quaternion_xyzw(cls, xyzw: Float[Array, "*batch 4"]) -> Self:
         """From unit quaternions in the ROS/scipy order ``(x, y, z, w)``, shape ``(*batch, 4)``."""
         ops = backend_for(xyzw)
@@ -302,6 +304,7 @@ class SO3(LieGroup):
         return cls.from_quaternion_wxyz(ops.vector((w, x, y, z)))
 
     @classmethod
+    @accepts_shape_structs
     def from_matrix(cls, matrix: Float[Array, "*batch 3 3"]) -> Self:
         """From rotation matrices, shape ``(*batch, 3, 3)``; non-rotations raise ``ValueError``."""
         ops = backend_for(matrix)
@@ -317,6 +320,7 @@ class SO3(LieGroup):
         return cls._from_components(quat_normalize(ops, q))
 
     @classmethod
+    @accepts_shape_structs
     def from_rpy(cls, roll: Any, pitch: Any, yaw: Any) -> Self:
         """KDL's ``Rotation::RPY``: ``Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (fixed axes X, Y, Z)."""
         ops = backend_for(roll, pitch, yaw)
@@ -329,6 +333,7 @@ class SO3(LieGroup):
         return cls._from_broadcast_components(_quat_zyx(ops, yaw, pitch, roll))
 
     @classmethod
+    @accepts_shape_structs
     def from_euler_zyx(cls, z: Any, y: Any, x: Any) -> Self:
         """KDL's ``Rotation::EulerZYX``: rotate about Z, then the new Y, then the new X.
 
@@ -337,6 +342,7 @@ class SO3(LieGroup):
         return cls.from_rpy(x, y, z)
 
     @classmethod
+    @accepts_shape_structs
     def from_axis_angle(cls, axis: Float[Array, "*batch 3"], angle: Any) -> Self:
         """Rotation by ``angle`` (radians) about the unit ``axis`` (normalised here)."""
         ops = backend_for(axis, angle)
@@ -354,6 +360,7 @@ class SO3(LieGroup):
         return cls._from_broadcast_components(so3_exp(ops, omega))
 
     @classmethod
+    @accepts_shape_structs
     def exp(cls, omega: Float[Array, "*batch 3"]) -> Self:
         """``exp(hat(omega))`` for rotation vectors ``omega`` (axis·angle), ``(*batch, 3)``."""
         ops = backend_for(omega)

@@ -482,3 +482,20 @@ def test_batched_kinematics_example_runs() -> None:
     assert result.returncode == 0, result.stderr[-3000:]
     assert "configurations/s" in result.stdout
     assert "Pose((e,[e])|E,(b,[b])|B,[b])" in result.stdout
+
+
+@pytest.mark.usefixtures("x64")
+def test_joint_jacobian_reads_as_its_matrix_and_maps_joint_rates_to_its_twist(
+    rng: np.random.Generator,
+) -> None:
+    chain = _scene.spray_robot_chain()
+    q = jnp.asarray(_configurations(chain, rng, 1)[0])
+    jacobian = chain.jacobian(q)
+    matrix = np.asarray(jacobian.matrix)
+    assert jacobian.shape == (6, chain.dof) == matrix.shape and jacobian.ndim == 2
+    np.testing.assert_array_equal(np.asarray(jacobian), matrix)
+    np.testing.assert_array_equal(np.asarray(jacobian[:3]), matrix[:3])
+    qdot = jnp.linspace(-1.0, 1.0, chain.dof)
+    twist = jacobian @ qdot
+    assert twist.semantics == jacobian.semantics == chain.twist_semantics()
+    np.testing.assert_allclose(np.asarray(twist), matrix @ np.asarray(qdot), atol=1e-12)

@@ -1171,3 +1171,25 @@ def test_se3_storage_pads_its_row_with_a_zero_that_stays_zero() -> None:
         atol=1e-6,
     )
     assert gs.SO3.storage_dim == gs.SO3.parameters_dim == 4
+
+
+@pytest.mark.parametrize(
+    ("build", "shape", "batch"),
+    [
+        (gs.SE3.from_matrix, (5, 4, 4), (5,)),
+        (gs.SE3.from_parameters, (2, 3, 7), (2, 3)),
+        (gs.SE3.exp, (6,), ()),
+        (gs.SO3.from_matrix, (4, 3, 3), (4,)),
+        (gs.SO3.from_quaternion_wxyz, (4,), ()),
+        (gs.SO3.exp, (7, 3), (7,)),
+    ],
+)
+def test_constructors_take_shape_structs_and_build_elements_without_numbers(
+    build: Callable[..., Any], shape: tuple[int, ...], batch: tuple[int, ...]
+) -> None:
+    element = build(jax.ShapeDtypeStruct(shape, jnp.float32))
+    assert element.batch_axes == batch and element.dtype == jnp.float32
+    (leaf,) = jax.tree_util.tree_leaves(element)
+    assert isinstance(leaf, jax.ShapeDtypeStruct)
+    with pytest.raises(ValueError, match="shape"):
+        build(jax.ShapeDtypeStruct((*shape[:-1], shape[-1] + 1), jnp.float32))

@@ -303,3 +303,50 @@ def test_paper_scene_numbers_at_full_level() -> None:
         str(e_b)
         == "Pose((e,[e])|E,(b,[b])|B,[b]) with coordinates:[[0,0,-1;0,1,0;1,0,0][0.1,0.5,0.5]]"
     )
+
+
+def test_power_of_forces_and_velocities_and_of_torques_and_angular_velocities() -> None:
+    force = gs.Force(gs.ForceCoordinatesSemantics("e", "C", "D", "r"), jnp.array([1.0, 2.0, 3.0]))
+    velocity = gs.LinearVelocity(
+        gs.LinearVelocityCoordinatesSemantics("e", "C", "D", "r"), jnp.array([0.5, -1.0, 2.0])
+    )
+    torque = gs.Torque(gs.TorqueCoordinatesSemantics("C", "D", "r"), jnp.array([1.0, 0.0, -2.0]))
+    omega = gs.AngularVelocity(
+        gs.AngularVelocityCoordinatesSemantics("C", "D", "r"), jnp.array([3.0, 1.0, 1.0])
+    )
+    np.testing.assert_allclose(gs.power(force, velocity), 0.5 - 2.0 + 6.0)
+    np.testing.assert_allclose(gs.power(torque, omega), 3.0 - 2.0)
+    with pytest.raises(TypeError, match="not defined"):
+        gs.power(force, omega)
+    with pytest.raises(TypeError, match="needs relations"):
+        gs.power(force, np.ones(3))
+    elsewhere = gs.LinearVelocity(
+        gs.LinearVelocityCoordinatesSemantics("f", "C", "D", "r"), jnp.ones(3)
+    )
+    with pytest.raises(gs.SemanticError):
+        gs.power(force, elsewhere)
+
+
+def test_vector_relations_convert_to_arrays_and_poses_refuse_to() -> None:
+    xi = np.array([0.1, 0.2, 0.3, -0.4, 0.5, 0.6])
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), xi)
+    np.testing.assert_array_equal(np.asarray(twist), xi)
+    with pytest.raises(TypeError, match="as_matrix"):
+        np.asarray(_pose(A_B, 0))
+
+
+def test_poses_and_orientations_without_numbers_from_shape_structs() -> None:
+    matrices = jax.ShapeDtypeStruct((10, 4, 4), jnp.float32)
+    a_b = gs.Pose(POSE(*A_B), matrices)
+    b_c = gs.Pose(POSE(*B_C), jax.ShapeDtypeStruct((10, 4, 4), jnp.float32))
+    assert a_b.coordinates.batch_axes == (10,)
+    verdict = gs.check(lambda x, y: y @ x, a_b, b_c)
+    assert verdict.ok and str(verdict.output.semantics) == "Pose((a,[a])|A,(c,[c])|C,[c])"
+    assert not gs.check(lambda x, y: x @ y, a_b, b_c).ok
+    rotations = gs.Orientation(
+        gs.OrientationCoordinatesSemantics("a", "A", "b", "B", "b"),
+        jax.ShapeDtypeStruct((3, 3), jnp.float64),
+    )
+    assert rotations.coordinates.batch_axes == ()
+    with pytest.raises(ValueError, match=r"\(\*batch, 4, 4\)"):
+        gs.Pose(POSE(*A_B), jax.ShapeDtypeStruct((10, 3, 3), jnp.float32))
