@@ -385,6 +385,17 @@ class SO3(LieGroup):
         """The components ``(w, x, y, z)``, each of shape ``batch_axes``."""
         return self._c
 
+    def rotation(self) -> Self:
+        """The rotation part: the element itself (as ``SE3.rotation()`` of a pure rotation)."""
+        return self
+
+    def translation(self) -> Float[Array, "*batch 3"]:
+        """The translation part of a pure rotation: zeros, shape ``(*batch, 3)``."""
+        if isinstance(self._p, tuple):
+            zero = 0.0 * self._p[0]
+            return self.ops.vector((zero, zero, zero))
+        return jnp.zeros((*self.batch_axes, 3), self.dtype)
+
     def as_quaternion_wxyz(self) -> Float[Array, "*batch 4"]:
         """Unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)``."""
         if isinstance(self._p, tuple):

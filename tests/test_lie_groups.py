@@ -1193,3 +1193,11 @@ def test_constructors_take_shape_structs_and_build_elements_without_numbers(
     assert isinstance(leaf, jax.ShapeDtypeStruct)
     with pytest.raises(ValueError, match="shape"):
         build(jax.ShapeDtypeStruct((*shape[:-1], shape[-1] + 1), jnp.float32))
+
+
+def test_so3_rotation_is_itself_and_its_translation_zero() -> None:
+    r = gs.SO3.sample_uniform(jax.random.PRNGKey(4), (2, 3))
+    assert r.rotation() is r
+    np.testing.assert_array_equal(np.asarray(r.translation()), np.zeros((2, 3, 3)))
+    t = gs.SE3.from_rotation_translation(r, r.translation())
+    np.testing.assert_allclose(np.asarray(t.rotation().as_matrix()), np.asarray(r.as_matrix()))
