@@ -71,6 +71,8 @@ def solve_ik_casadi(
     coordinates = target.coordinates
     batch, dtype = coordinates.batch_axes, coordinates.dtype
     q0 = check_start(chain, q0, batch)
+    if int(num_seeds) < 1:
+        raise ValueError(f"num_seeds must be >= 1, got {num_seeds}")
     nlp_key = _NLPKey(
         solver, int(max_iterations), float(tolerance), tuple(sorted((options or {}).items()))
     )
@@ -78,8 +80,6 @@ def solve_ik_casadi(
     count = math.prod(batch)
     starts = np.broadcast_to(np.asarray(q0, np.float64), (*batch, chain.dof)).reshape(-1, chain.dof)
     parameters = coordinates._parameters_numpy().astype(np.float64).reshape(-1, 7)
-    if int(num_seeds) < 1:
-        raise ValueError(f"num_seeds must be >= 1, got {num_seeds}")
     random_starts = None
     if num_seeds > 1:
         random_starts = np.asarray(
