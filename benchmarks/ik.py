@@ -279,6 +279,20 @@ def _solve_ik_casadi_row(config: Config, targets: np.ndarray, num_seeds: int = 1
         "num_seeds": num_seeds,
         "per_target_median_s": np.median(per_call),
     }
+    return _loop_row(impl, targets, n, timing, q, converged, iterations, extra)
+
+
+def _loop_row(
+    impl: str,
+    targets: np.ndarray,
+    n: int,
+    timing: Timing,
+    q: list[np.ndarray],
+    converged: list[bool],
+    iterations: list[int],
+    extra: dict[str, Any],
+) -> Row:
+    """The row of a solver called once per target on the first ``n`` of ``targets``."""
     if n < len(targets):
         extra["extrapolated_from"] = n
     extra.update(_quality(np.stack(q), converged, targets[:n]))
@@ -349,22 +363,7 @@ def _pinocchio_rows(config: Config, targets: np.ndarray) -> list[Row]:
             "eps": PIN_EPS,
             "it_max": PIN_IT_MAX,
         }
-        if n < len(targets):
-            extra["extrapolated_from"] = n
-        extra.update(_quality(np.stack(q), converged, targets[:n]))
-        rows.append(
-            make_row(
-                GROUP,
-                "random_targets",
-                impl,
-                len(targets),
-                "float64",
-                timing,
-                iterations_mean=float(np.mean(iterations)),
-                iterations_max=int(np.max(iterations)),
-                **extra,
-            )
-        )
+        rows.append(_loop_row(impl, targets, n, timing, q, converged, iterations, extra))
     return rows
 
 

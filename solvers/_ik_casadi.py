@@ -71,7 +71,8 @@ def solve_ik_casadi(
     coordinates = target.coordinates
     batch, dtype = coordinates.batch_axes, coordinates.dtype
     q0 = check_start(chain, q0, batch)
-    if int(num_seeds) < 1:
+    num_seeds = int(num_seeds)
+    if num_seeds < 1:
         raise ValueError(f"num_seeds must be >= 1, got {num_seeds}")
     nlp_key = _NLPKey(
         solver, int(max_iterations), float(tolerance), tuple(sorted((options or {}).items()))
@@ -84,7 +85,7 @@ def solve_ik_casadi(
     if num_seeds > 1:
         random_starts = np.asarray(
             JointLimits.of(chain).sample(
-                DEFAULT_KEY if key is None else key, (count, int(num_seeds) - 1), np.float32
+                DEFAULT_KEY if key is None else key, (count, num_seeds - 1), np.float32
             ),
             np.float64,
         )
@@ -93,7 +94,7 @@ def solve_ik_casadi(
     iterations = np.empty(count, np.int32)
     for i in range(count):
         best = np.inf
-        for seed in range(int(num_seeds)):
+        for seed in range(num_seeds):
             start = starts[i] if random_starts is None or seed == 0 else random_starts[i, seed - 1]
             result = solve(start, parameters[i]).full().ravel()
             # Worst error relative to its tolerance: <= 1 means converged.
