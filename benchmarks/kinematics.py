@@ -33,7 +33,7 @@ import numpy as np
 
 from benchmarks._harness import Case, Config, Row, largest_n, make_row, max_abs_error, time_cases
 from geosem_jax._scene import spray_robot_chain, spray_robot_urdf_path
-from geosem_jax._urdf import chain_joints, parse_urdf
+from geosem_jax.kinematics._urdf import chain_joints, parse_urdf
 
 try:  # jaxlie is optional (the "bench" extra)
     import jaxlie

@@ -7,8 +7,6 @@ composition in matrix order; Jacobians for the right perturbation ``X @ exp(tau)
 
 from geosem_jax import examples_data as examples_data
 from geosem_jax import testing as testing
-from geosem_jax._chain import JointJacobian as JointJacobian
-from geosem_jax._chain import KinematicChain as KinematicChain
 from geosem_jax._errors import SemanticError as SemanticError
 from geosem_jax._errors import SemanticWarning as SemanticWarning
 from geosem_jax._errors import checks as checks
@@ -61,5 +59,9 @@ from geosem_jax._semantics import WrenchCoordinatesSemantics as WrenchCoordinate
 from geosem_jax._semantics import WrenchSemantics as WrenchSemantics
 from geosem_jax._so3 import SO3 as SO3
 from geosem_jax._so3 import RollPitchYaw as RollPitchYaw
+from geosem_jax.kinematics import JointJacobian as JointJacobian
+from geosem_jax.kinematics import KinematicChain as KinematicChain
+from geosem_jax.kinematics import KinematicTree as KinematicTree
+from geosem_jax.kinematics import UrdfError as UrdfError
 
 __version__ = "0.1.0"

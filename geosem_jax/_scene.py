@@ -16,10 +16,10 @@ from typing import Any
 
 import jax.numpy as jnp
 
-from geosem_jax._chain import KinematicChain
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics
+from geosem_jax.kinematics import KinematicChain
 
 __all__ = [
     "SPRAY_ROBOT_LABELS",

@@ -88,7 +88,7 @@ DEFAULT_KEY = np.zeros(2, np.uint32)
 
 @functools.lru_cache(maxsize=64)
 def _limits_of(chain: gs.KinematicChain) -> JointLimits:
-    angular = np.array([t in ("revolute", "continuous") for t in chain.joint_types])
+    angular = np.asarray(chain.angular, bool)
     return JointLimits(np.asarray(chain.lower, float), np.asarray(chain.upper, float), angular)
 
 

@@ -32,8 +32,8 @@ from urdf_cases import (
 
 import geosem_jax as gs
 from geosem_jax import _scene
-from geosem_jax._chain import JointJacobian, KinematicChain
-from geosem_jax._urdf import parse_urdf
+from geosem_jax.kinematics import JointJacobian, KinematicChain
+from geosem_jax.kinematics._urdf import parse_urdf
 
 F64 = tolerance(np.float64)
 N_CONFIGS = 6

@@ -1,4 +1,4 @@
-"""Tests of the URDF loader (geosem_jax._urdf), with pinocchio as the oracle."""
+"""Tests of the URDF loader (geosem_jax.kinematics._urdf), with pinocchio as the oracle."""
 
 import dataclasses
 import math
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import urdf_cases
 
-from geosem_jax._urdf import UrdfError, UrdfJoint, UrdfModel, chain_joints, parse_urdf
+from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel, chain_joints, parse_urdf
 
 TWO_PI = 6.283185307179586
 PLACEMENT_TOL = 1e-12

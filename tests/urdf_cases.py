@@ -386,6 +386,9 @@ def _joint(
     )
 
 
+_MIMIC = f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="j1" {{}}/>'
+"""The inner elements of a revolute joint that mimics ``j1`` (format: extra attributes)."""
+
 MALFORMED: dict[str, tuple[str, str]] = {
     "not well-formed XML": ('<robot name="bad"><link name="a"></robot>', "not well-formed XML"),
     "root is not <robot>": ('<model name="m"><link name="a"/></model>', "<robot>"),
@@ -412,12 +415,74 @@ MALFORMED: dict[str, tuple[str, str]] = {
         _robot('<joint name="j" type="fixed"><parent/><child link="b"/></joint>'),
         "joint 'j' has no <parent",
     ),
-    "floating joint": (_robot(_joint(joint_type="floating")), "unsupported joint type 'floating'"),
+    "floating joint": (
+        _robot(_joint(joint_type="floating")),
+        "joint 'j' has unsupported joint type 'floating': a floating joint is a free base",
+    ),
+    "floating joint points to base_pose": (_robot(_joint(joint_type="floating")), "base_pose="),
     "planar joint": (_robot(_joint(joint_type="planar")), "unsupported joint type 'planar'"),
+    "planar joint points to base_pose": (_robot(_joint(joint_type="planar")), "base_pose="),
     "bogus joint type": (_robot(_joint(joint_type="bogus")), "unknown joint type 'bogus'"),
-    "mimic joint": (
+    "mimic of an unknown joint": (
         _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="k"/>')),
-        "joint 'j': <mimic>",
+        "joint 'j': <mimic joint='k'> names an unknown joint",
+    ),
+    "mimic of itself": (
+        _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="j"/>')),
+        "joint 'j': <mimic joint='j'>: a joint cannot mimic itself",
+    ),
+    "mimic without master": (
+        _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic multiplier="2"/>')),
+        "joint 'j': <mimic> has no 'joint' attribute",
+    ),
+    "mimic with a non-numeric multiplier": (
+        _robot(
+            _joint("j1", child="b")
+            + _joint("j2", parent="b", child="c", inner=_MIMIC.format('multiplier="two"')),
+            links=("a", "b", "c"),
+        ),
+        "joint 'j2': <mimic multiplier='two'>",
+    ),
+    "mimic of a mimic": (
+        _robot(
+            _joint("j1", child="b")
+            + _joint("j2", parent="b", child="c", inner=_MIMIC.format(""))
+            + _joint("j3", parent="c", child="d", inner=_MIMIC.format("").replace("j1", "j2")),
+            links=("a", "b", "c", "d"),
+        ),
+        "joint 'j3': <mimic joint='j2'>: the master itself mimics 'j1'",
+    ),
+    "mimic cycle": (
+        _robot(
+            _joint("j1", child="b", inner=_MIMIC.format("").replace("j1", "j2"))
+            + _joint("j2", parent="b", child="c", inner=_MIMIC.format("")),
+            links=("a", "b", "c"),
+        ),
+        "the master itself mimics 'j1' (a cycle)",
+    ),
+    "mimic of a fixed joint": (
+        _robot(
+            _joint("j1", "fixed", child="b", inner="")
+            + _joint("j2", parent="b", child="c", inner=_MIMIC.format("")),
+            links=("a", "b", "c"),
+        ),
+        "joint 'j2': <mimic joint='j1'>: the master is a 'fixed' joint",
+    ),
+    "mimic on a fixed joint": (
+        _robot(
+            _joint("j1", child="b")
+            + _joint("j2", "fixed", parent="b", child="c", inner='<mimic joint="j1"/>'),
+            links=("a", "b", "c"),
+        ),
+        "joint 'j2' of type 'fixed' has a <mimic>",
+    ),
+    "two mimic elements": (
+        _robot(
+            _joint("j1", child="b")
+            + _joint("j2", parent="b", child="c", inner=_MIMIC.format("") + '<mimic joint="j1"/>'),
+            links=("a", "b", "c"),
+        ),
+        "joint 'j2' has 2 <mimic> elements",
     ),
     "undeclared parent link": (
         _robot(_joint(parent="ghost")),
@@ -458,13 +523,9 @@ MALFORMED: dict[str, tuple[str, str]] = {
         _robot(_joint(joint_type="prismatic", inner='<axis xyz="0 0 1"/>')),
         "joint 'j' of type 'prismatic' needs",
     ),
-    "limit without lower": (
-        _robot(_joint(inner=f'<limit upper="1" {_LIMIT}/>')),
-        "joint 'j': <limit> has no 'lower'",
-    ),
-    "limit without upper": (
-        _robot(_joint(inner=f'<limit lower="-1" {_LIMIT}/>')),
-        "joint 'j': <limit> has no 'upper'",
+    "limit without lower above 0": (
+        _robot(_joint(inner=f'<limit upper="-1" {_LIMIT}/>')),
+        "joint 'j': <limit lower> = 0.0 is greater than <limit upper> = -1.0",
     ),
     "lower above upper": (
         _robot(_joint(inner=f'<limit lower="1" upper="-1" {_LIMIT}/>')),

@@ -1,17 +1,25 @@
 """URDF loading: a strict parser into plain frozen dataclasses (pure Python + numpy, no JAX).
 
-Only what kinematics needs is read: links, and joints of type revolute, continuous, prismatic
-and fixed with their origin, axis and position limits. Everything else in a URDF (visuals,
-inertias, transmissions, ``<gazebo>`` blocks) is ignored. Anything malformed or unsupported
-raises :class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never
-drops or guesses.
+Only what kinematics needs is read: links, and joints of the types of
+:data:`~geosem_jax.kinematics._joints.JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
+their origin, axis, position limits and ``<mimic>``. Everything else in a URDF (visuals,
+inertias, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
+``<safety_controller>``, unknown elements) is ignored. Anything malformed or unsupported raises
+:class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never drops
+or guesses.
 
 Conventions (those of the URDF specification):
 
 - a joint's ``origin`` is the pose of the child link frame w.r.t. the parent link frame at
   ``q = 0``: ``T_parent_child(q) = T(origin_xyz, origin_rpy) @ motion(axis, q)``;
 - ``origin_rpy = (roll, pitch, yaw)`` means ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)``;
-- the ``axis`` is expressed in the child (joint) frame and stored unit-normalised.
+- the ``axis`` is expressed in the child (joint) frame and stored unit-normalised;
+- optional elements and attributes take the specification's defaults: no ``<origin>`` (or no
+  ``xyz``/``rpy``) is the identity, no ``<axis>`` is ``1 0 0``, a ``<limit>`` without
+  ``lower``/``upper`` means ``0``, ``effort``/``velocity`` are optional (checked when present),
+  a ``<mimic>`` without ``multiplier``/``offset`` means ``1``/``0``;
+- a mimic joint's value is ``multiplier * q_master + offset``; its master must be a moving,
+  non-mimic joint of the same robot.
 """
 
 import math
@@ -22,8 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geosem_jax.kinematics._joints import JOINT_TYPES, REFUSED_JOINT_TYPES, JointType
+
 __all__ = [
     "SUPPORTED_JOINT_TYPES",
+    "Mimic",
     "UrdfError",
     "UrdfJoint",
     "UrdfModel",
@@ -31,10 +42,9 @@ __all__ = [
     "parse_urdf",
 ]
 
-SUPPORTED_JOINT_TYPES: tuple[str, ...] = ("revolute", "continuous", "prismatic", "fixed")
-"""Joint types this loader accepts."""
+SUPPORTED_JOINT_TYPES: tuple[str, ...] = tuple(JOINT_TYPES)
+"""Joint types this loader accepts (the keys of the joint-type table)."""
 
-_KNOWN_UNSUPPORTED_JOINT_TYPES: tuple[str, ...] = ("floating", "planar", "spherical")
 _ZERO_AXIS_NORM = 1e-12
 
 Vec3 = tuple[float, float, float]
@@ -42,6 +52,16 @@ Vec3 = tuple[float, float, float]
 
 class UrdfError(ValueError):
     """A URDF document is malformed or uses a feature this loader does not support."""
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """``<mimic joint=master multiplier offset>``: the joint's value is ``multiplier * q_master
+    + offset`` (defaults ``1`` and ``0``); the joint is then not a degree of freedom."""
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -62,11 +82,17 @@ class UrdfJoint:
     axis: Vec3
     lower: float
     upper: float
+    mimic: Mimic | None = None
+
+    @property
+    def kind(self) -> JointType:
+        """The entry of the joint-type table for :attr:`type`."""
+        return JOINT_TYPES[self.type]
 
     @property
     def is_fixed(self) -> bool:
-        """Whether the joint has no degree of freedom."""
-        return self.type == "fixed"
+        """Whether the joint has no degree of freedom (it never moves its child)."""
+        return not self.kind.moves
 
 
 @dataclass(frozen=True)
@@ -84,6 +110,7 @@ class UrdfModel:
     def __post_init__(self) -> None:
         """Check that links and joints form a single tree."""
         _check_tree(self.links, self.joints)
+        _check_mimic(self.joints)
 
     @property
     def root(self) -> str:
@@ -253,8 +280,6 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
     if not joint_type:
         raise UrdfError(f"{what} has no 'type' attribute")
     _check_joint_type(what, joint_type)
-    if element.find("mimic") is not None:
-        raise UrdfError(f"{what}: <mimic> joints are not supported")
     origin = _single_child(element, what, "origin")
     origin_xyz = _vec3(origin, what, "origin", "xyz", (0.0, 0.0, 0.0))
     origin_rpy = _vec3(origin, what, "origin", "rpy", (0.0, 0.0, 0.0))
@@ -270,16 +295,22 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
         axis=axis,
         lower=lower,
         upper=upper,
+        mimic=_parse_mimic(element, what, joint_type),
     )
 
 
 def _check_joint_type(what: str, joint_type: str) -> None:
     """Raise ``UrdfError`` unless ``joint_type`` is one of :data:`SUPPORTED_JOINT_TYPES`."""
-    if joint_type in SUPPORTED_JOINT_TYPES:
+    if joint_type in JOINT_TYPES:
         return
-    kind = "unsupported" if joint_type in _KNOWN_UNSUPPORTED_JOINT_TYPES else "unknown"
+    if joint_type in REFUSED_JOINT_TYPES:
+        raise UrdfError(
+            f"{what} has unsupported joint type {joint_type!r}: {REFUSED_JOINT_TYPES[joint_type]}"
+            f"; supported: {_listing(SUPPORTED_JOINT_TYPES)}"
+        )
     raise UrdfError(
-        f"{what} has {kind} joint type {joint_type!r}; supported: {_listing(SUPPORTED_JOINT_TYPES)}"
+        f"{what} has unknown joint type {joint_type!r}; "
+        f"supported: {_listing(SUPPORTED_JOINT_TYPES)}"
     )
 
 
@@ -297,7 +328,7 @@ def _parse_axis(element: ET.Element, what: str, joint_type: str) -> Vec3:
     axis = _vec3(_single_child(element, what, "axis"), what, "axis", "xyz", (1.0, 0.0, 0.0))
     norm = math.sqrt(sum(component * component for component in axis))
     if norm <= _ZERO_AXIS_NORM:
-        if joint_type == "fixed":
+        if not JOINT_TYPES[joint_type].moves:
             # Exporters write <axis xyz="0 0 0"/> on fixed joints, where an axis means nothing.
             return (1.0, 0.0, 0.0)
         raise UrdfError(f"{what}: <axis xyz> must be a non-zero vector, got {axis}")
@@ -311,17 +342,62 @@ def _parse_limits(element: ET.Element, what: str, joint_type: str) -> tuple[floa
     for attribute in ("effort", "velocity"):
         if limit is not None and limit.get(attribute) is not None:
             _number(limit, what, "limit", attribute)
-    if joint_type == "continuous":
-        return -math.inf, math.inf
-    if joint_type == "fixed":
-        return 0.0, 0.0
+    kind = JOINT_TYPES[joint_type]
+    if not kind.limited:
+        return kind.limits(0.0, 0.0)
     if limit is None:
         raise UrdfError(f"{what} of type {joint_type!r} needs a <limit lower=... upper=...>")
-    lower = _number(limit, what, "limit", "lower")
-    upper = _number(limit, what, "limit", "upper")
+    # The URDF specification: lower and upper default to 0.
+    lower = _number(limit, what, "limit", "lower", 0.0)
+    upper = _number(limit, what, "limit", "upper", 0.0)
     if lower > upper:
         raise UrdfError(f"{what}: <limit lower> = {lower} is greater than <limit upper> = {upper}")
     return lower, upper
+
+
+def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | None:
+    """The ``<mimic>`` of a joint, if any (multiplier and offset default to 1 and 0)."""
+    mimic = _single_child(element, what, "mimic")
+    if mimic is None:
+        return None
+    if not JOINT_TYPES[joint_type].moves:
+        raise UrdfError(
+            f"{what} of type {joint_type!r} has a <mimic>, but a joint that does not move "
+            "cannot mimic another"
+        )
+    master = mimic.get("joint")
+    if not master:
+        raise UrdfError(f"{what}: <mimic> has no 'joint' attribute (the joint it mimics)")
+    return Mimic(
+        master,
+        _number(mimic, what, "mimic", "multiplier", 1.0),
+        _number(mimic, what, "mimic", "offset", 0.0),
+    )
+
+
+def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:
+    """Raise ``UrdfError`` unless every mimic joint's master is a moving, non-mimic joint."""
+    by_name = {joint.name: joint for joint in joints}
+    for joint in joints:
+        if joint.mimic is None:
+            continue
+        master = by_name.get(joint.mimic.joint)
+        what = f"joint {joint.name!r}: <mimic joint={joint.mimic.joint!r}>"
+        if master is None:
+            raise UrdfError(f"{what} names an unknown joint; joints: {_listing(by_name)}")
+        if master is joint:
+            raise UrdfError(f"{what}: a joint cannot mimic itself")
+        if master.is_fixed:
+            raise UrdfError(
+                f"{what}: the master is a {master.type!r} joint; it must be a moving joint "
+                f"({_listing(t for t, k in JOINT_TYPES.items() if k.moves)})"
+            )
+        if master.mimic is not None:
+            cycle = " (a cycle)" if master.mimic.joint == joint.name else ""
+            raise UrdfError(
+                f"{what}: the master itself mimics {master.mimic.joint!r}{cycle}; mimic the "
+                "independent joint directly"
+            )
 
 
 def _single_child(element: ET.Element, what: str, tag: str) -> ET.Element | None:
@@ -346,10 +422,15 @@ def _vec3(element: ET.Element | None, what: str, tag: str, attribute: str, defau
     return (x, y, z)
 
 
-def _number(element: ET.Element, what: str, tag: str, attribute: str) -> float:
-    """One finite number from ``<tag attribute="x">``; ``UrdfError`` if missing or malformed."""
+def _number(
+    element: ET.Element, what: str, tag: str, attribute: str, default: float | None = None
+) -> float:
+    """One finite number from ``<tag attribute="x">`` (``default`` if absent and given);
+    ``UrdfError`` if missing without a default, or malformed."""
     text = element.get(attribute)
     if text is None:
+        if default is not None:
+            return default
         raise UrdfError(f"{what}: <{tag}> has no {attribute!r} attribute")
     return _finite(text.strip(), what, tag, attribute, text)
 

@@ -1,0 +1,393 @@
+"""The compiled kinematic model behind trees and chains: its joints, folded, in tree order.
+
+A :class:`Model` is built once from a parsed URDF and a set of links (a whole subtree for
+``KinematicTree``, a path for ``KinematicChain``). Everything structural is resolved in Python
+before anything is traced:
+
+- the links are ordered depth first from the base, the children of a link in the order of
+  their joint names (urdfdom's, hence pinocchio's, order);
+- the degrees of freedom are the independent moving joints in that order, then the masters of
+  mimic joints whose master is not in the model (a chain through one finger of a gripper);
+  a mimic joint's value is ``multiplier * q[master] + offset``;
+- every joint's constant origin, and any fixed joints between the last moving joint (its
+  *anchor*) and it, are folded in float64 into the constants of its joint type
+  (:meth:`~geosem_jax.kinematics._joints.JointType.fold`), so a link's pose is
+  ``pose(anchor) @ local(value)`` with one joint-type formula per link.
+
+The same :meth:`Model.frames` serves batched JAX arrays and CasADi expressions (the backend is
+picked from the type of ``q``). For JAX, the half-angle cosines and sines of all angular joints
+are computed in one kernel and the pose of every moving joint's child is materialised once
+(see ``_kernels``); above :data:`UNROLL_MAX_JOINTS` moving joints the vectorised evaluation of
+``_vectorized`` is used instead, whose compiled size does not grow with the number of joints.
+"""
+
+from collections.abc import Iterable, Mapping
+from typing import Any, cast
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from geosem_jax._backend import Backend, backend_for, is_concrete
+from geosem_jax._numerics import sum_of_products as _sp
+from geosem_jax._se3 import se3_compose as _compose
+from geosem_jax._so3 import _quat_zyx
+from geosem_jax._so3 import quat_rotate as _quat_rotate
+from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
+from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
+from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
+
+__all__ = ["IDENTITY", "UNROLL_MAX_JOINTS", "Model", "Step", "tree_order"]
+
+IDENTITY: Components = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+UNROLL_MAX_JOINTS = 48
+"""Models with up to this many moving joints are evaluated by the unrolled kernel (fastest for
+robots; its compile time grows with the joints), larger ones by the vectorised kernel."""
+
+
+class _MathOps:
+    """``cos``/``sin`` on Python floats, for evaluating the rpy kernel of ``_so3`` on floats."""
+
+    cos = staticmethod(np.cos)
+    sin = staticmethod(np.sin)
+
+
+def origin_components(joint: UrdfJoint) -> Components:
+    """``T(origin_xyz, origin_rpy)`` of a joint as Python floats (float64)."""
+    roll, pitch, yaw = joint.origin_rpy
+    quat = _quat_zyx(cast(Backend, _MathOps), yaw, pitch, roll)
+    return tuple(snap(float(v)) for v in (*quat, *joint.origin_xyz))
+
+
+def tree_order(model: UrdfModel, base: str) -> tuple[UrdfJoint, ...]:
+    """The joints below ``base``, depth first, the children of a link by joint name."""
+    children: dict[str, list[UrdfJoint]] = {}
+    for joint in model.joints:
+        children.setdefault(joint.parent, []).append(joint)
+    order: list[UrdfJoint] = []
+    stack = sorted(children.get(base, ()), key=lambda j: j.name, reverse=True)
+    while stack:
+        joint = stack.pop()
+        order.append(joint)
+        stack.extend(sorted(children.get(joint.child, ()), key=lambda j: j.name, reverse=True))
+    return tuple(order)
+
+
+class Step:
+    """One joint of the model (and its child link), folded for evaluation.
+
+    ``anchor`` is the index of the step whose child is the link this step's constants are
+    relative to (the nearest ancestor moved by a joint), ``-1`` for the base. ``column`` is
+    the joint's column in ``q`` (``-1`` if it does not move); its value is
+    ``multiplier * q[column] + offset``. ``moving_path``: the moving steps from the base down
+    to this one (itself included if it moves), the joints whose motion moves this link.
+    """
+
+    __slots__ = (
+        "link",
+        "joint",
+        "kind",
+        "anchor",
+        "column",
+        "multiplier",
+        "offset",
+        "folded",
+        "moving_path",
+    )
+
+    def __init__(
+        self,
+        link: str,
+        joint: str,
+        kind: JointType,
+        anchor: int,
+        column: int,
+        multiplier: float,
+        offset: float,
+        folded: Folded,
+        moving_path: tuple[int, ...],
+    ) -> None:
+        self.link = link
+        self.joint = joint
+        self.kind = kind
+        self.anchor = anchor
+        self.column = column
+        self.multiplier = multiplier
+        self.offset = offset
+        self.folded = folded
+        self.moving_path = moving_path
+
+    def value(self, q: tuple[Any, ...]) -> Any:
+        """The joint value ``multiplier * q[column] + offset``."""
+        return _sp((self.multiplier, q[self.column]), (self.offset,))
+
+
+class Model:
+    """The joints of a URDF below ``base`` restricted to ``links``, folded and ordered.
+
+    ``links`` (default: every link below ``base``) must be closed under parents up to
+    ``base``. Attributes: ``base``, ``links`` (tree order, base first), ``steps`` (one per
+    link but the base), ``joint_names``/``joint_types`` (the degrees of freedom),
+    ``lower``/``upper``, ``mimic`` (joint -> ``(master, multiplier, offset)``).
+    """
+
+    def __init__(self, urdf: UrdfModel, base: str, links: Iterable[str] | None = None) -> None:
+        urdf._check_link(base, "base link")
+        order = tree_order(urdf, base)
+        if links is not None:
+            keep = set(links)
+            order = tuple(joint for joint in order if joint.child in keep)
+        self.urdf = urdf
+        self.base = base
+        self.links: tuple[str, ...] = (base, *(joint.child for joint in order))
+        by_name = {joint.name: joint for joint in urdf.joints}
+        in_model = {joint.name for joint in order}
+
+        dof: list[UrdfJoint] = [j for j in order if not j.is_fixed and j.mimic is None]
+        for joint in order:
+            if joint.mimic is not None and joint.mimic.joint not in in_model:
+                master = by_name[joint.mimic.joint]
+                if master not in dof:
+                    dof.append(master)
+        columns = {joint.name: i for i, joint in enumerate(dof)}
+        self.joint_names: tuple[str, ...] = tuple(joint.name for joint in dof)
+        self.joint_kinds: tuple[JointType, ...] = tuple(joint.kind for joint in dof)
+        self.lower = _frozen([joint.lower for joint in dof])
+        self.upper = _frozen([joint.upper for joint in dof])
+        self.mimic: dict[str, tuple[str, float, float]] = {
+            joint.name: (joint.mimic.joint, joint.mimic.multiplier, joint.mimic.offset)
+            for joint in order
+            if joint.mimic is not None
+        }
+
+        # Fold each joint's origin (and the fixed joints since its anchor) into its constants.
+        anchor_of: dict[str, int] = {base: -1}  # link -> the step its pose is relative to
+        offset_of: dict[str, Components] = {base: IDENTITY}  # link -> T_anchor_link (fixed)
+        path_of: dict[str, tuple[int, ...]] = {base: ()}
+        steps: list[Step] = []
+        for joint in order:
+            pre = _compose(offset_of[joint.parent], origin_components(joint))
+            pre = tuple(snap(float(v)) for v in pre)
+            kind = joint.kind
+            folded = kind.fold(pre, tuple(snap(a) for a in joint.axis))  # type: ignore[arg-type]
+            index = len(steps)
+            if joint.is_fixed:
+                column, multiplier, offset = -1, 0.0, 0.0
+                anchor_of[joint.child] = anchor_of[joint.parent]
+                offset_of[joint.child] = pre
+                path_of[joint.child] = path_of[joint.parent]
+            else:
+                if joint.mimic is None:
+                    column, multiplier, offset = columns[joint.name], 1.0, 0.0
+                else:
+                    mimic = joint.mimic
+                    column, multiplier, offset = (
+                        columns[mimic.joint],
+                        mimic.multiplier,
+                        mimic.offset,
+                    )
+                anchor_of[joint.child] = index
+                offset_of[joint.child] = IDENTITY
+                path_of[joint.child] = (*path_of[joint.parent], index)
+            steps.append(
+                Step(
+                    joint.child,
+                    joint.name,
+                    kind,
+                    anchor_of[joint.parent],
+                    column,
+                    multiplier,
+                    offset,
+                    folded,
+                    path_of[joint.child],
+                )
+            )
+        self.steps: tuple[Step, ...] = tuple(steps)
+        self.step_of: dict[str, int] = {step.link: i for i, step in enumerate(steps)}
+        self.n_moving = sum(1 for step in steps if step.kind.moves)
+
+    @property
+    def dof(self) -> int:
+        return len(self.joint_names)
+
+    def parent_link(self, link: str) -> str | None:
+        if link == self.base:
+            return None
+        return self.urdf.parent_joint(link).parent  # type: ignore[union-attr]
+
+    # -- checking q ---------------------------------------------------------------------------
+    def prepare(self, q: Any) -> tuple[Backend, tuple[Any, ...], tuple[int, ...], Any]:
+        """Check ``q`` and split it into its ``dof`` components: ``(ops, q, batch, dtype)``."""
+        ops = backend_for(q)
+        expected = f"(*batch, {self.dof})"
+        names = list(self.joint_names)
+        if not ops.is_jax:
+            shape = tuple(q.shape)
+            if shape not in ((self.dof, 1), (1, self.dof)) and not (self.dof == 0 and 0 in shape):
+                raise ValueError(
+                    f"q must be a CasADi {self.dof}x1 vector (joints {names}), got shape {shape}"
+                )
+            return ops, tuple(q[i] for i in range(self.dof)), (), None
+        if isinstance(q, jax.ShapeDtypeStruct):
+            raise ValueError("q must be an array, not a ShapeDtypeStruct (trace under eval_shape)")
+        q = jnp.asarray(q)
+        if jnp.issubdtype(q.dtype, jnp.complexfloating):
+            raise TypeError(
+                f"q must hold real joint values (float32 or float64, or integers/bools, which "
+                f"are converted to the default float), got dtype {q.dtype}"
+            )
+        if not jnp.issubdtype(q.dtype, jnp.floating):
+            q = q.astype(jnp.result_type(float))
+        if q.dtype not in (jnp.float32, jnp.float64):
+            q = q.astype(jnp.promote_types(q.dtype, jnp.float32))
+        if q.ndim < 1 or q.shape[-1] != self.dof:
+            raise ValueError(
+                f"q must have shape {expected} for the {self.dof} joints {names}, got shape "
+                f"{q.shape} (last axis {q.shape[-1] if q.ndim else 'missing'}, expected "
+                f"{self.dof})"
+            )
+        if is_concrete(q) and not np.all(np.isfinite(np.asarray(q))):
+            raise ValueError(f"q of shape {expected} must be finite, got non-finite values")
+        return ops, tuple(q[..., i] for i in range(self.dof)), q.shape[:-1], q.dtype
+
+    # -- evaluation ---------------------------------------------------------------------------
+    def needed(self, links: Iterable[str]) -> set[int]:
+        """The steps whose poses the poses of ``links`` are computed from (theirs included)."""
+        found: set[int] = set()
+        for link in links:
+            index = self.step_of.get(link, -1)
+            while index >= 0 and index not in found:
+                found.add(index)
+                index = self.steps[index].anchor
+        return found
+
+    def frames(
+        self,
+        ops: Backend,
+        q: tuple[Any, ...],
+        links: Iterable[str],
+        root: Components = IDENTITY,
+        with_moving: bool = False,
+    ) -> dict[str, Components]:
+        """Components of the poses of ``links`` w.r.t. the frame of ``root`` (``T_root_base``).
+
+        With ``with_moving`` also the poses of the moving joints' children on their paths (for
+        the Jacobian). Unrolled over the steps, in tree order.
+        """
+        links = tuple(links)
+        needed = self.needed(links)
+        if with_moving:
+            for link in links:
+                if link != self.base:
+                    needed.update(self.steps[self.step_of[link]].moving_path)
+        wanted = set(links)
+        half_angles = self._half_angles(ops, q, needed)
+        stacked = ops.is_jax and bool(q) and np.size(q[0]) <= STACKED_ANCHORS_MAX_BATCH
+        poses: dict[int, Components] = {}
+        out: dict[str, Components] = {}
+        if self.base in wanted:
+            out[self.base] = root
+        for index, step in enumerate(self.steps):
+            if index not in needed:
+                continue
+            anchor = root if step.anchor < 0 else poses[step.anchor]
+            pose = _compose(anchor, self.local(ops, q, index, half_angles))
+            if step.kind.moves and ops.is_jax:
+                # Materialise the running transform: the packed (N, 8) output is written by
+                # one fusion, which would otherwise recompute the whole path per entry.
+                pose = computed_once_all(pose, stacked=stacked)
+            poses[index] = pose
+            if step.link in wanted or (with_moving and step.kind.moves):
+                out[step.link] = pose
+        return out
+
+    def local(
+        self, ops: Backend, q: tuple[Any, ...], index: int, half_angles: Mapping[int, Any]
+    ) -> Components:
+        """``T_anchor_link`` of step ``index`` at ``q``."""
+        step = self.steps[index]
+        kind = step.kind
+        if not kind.moves:
+            return kind.local(step.folded, None)
+        if kind.angular:
+            if index in half_angles:
+                value = half_angles[index]
+            else:
+                half = 0.5 * step.value(q)
+                value = (ops.cos(half), ops.sin(half))
+            return kind.local(step.folded, value)
+        return kind.local(step.folded, step.value(q))
+
+    def _half_angles(
+        self, ops: Backend, q: tuple[Any, ...], needed: set[int]
+    ) -> dict[int, tuple[Any, Any]]:
+        """``{step: (cos(v/2), sin(v/2))}`` of the needed angular steps, by :func:`cos_sin` on
+        all of them at once and materialised together: one XLA:CPU kernel, not two per joint."""
+        if not ops.is_jax:
+            return {}
+        indices = [
+            i for i in sorted(needed) if self.steps[i].kind.moves and self.steps[i].kind.angular
+        ]
+        if not indices:
+            return {}
+        halves = jnp.stack(jnp.broadcast_arrays(*[0.5 * self.steps[i].value(q) for i in indices]))
+        cos, sin = computed_once_all(cos_sin(halves))
+        return {i: (cos[k], sin[k]) for k, i in enumerate(indices)}
+
+    def pose_right_to_left(self, ops: Backend, q: tuple[Any, ...], link: str) -> Components:
+        """The pose of ``link`` as the same product of joint transforms, associated from the
+        link: ``T_1 (T_2 (... T_n))``.
+
+        For expression graphs that are differentiated twice (IPOPT's exact Hessian) this
+        multiplies each joint's shallow transform into the deep remainder instead of the
+        deep running product into a shallow joint: smaller Hessian graphs.
+        """
+        if link == self.base:
+            return IDENTITY
+        factors = []
+        index = self.step_of[link]
+        while index >= 0:
+            factors.append(self.local(ops, q, index, {}))
+            index = self.steps[index].anchor
+        product = factors[0]
+        for factor in factors[1:]:
+            product = _compose(factor, product)
+        return product
+
+    def jacobian_columns(
+        self, frames: Mapping[str, Components], link: str
+    ) -> list[tuple[Any, ...]]:
+        """The ``dof`` columns ``(v, ω)`` of the Jacobian of ``link``'s origin, in the frame
+        of the poses in ``frames`` (which :meth:`frames` gave ``with_moving``). A mimic
+        joint's column, times its multiplier, is added into its master's."""
+        columns: list[tuple[Any, ...]] = [(0.0,) * 6 for _ in range(self.dof)]
+        if link == self.base:
+            return columns
+        point = frames[link][4:]
+        for index in self.steps[self.step_of[link]].moving_path:
+            step = self.steps[index]
+            frame = frames[step.link]
+            axis = _quat_rotate(frame[:4], step.folded.axis)
+            column = step.kind.column(axis, frame[4:], point)
+            columns[step.column] = tuple(
+                _sp((old,), (step.multiplier, new))
+                for old, new in zip(columns[step.column], column, strict=True)
+            )
+        return columns
+
+
+def _frozen(values: list[float]) -> np.ndarray:
+    array = np.array(values, dtype=np.float64)
+    array.setflags(write=False)
+    return array
+
+
+def check_tree_link(model: Model, link: str, what: str) -> str:
+    """``link`` if it is a link of ``model``; ``ValueError`` listing the links otherwise."""
+    if link not in model.step_of and link != model.base:
+        raise ValueError(f"link {link!r} is not a link of the {what}; links: {list(model.links)}")
+    return link
+
+
+__all__ += ["UrdfError", "check_tree_link", "origin_components"]

@@ -1,0 +1,137 @@
+"""``KinematicTree``: a whole URDF robot below a base link, one joint vector for all of it."""
+
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import jax
+
+from geosem_jax._relations import Pose
+from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics._chain import KinematicChain
+from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
+from geosem_jax.kinematics._model import Model
+from geosem_jax.kinematics._urdf import UrdfModel, chain_joints, parse_urdf
+from geosem_jax.kinematics._view import ModelView
+
+__all__ = ["KinematicTree"]
+
+
+class KinematicTree(ModelView):
+    """Every link of a URDF robot below ``base``, with semantic kinematics.
+
+    The joint vector ``q`` (shape ``(*batch, dof)``) holds the independent moving joints
+    (:attr:`joint_names`) depth first from the base, the children of a link in the order of
+    their joint names: urdfdom's, and so pinocchio's, order (with no continuous joints,
+    pinocchio's ``q`` is this ``q``; pinocchio stores a continuous joint as ``(cos, sin)``).
+    Mimic joints (:attr:`mimic`) are not degrees of freedom: their value is
+    ``multiplier * q[master] + offset``. If ``base`` is not the root, masters of mimic joints
+    outside the subtree are appended after the subtree's own joints.
+
+    The pose of a link is ``Pose((link,[link])|link,(base,[base])|base,[base])`` (labels as
+    for :class:`KinematicChain`); with ``base_pose``, a ``Pose((base,[base])|base,
+    (w,[w])|W,[w])`` of the base w.r.t. a world frame (a floating base), the poses are
+    ``gs.compose(base_pose, pose)``, w.r.t. ``w`` (the semantics are checked by that rule:
+    a base pose of other frames raises ``SemanticError``). Batched, ``jit``/``vmap``/``grad``
+    -able, float32/float64, CasADi ``q`` as for chains. Immutable, picklable, a leafless pytree.
+    """
+
+    __slots__ = ("_urdf_args",)
+    _urdf_args: tuple[Any, ...]
+    _what = "tree"
+
+    def __init__(
+        self,
+        model: UrdfModel,
+        base: str | None = None,
+        labels: Mapping[str, tuple[str, str]] | None = None,
+    ) -> None:
+        base = model.root if base is None else base
+        object.__setattr__(self, "_urdf_args", (model, base, labels))
+        self._init_view(Model(model, base), labels)
+
+    @classmethod
+    def from_urdf(
+        cls,
+        source: str | os.PathLike[str],
+        base: str | None = None,
+        labels: Mapping[str, tuple[str, str]] | None = None,
+    ) -> "KinematicTree":
+        """The tree below ``base`` (default: the URDF root) of the URDF file or XML ``source``.
+
+        ``labels`` maps link names to ``(frame, body)`` label names. Malformed URDF, refused
+        joints (``floating``, ``planar``) and bad arguments raise ``ValueError`` naming them.
+        """
+        return cls(parse_urdf(source), base, labels)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (KinematicTree, self._urdf_args)
+
+    def __repr__(self) -> str:
+        return (
+            f"KinematicTree({self.name!r}, base={self.base!r}, links={len(self.links)}, "
+            f"dof={self.dof})"
+        )
+
+    def parent_link(self, link: str) -> str | None:
+        """The parent link of ``link`` (``None`` for the base)."""
+        return self._model.parent_link(self._link(link))
+
+    def pose_semantics(self, link: str) -> PoseCoordinatesSemantics:
+        """The semantics of :meth:`pose` for ``link`` (without ``base_pose``)."""
+        return self._pose_semantics[self._link(link)]
+
+    def twist_semantics(self, link: str) -> TwistCoordinatesSemantics:
+        """The semantics of :meth:`jacobian` (and its twists) for ``link``."""
+        return self._twist_semantics[self._link(link)]
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def forward_kinematics(self, q: JointValues, base_pose: Pose | None = None) -> dict[str, Pose]:
+        """The pose of every link, ``{link: Pose}`` in :attr:`links` order, in one kernel."""
+        return self._poses(q, self._model.links, base_pose)
+
+    def pose(self, q: JointValues, link: str, base_pose: Pose | None = None) -> Pose:
+        """The pose of ``link`` w.r.t. the base (or ``base_pose``'s reference), computing
+        only the joints on its path."""
+        link = self._link(link)
+        return self._poses(q, (link,), base_pose)[link]
+
+    def jacobian(self, q: JointValues, link: str) -> JointJacobian:
+        """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.
+
+        Columns in :attr:`joint_names` order, zero for joints off the link's path; a mimic
+        joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``:
+        the velocity of the link frame's origin and the link's angular velocity, in the base
+        frame (pinocchio's ``LOCAL_WORLD_ALIGNED``): ``Twist(link|link,base,[base])``.
+        """
+        return self._pose_and_jacobian(q, self._link(link))[1]
+
+    def pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+        """:meth:`pose` and :meth:`jacobian` of ``link`` from one pass."""
+        return self._pose_and_jacobian(q, self._link(link))
+
+    def casadi_function(self, link: str) -> Any:
+        """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T = T_base_link``, 4x4."""
+        return self._casadi_function(self._link(link))
+
+    def chain(self, tip: str, base: str | None = None) -> KinematicChain:
+        """The serial chain from ``base`` (default: the tree's base) to ``tip``.
+
+        It shares the tree's parsed model and labels; its ``q`` holds only the joints of the
+        path (see :class:`KinematicChain`), ``tree_q[..., [tree.joint_names.index(j) for j in
+        chain.joint_names]]``.
+        """
+        base = self.base if base is None else base
+        self._link(base)
+        self._link(tip)
+        model = self._urdf_args[0]
+        _, _, joints = chain_joints(model, base, tip)
+        labels = {link: self._labels[link] for link in (base, *(j.child for j in joints))}
+        return KinematicChain(model, base, tip, labels)
+
+
+jax.tree_util.register_pytree_node(
+    KinematicTree,
+    lambda tree: ((), tree),
+    lambda tree, _: tree,
+)

@@ -1,0 +1,211 @@
+"""What trees and chains share: labels, semantics, and poses and Jacobians from the model."""
+
+from collections.abc import Mapping
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+
+from geosem_jax._operations import compose
+from geosem_jax._relations import Pose
+from geosem_jax._se3 import SE3
+from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
+from geosem_jax.kinematics._kernels import materialize
+from geosem_jax.kinematics._link_labels import resolve_labels
+from geosem_jax.kinematics._model import IDENTITY, Model
+
+__all__ = ["ModelView"]
+
+Components = tuple[Any, ...]
+
+
+class ModelView:
+    """Semantic poses and Jacobians of the links of a :class:`~._model.Model`.
+
+    Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
+    """
+
+    __slots__ = ("_model", "_labels", "_pose_semantics", "_twist_semantics")
+    _model: Model
+    _labels: dict[str, tuple[str, str]]
+    _pose_semantics: dict[str, PoseCoordinatesSemantics]
+    _twist_semantics: dict[str, TwistCoordinatesSemantics]
+    _what = "model"
+
+    def _init_view(self, model: Model, labels: Mapping[str, tuple[str, str]] | None) -> None:
+        set_ = object.__setattr__
+        set_(self, "_model", model)
+        resolved = resolve_labels(model.links, labels, self._what)
+        set_(self, "_labels", resolved)
+        base_frame, base_body = resolved[model.base]
+        set_(
+            self,
+            "_pose_semantics",
+            {
+                link: PoseCoordinatesSemantics(
+                    frame, frame, body, base_frame, base_frame, base_body, base_frame
+                )
+                for link, (frame, body) in resolved.items()
+            },
+        )
+        set_(
+            self,
+            "_twist_semantics",
+            {
+                link: TwistCoordinatesSemantics(frame, body, base_body, base_frame)
+                for link, (frame, body) in resolved.items()
+            },
+        )
+        # The semantics must satisfy the SE3 representation rules (they do by construction).
+        for link in model.links:
+            Pose(self._pose_semantics[link], SE3.identity())
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    # -- description --------------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        """The URDF robot name."""
+        return self._model.urdf.name
+
+    @property
+    def base(self) -> str:
+        """The base link name."""
+        return self._model.base
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The degrees of freedom, the columns of ``q`` (independent joints; see the class)."""
+        return self._model.joint_names
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        """The URDF type (``"revolute"``, ``"continuous"``, ``"prismatic"``) of each dof."""
+        return tuple(kind.name for kind in self._model.joint_kinds)
+
+    @property
+    def dof(self) -> int:
+        """The number of degrees of freedom (independent moving joints)."""
+        return self._model.dof
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower position limits, float64 ``(dof,)`` (``-inf`` for continuous joints)."""
+        return self._model.lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper position limits, float64 ``(dof,)`` (``+inf`` for continuous joints)."""
+        return self._model.upper
+
+    @property
+    def angular(self) -> np.ndarray:
+        """bool ``(dof,)``: the joint value is an angle (``q`` and ``q + 2 pi`` give the same
+        pose), as for revolute and continuous joints."""
+        return _frozen_bool([kind.angular for kind in self._model.joint_kinds])
+
+    @property
+    def wraps(self) -> np.ndarray:
+        """bool ``(dof,)``: an unbounded angle (continuous joint): any value is valid and
+        ``q`` and ``q + 2 pi`` are the same configuration (limits ``±inf``)."""
+        return _frozen_bool([kind.wraps for kind in self._model.joint_kinds])
+
+    @property
+    def mimic(self) -> dict[str, tuple[str, float, float]]:
+        """``{mimic joint: (master, multiplier, offset)}``: ``q_joint = m * q_master + offset``."""
+        return dict(self._model.mimic)
+
+    @property
+    def links(self) -> tuple[str, ...]:
+        """The link names, base first (tree order), fixed-joint links included."""
+        return self._model.links
+
+    @property
+    def labels(self) -> dict[str, tuple[str, str]]:
+        """``{link: (frame label, body label)}`` for every link."""
+        return dict(self._labels)
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def _link(self, link: str | None) -> str:
+        if link is None or link not in self._labels:
+            raise ValueError(
+                f"link {link!r} is not a link of the {self._what} "
+                f"{self._describe()}; links: {list(self._model.links)}"
+            )
+        return link
+
+    def _describe(self) -> str:
+        return f"below {self.base!r}"
+
+    def _base_root(self, base_pose: Pose | None, q: Any) -> tuple[Any, Components | None]:
+        """The semantic check of ``base_pose`` (against the base link's pose semantics) and
+        its components; ``(None, None)`` without a base pose."""
+        if base_pose is None:
+            return None, None
+        if not isinstance(base_pose, Pose):
+            raise TypeError(
+                f"base_pose must be a gs.Pose of the base {self.base!r} w.r.t. a world frame "
+                f"(Pose(({self.base},[{self.base}])|...,(w,[w])|W,[w])), got "
+                f"{type(base_pose).__name__}"
+            )
+        return base_pose, base_pose.coordinates._c
+
+    def _poses(
+        self, q: JointValues, links: tuple[str, ...], base_pose: Pose | None
+    ) -> dict[str, Pose]:
+        base_pose, root = self._base_root(base_pose, q)
+        ops, components, batch, dtype = self._model.prepare(q)
+        if root is not None:
+            batch = tuple(np.broadcast_shapes(batch, base_pose.coordinates.batch_axes))
+        if not ops.is_jax and root is None and len(links) == 1:
+            frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
+        else:
+            frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
+        out = {}
+        for link in links:
+            semantics: Any = self._pose_semantics[link]
+            if base_pose is not None:
+                # The rule is the semantic composition T_w_base @ T_base_link (SemanticError
+                # for a base pose of the wrong frames); the numbers came from the walk above.
+                semantics = compose(base_pose.semantics, semantics)
+            coordinates = SE3._from_components(materialize(ops, frames[link], batch, dtype, q))
+            out[link] = Pose._make(semantics, coordinates)
+        return out
+
+    def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+        ops, components, batch, dtype = self._model.prepare(q)
+        frames = self._model.frames(ops, components, (link,), with_moving=True)
+        columns = self._model.jacobian_columns(frames, link)
+        rows = [
+            materialize(ops, tuple(column[row] for column in columns), batch, dtype, q)
+            for row in range(6)
+        ]
+        if not ops.is_jax:
+            matrix = ops.matrix(rows)
+        elif self.dof == 0:
+            matrix = jnp.zeros((*batch, 6, 0), dtype)
+        else:
+            # Entries stacked on a leading axis, then moved last: XLA:CPU writes each entry in
+            # one contiguous loop and transposes once (2x faster than a minor-axis stack).
+            flat = jnp.stack([entry for row in rows for entry in row], axis=0)
+            matrix = jnp.moveaxis(flat, 0, -1).reshape(*batch, 6, self.dof)
+        pose = Pose._make(
+            self._pose_semantics[link],
+            SE3._from_components(materialize(ops, frames[link], batch, dtype, q)),
+        )
+        return pose, JointJacobian(self._twist_semantics[link], matrix, self._model.joint_names)
+
+    def _casadi_function(self, link: str) -> Any:
+        import casadi
+
+        q = casadi.SX.sym("q", self.dof)
+        matrix = self._poses(q, (link,), None)[link].coordinates.as_matrix()
+        return casadi.Function("fk", [q], [matrix], ["q"], ["T"])
+
+
+def _frozen_bool(values: list[bool]) -> np.ndarray:
+    array = np.array(values, dtype=bool)
+    array.setflags(write=False)
+    return array
