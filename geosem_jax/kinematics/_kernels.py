@@ -125,7 +125,8 @@ def materialize(
     """Turn constant (Python float) components into arrays of the batch shape and dtype."""
     if ops.is_jax:
         return tuple(
-            jnp.full(batch, c, dtype=dtype) if isinstance(c, float) else c for c in components
+            jnp.full(batch, c, dtype=dtype) if isinstance(c, float) else jnp.broadcast_to(c, batch)
+            for c in components
         )
     cls = type(like)
     return tuple(cls(c) if isinstance(c, float) else c for c in components)

@@ -36,6 +36,7 @@ from geosem_jax._so3 import quat_rotate as _quat_rotate
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
 from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
+from geosem_jax.kinematics._vectorized import VectorizedTree
 
 __all__ = ["IDENTITY", "UNROLL_MAX_JOINTS", "Model", "Step", "tree_order"]
 
@@ -206,6 +207,7 @@ class Model:
         self.steps: tuple[Step, ...] = tuple(steps)
         self.step_of: dict[str, int] = {step.link: i for i, step in enumerate(steps)}
         self.n_moving = sum(1 for step in steps if step.kind.moves)
+        self._vectorized: VectorizedTree | None = None
 
     @property
     def dof(self) -> int:
@@ -276,6 +278,8 @@ class Model:
         the Jacobian). Unrolled over the steps, in tree order.
         """
         links = tuple(links)
+        if ops.is_jax and self.n_moving > UNROLL_MAX_JOINTS:
+            return self._frames_vectorized(q, links, root, with_moving)
         needed = self.needed(links)
         if with_moving:
             for link in links:
@@ -300,6 +304,17 @@ class Model:
             poses[index] = pose
             if step.link in wanted or (with_moving and step.kind.moves):
                 out[step.link] = pose
+        return out
+
+    def _frames_vectorized(
+        self, q: tuple[Any, ...], links: tuple[str, ...], root: Components, with_moving: bool
+    ) -> dict[str, Components]:
+        if self._vectorized is None:
+            self._vectorized = VectorizedTree(self.steps)
+        by_step = self._vectorized.frames(q, root)
+        out = {self.steps[i].link: c for i, c in by_step.items()}
+        if self.base in links:
+            out[self.base] = root
         return out
 
     def local(
