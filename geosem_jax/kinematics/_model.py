@@ -75,6 +75,18 @@ def tree_order(model: UrdfModel, base: str) -> tuple[UrdfJoint, ...]:
     return tuple(order)
 
 
+class Columns(tuple[Any, ...]):
+    """The ``dof`` columns ``q[..., i]`` of a JAX joint vector, with the vector itself
+    (``array``) for the vectorised evaluation (unused slices cost nothing in XLA)."""
+
+    array: Any
+
+    def __new__(cls, q: Any, dof: int) -> "Columns":
+        columns = super().__new__(cls, tuple(q[..., i] for i in range(dof)))
+        columns.array = q
+        return columns
+
+
 class Step:
     """One joint of the model (and its child link), folded for evaluation.
 
@@ -251,7 +263,7 @@ class Model:
             )
         if is_concrete(q) and not np.all(np.isfinite(np.asarray(q))):
             raise ValueError(f"q of shape {expected} must be finite, got non-finite values")
-        return ops, tuple(q[..., i] for i in range(self.dof)), q.shape[:-1], q.dtype
+        return ops, Columns(q, self.dof), q.shape[:-1], q.dtype
 
     # -- evaluation ---------------------------------------------------------------------------
     def needed(self, links: Iterable[str]) -> set[int]:
@@ -278,7 +290,7 @@ class Model:
         the Jacobian). Unrolled over the steps, in tree order.
         """
         links = tuple(links)
-        if ops.is_jax and self.n_moving > UNROLL_MAX_JOINTS:
+        if ops.is_jax and self.vectorized:
             return self._frames_vectorized(q, links, root, with_moving)
         needed = self.needed(links)
         if with_moving:
@@ -306,12 +318,26 @@ class Model:
                 out[step.link] = pose
         return out
 
+    @property
+    def vectorized(self) -> bool:
+        """Whether JAX evaluation uses the vectorised kernel (more than
+        :data:`UNROLL_MAX_JOINTS` moving joints)."""
+        return self.n_moving > UNROLL_MAX_JOINTS
+
+    def packed_poses(self, q: tuple[Any, ...], root: Components) -> tuple[Any, dict[str, int]]:
+        """The vectorised kernel's poses of all links but the base as one SE3 batched
+        ``(links, *batch)``, and each link's row (JAX only)."""
+        if self._vectorized is None:
+            self._vectorized = VectorizedTree(self.steps)
+        packed, rows = self._vectorized.packed(cast(Columns, q).array, root)
+        return packed, {self.steps[i].link: k for i, k in rows.items()}
+
     def _frames_vectorized(
         self, q: tuple[Any, ...], links: tuple[str, ...], root: Components, with_moving: bool
     ) -> dict[str, Components]:
         if self._vectorized is None:
             self._vectorized = VectorizedTree(self.steps)
-        by_step = self._vectorized.frames(q, root)
+        by_step = self._vectorized.frames(cast(Columns, q).array, root)
         out = {self.steps[i].link: c for i, c in by_step.items()}
         if self.base in links:
             out[self.base] = root

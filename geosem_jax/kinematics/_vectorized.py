@@ -23,6 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from geosem_jax._backend import computed_once
+from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
 from geosem_jax.kinematics._joints import Components
 from geosem_jax.kinematics._kernels import cos_sin
@@ -64,20 +65,32 @@ class VectorizedTree:
         self.fixed_a = stack("a", fixed)
         self.fixed_t0 = stack("t0", fixed)
 
-    def frames(self, q: tuple[Any, ...], root: Components) -> dict[int, Components]:
-        """``{step: T_root_child}`` for every step (components of shape ``batch``)."""
-        batch_ndim = np.ndim(q[0]) if q else 0
-        dtype = q[0].dtype if q else jnp.float32
+    def frames(self, q: Any, root: Components) -> dict[int, Components]:
+        """``{step: T_root_child}`` for every step (components of shape ``batch``), from the
+        joint vector ``q`` of shape ``(*batch, dof)``."""
+        rows, order = self.stacked(q, root)
+        return {step: tuple(c[k] for c in rows) for k, step in enumerate(order)}
+
+    def packed(self, q: Any, root: Components) -> tuple[SE3, dict[int, int]]:
+        """All the steps' poses as one SE3 batched ``(steps, *batch)`` (written by one kernel)
+        and each step's row in it."""
+        rows, order = self.stacked(q, root)
+        return SE3._from_components(rows), {step: k for k, step in enumerate(order)}
+
+    def stacked(self, q: Any, root: Components) -> tuple[Components, list[int]]:
+        """The 7 components of every step's ``T_root_child``, stacked ``(steps, *batch)``, and
+        the step of each row."""
+        batch_ndim = q.ndim - 1
+        dtype = q.dtype
         m = len(self.moving)
 
         def const(values: np.ndarray) -> Any:
             return jnp.asarray(values.reshape(values.shape + (1,) * batch_ndim), dtype)
 
-        poses: dict[int, Components] = {}
         identity = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         rows: Components = ()
         if m:
-            stacked_q = jnp.stack(q)  # (dof, *batch)
+            stacked_q = jnp.moveaxis(q, -1, 0)  # (dof, *batch)
             v = const(self.multiplier) * stacked_q[self.column] + const(self.offset)
             cos, sin = cos_sin(0.5 * v)
             cos = jnp.where(const(self.angular.astype(np.float64)) > 0.5, cos, 1.0)
@@ -85,38 +98,49 @@ class VectorizedTree:
                 const(self.a[:, k]) * cos + const(self.b[:, k]) * sin for k in range(4)
             )
             translation = tuple(const(self.t0[:, k]) + v * const(self.d[:, k]) for k in range(3))
-            rows = tuple(computed_once(c) for c in rotation + translation)
+            rows = _once(rotation + translation)
             for pointer in self.rounds:
-                extended = tuple(
-                    jnp.concatenate([c, jnp.full((1, *c.shape[1:]), e, c.dtype)])
-                    for c, e in zip(rows, identity, strict=True)
-                )
-                gathered = tuple(c[pointer] for c in extended)
-                rows = tuple(computed_once(c) for c in _compose(gathered, rows))
+                # T[k] <- T[p[k]] @ T[k], the identity appended as row m (the root)
+                extended = jnp.stack(
+                    [
+                        jnp.concatenate([c, jnp.full((1, *c.shape[1:]), e, c.dtype)])
+                        for c, e in zip(rows, identity, strict=True)
+                    ]
+                )[:, pointer]
+                rows = _once(_compose(tuple(extended), rows))
             if not _is_identity(root):
                 rows = _compose(root, rows)
-            for k, step in enumerate(self.moving):
-                poses[step] = tuple(c[k] for c in rows)
-        if self.fixed:
-            if m:
-                extended = tuple(
-                    jnp.concatenate(
-                        [c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))]
-                    )
-                    for c, e in zip(rows, root, strict=True)
+        if not self.fixed:
+            return rows, list(self.moving)
+        if m:
+            with_root = tuple(
+                jnp.concatenate(
+                    [c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))]
                 )
-                anchors = tuple(c[self.fixed_anchor] for c in extended)
-            else:
-                anchors = tuple(_leading_one(e) for e in root)
-            offsets = tuple(const(self.fixed_a[:, k]) for k in range(4)) + tuple(
-                const(self.fixed_t0[:, k]) for k in range(3)
+                for c, e in zip(rows, root, strict=True)
             )
-            fixed_rows = _compose(anchors, offsets)
-            for k, step in enumerate(self.fixed):
-                poses[step] = tuple(
-                    c[k] if np.ndim(c) else c for c in jnp.broadcast_arrays(*fixed_rows)
-                )
-        return poses
+            anchors = tuple(c[self.fixed_anchor] for c in with_root)
+        else:
+            anchors = tuple(_leading_one(e) for e in root)
+        offsets = tuple(const(self.fixed_a[:, k]) for k in range(4)) + tuple(
+            const(self.fixed_t0[:, k]) for k in range(3)
+        )
+        fixed_rows = _compose(anchors, offsets)
+        if not m:
+            shape = jnp.broadcast_shapes(*(np.shape(c) for c in fixed_rows))
+            shape = (len(self.fixed), *jnp.broadcast_shapes(shape[1:], q.shape[:-1]))
+            return tuple(jnp.broadcast_to(c, shape) for c in fixed_rows), list(self.fixed)
+        shape = (len(self.fixed), *rows[0].shape[1:])
+        both = tuple(
+            jnp.concatenate([c, jnp.broadcast_to(f, shape)])
+            for c, f in zip(rows, fixed_rows, strict=True)
+        )
+        return both, [*self.moving, *self.fixed]
+
+
+def _once(components: Components) -> Components:
+    """The 7 ``(joints, *batch)`` components materialised by one kernel (see _kernels)."""
+    return tuple(computed_once(jnp.stack(jnp.broadcast_arrays(*components))))
 
 
 def _leading_one(component: Any) -> Any:

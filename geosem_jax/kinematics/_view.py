@@ -159,19 +159,48 @@ class ModelView:
         ops, components, batch, dtype = self._model.prepare(q)
         if root is not None:
             batch = tuple(np.broadcast_shapes(batch, base_pose.coordinates.batch_axes))
+        if ops.is_jax and self._model.vectorized and len(links) > 1:
+            return self._packed_poses(components, links, base_pose, root, batch, dtype)
         if not ops.is_jax and root is None and len(links) == 1:
             frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
         else:
             frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
         out = {}
         for link in links:
-            semantics: Any = self._pose_semantics[link]
-            if base_pose is not None:
-                # The rule is the semantic composition T_w_base @ T_base_link (SemanticError
-                # for a base pose of the wrong frames); the numbers came from the walk above.
-                semantics = compose(base_pose.semantics, semantics)
+            semantics = self._semantics_wrt(link, base_pose)
             coordinates = SE3._from_components(materialize(ops, frames[link], batch, dtype, q))
             out[link] = Pose._make(semantics, coordinates)
+        return out
+
+    def _semantics_wrt(self, link: str, base_pose: Pose | None) -> Any:
+        semantics: Any = self._pose_semantics[link]
+        if base_pose is not None:
+            # The rule is the semantic composition T_w_base @ T_base_link (SemanticError for
+            # a base pose of the wrong frames); the numbers are computed by the kernels.
+            semantics = compose(base_pose.semantics, semantics)
+        return semantics
+
+    def _packed_poses(
+        self,
+        q: Any,
+        links: tuple[str, ...],
+        base_pose: Pose | None,
+        root: Components | None,
+        batch: tuple[int, ...],
+        dtype: Any,
+    ) -> dict[str, Pose]:
+        """The poses of ``links`` from the vectorised kernel: one packed array, sliced."""
+        from geosem_jax._backend import JAX
+
+        packed, rows = self._model.packed_poses(q, IDENTITY if root is None else root)
+        out = {}
+        for link in links:
+            if link == self._model.base:
+                components = materialize(JAX, IDENTITY if root is None else root, batch, dtype, q)
+                coordinates = SE3._from_components(components)
+            else:
+                coordinates = packed[rows[link]]
+            out[link] = Pose._make(self._semantics_wrt(link, base_pose), coordinates)
         return out
 
     def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
