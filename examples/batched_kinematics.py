@@ -68,6 +68,17 @@ def main() -> None:
     print(f"Jacobian {jacobian.semantics}, shape {jacobian.matrix.shape}")
     print(f"J @ [0.1]*6:  {jacobian.twist(jnp.full(chain.dof, 0.1))}")
 
+    # The same robot as a tree (every link, one joint vector) on a mobile base: the base pose
+    # w.r.t. a world frame {w} of body W, one per configuration, composed by its semantics.
+    tree = gs.KinematicTree.from_urdf(
+        _scene.spray_robot_urdf_path(), labels=_scene.SPRAY_ROBOT_LABELS
+    )
+    world = gs.PoseCoordinatesSemantics("b", "b", "B", "w", "w", "W", "w")
+    offsets = jnp.stack([jnp.linspace(0.0, 1.0, args.n), jnp.zeros(args.n), jnp.zeros(args.n)], -1)
+    base_pose = gs.Pose(world, gs.SE3.from_rpy(0.0, 0.0, 0.0, offsets.astype(q.dtype)))
+    links = jax.jit(tree.forward_kinematics)(q, base_pose)
+    print(f"\ntree: {len(links)} links; on a moving base: {links['ee_link'].semantics}")
+
 
 if __name__ == "__main__":
     main()
