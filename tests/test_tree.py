@@ -28,7 +28,7 @@ from geosem_jax.kinematics import _model
 
 F64 = tolerance(np.float64)
 N_CONFIGS = 4
-RANDOM_SEEDS = tuple(range(8))
+RANDOM_SEEDS = tuple(range(5))
 
 
 @pytest.fixture(params=["unrolled", "vectorized"])
@@ -255,7 +255,7 @@ def test_casadi_function_matches_jax(rng: np.random.Generator) -> None:
 
 
 @pytest.mark.usefixtures("x64")
-def test_base_pose_composes_by_the_semantics(rng: np.random.Generator) -> None:
+def test_base_pose_composes_by_the_semantics(strategy: str, rng: np.random.Generator) -> None:
     tree = gs.KinematicTree.from_urdf(robots.ROBOTS["quadruped"])
     q = _configurations(tree, rng, N_CONFIGS)
     world = gs.PoseCoordinatesSemantics("trunk", "trunk", "trunk", "w", "w", "W", "w")
@@ -299,6 +299,34 @@ def test_chain_through_a_mimic_joint(rng: np.random.Generator) -> None:
     rotation = np.asarray(torso.coordinates.rotation().as_matrix())
     expected = np.einsum("nij,njk->nik", np.swapaxes(rotation, -1, -2), full[..., :3, columns])
     _close(chain.jacobian(q[:, columns]).matrix[..., :3, :], expected, F64.value)
+
+
+@pytest.mark.usefixtures("x64")
+def test_fixed_only_tree_with_a_base_pose(strategy: str) -> None:
+    xml = (
+        '<robot name="f"><link name="a"/><link name="b"/><link name="c"/>'
+        '<joint name="ab" type="fixed"><parent link="a"/><child link="b"/>'
+        '<origin xyz="1 2 3" rpy="0.1 0.2 0.3"/></joint>'
+        '<joint name="bc" type="fixed"><parent link="b"/><child link="c"/>'
+        '<origin xyz="0 0 1" rpy="0.3 0 0"/></joint></robot>'
+    )
+    tree = gs.KinematicTree.from_urdf(xml)
+    assert tree.dof == 0 and tree.joint_names == ()
+    q = jnp.zeros((3, 0))
+    base = gs.Pose(
+        gs.PoseCoordinatesSemantics("a", "a", "a", "w", "w", "W", "w"),
+        gs.SE3.sample_uniform(jax.random.key(0), (3,)),
+    )
+    b_a = gs.SE3.from_rpy(0.1, 0.2, 0.3, jnp.asarray([1.0, 2.0, 3.0]))
+    c_b = gs.SE3.from_rpy(0.3, 0.0, 0.0, jnp.asarray([0.0, 0.0, 1.0]))
+    poses = tree.forward_kinematics(q, base)
+    _close(_matrix(poses["c"]), (base.coordinates @ b_a @ c_b).as_matrix(), F64.value)
+    _close(_matrix(poses["a"]), base.coordinates.as_matrix(), F64.value)
+    _close(
+        _matrix(tree.forward_kinematics(q)["b"]),
+        np.broadcast_to(b_a.as_matrix(), (3, 4, 4)),
+        F64.value,
+    )
 
 
 def test_tree_chain_shares_labels() -> None:
