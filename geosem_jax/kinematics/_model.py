@@ -28,13 +28,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import Backend, backend_for, is_concrete
+from geosem_jax._backend import JAX, Backend, backend_for, computed_once, is_concrete
 from geosem_jax._numerics import sum_of_products as _sp
+from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
 from geosem_jax._so3 import _quat_zyx
 from geosem_jax._so3 import quat_rotate as _quat_rotate
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
-from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
+from geosem_jax.kinematics._kernels import (
+    STACKED_ANCHORS_MAX_BATCH,
+    computed_once_all,
+    cos_sin,
+    materialize,
+)
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
 from geosem_jax.kinematics._vectorized import VectorizedTree
 
@@ -343,6 +349,30 @@ class Model:
             out[self.base] = root
         return out
 
+    def all_poses(
+        self, q: tuple[Any, ...], root: Components, batch: tuple[int, ...], dtype: Any
+    ) -> dict[str, SE3]:
+        """The SE3 of every link but the base w.r.t. the frame of ``root`` (JAX, unrolled).
+
+        Each link's packed SE3 array is written once, by one kernel, and is also what the
+        poses of its children read (a moving joint's child is their anchor): one kernel per
+        link, instead of the output plus a materialised running transform.
+        """
+        half_angles = self._half_angles(JAX, q, set(range(len(self.steps))))
+        anchors: dict[int, Components] = {}
+        out: dict[str, SE3] = {}
+        for index, step in enumerate(self.steps):
+            anchor = root if step.anchor < 0 else anchors[step.anchor]
+            pose = _compose(anchor, self.local(JAX, q, index, half_angles))
+            se3 = SE3._from_components(materialize(JAX, pose, batch, dtype, q))
+            if step.kind.moves:
+                # One division per entry keeps XLA from recomputing the pose in every
+                # child (see _backend.computed_once); the children read its components.
+                se3 = jax.tree.map(computed_once, se3)
+                anchors[index] = se3._c
+            out[step.link] = se3
+        return out
+
     def local(
         self, ops: Backend, q: tuple[Any, ...], index: int, half_angles: Mapping[int, Any]
     ) -> Components:
@@ -372,7 +402,22 @@ class Model:
         ]
         if not indices:
             return {}
-        halves = jnp.stack(jnp.broadcast_arrays(*[0.5 * self.steps[i].value(q) for i in indices]))
+        steps = [self.steps[i] for i in indices]
+        if isinstance(q, Columns):
+            # v / 2 of all of them from the joint vector at once: one gather, not one op each
+            picked = jnp.moveaxis(q.array[..., np.array([s.column for s in steps])], -1, 0)
+            scale = np.array([0.5 * s.multiplier for s in steps])
+            shift = np.array([0.5 * s.offset for s in steps])
+            if np.all(scale == 0.5) and np.all(shift == 0.0):
+                halves = 0.5 * picked
+            else:
+                shape = (len(steps),) + (1,) * (picked.ndim - 1)
+                dtype = picked.dtype
+                halves = jnp.asarray(scale.reshape(shape), dtype) * picked + jnp.asarray(
+                    shift.reshape(shape), dtype
+                )
+        else:
+            halves = jnp.stack(jnp.broadcast_arrays(*[0.5 * s.value(q) for s in steps]))
         cos, sin = computed_once_all(cos_sin(halves))
         return {i: (cos[k], sin[k]) for k, i in enumerate(indices)}
 

@@ -19,6 +19,7 @@ the number of joints.
 
 from typing import Any
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -75,7 +76,10 @@ class VectorizedTree:
         """All the steps' poses as one SE3 batched ``(steps, *batch)`` (written by one kernel)
         and each step's row in it."""
         rows, order = self.stacked(q, root)
-        return SE3._from_components(rows), {step: k for k, step in enumerate(order)}
+        # Materialised once (a division, see _backend.computed_once): else XLA fuses the
+        # packing into each link's slice of it, one large kernel per link to compile.
+        packed = jax.tree.map(computed_once, SE3._from_components(rows))
+        return packed, {step: k for k, step in enumerate(order)}
 
     def stacked(self, q: Any, root: Components) -> tuple[Components, list[int]]:
         """The 7 components of every step's ``T_root_child``, stacked ``(steps, *batch)``, and
@@ -114,9 +118,7 @@ class VectorizedTree:
             return rows, list(self.moving)
         if m:
             with_root = tuple(
-                jnp.concatenate(
-                    [c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))]
-                )
+                jnp.concatenate([c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))])
                 for c, e in zip(rows, root, strict=True)
             )
             anchors = tuple(c[self.fixed_anchor] for c in with_root)
