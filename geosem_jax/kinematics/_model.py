@@ -28,19 +28,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import JAX, Backend, backend_for, computed_once, is_concrete
+from geosem_jax._backend import Backend, backend_for, is_concrete
 from geosem_jax._numerics import sum_of_products as _sp
-from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
 from geosem_jax._so3 import _quat_zyx
 from geosem_jax._so3 import quat_rotate as _quat_rotate
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
-from geosem_jax.kinematics._kernels import (
-    STACKED_ANCHORS_MAX_BATCH,
-    computed_once_all,
-    cos_sin,
-    materialize,
-)
+from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
 from geosem_jax.kinematics._vectorized import VectorizedTree
 
@@ -347,30 +341,6 @@ class Model:
         out = {self.steps[i].link: c for i, c in by_step.items()}
         if self.base in links:
             out[self.base] = root
-        return out
-
-    def all_poses(
-        self, q: tuple[Any, ...], root: Components, batch: tuple[int, ...], dtype: Any
-    ) -> dict[str, SE3]:
-        """The SE3 of every link but the base w.r.t. the frame of ``root`` (JAX, unrolled).
-
-        Each link's packed SE3 array is written once, by one kernel, and is also what the
-        poses of its children read (a moving joint's child is their anchor): one kernel per
-        link, instead of the output plus a materialised running transform.
-        """
-        half_angles = self._half_angles(JAX, q, set(range(len(self.steps))))
-        anchors: dict[int, Components] = {}
-        out: dict[str, SE3] = {}
-        for index, step in enumerate(self.steps):
-            anchor = root if step.anchor < 0 else anchors[step.anchor]
-            pose = _compose(anchor, self.local(JAX, q, index, half_angles))
-            se3 = SE3._from_components(materialize(JAX, pose, batch, dtype, q))
-            if step.kind.moves:
-                # One division per entry keeps XLA from recomputing the pose in every
-                # child (see _backend.computed_once); the children read its components.
-                se3 = jax.tree.map(computed_once, se3)
-                anchors[index] = se3._c
-            out[step.link] = se3
         return out
 
     def local(

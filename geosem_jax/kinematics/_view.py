@@ -161,8 +161,6 @@ class ModelView:
             batch = tuple(np.broadcast_shapes(batch, base_pose.coordinates.batch_axes))
         if ops.is_jax and self._model.vectorized and len(links) > 1:
             return self._packed_poses(components, links, base_pose, root, batch, dtype)
-        if ops.is_jax and len(links) == len(self._model.links):
-            return self._all_poses(components, base_pose, root, batch, dtype)
         if not ops.is_jax and root is None and len(links) == 1:
             frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
         else:
@@ -204,27 +202,6 @@ class ModelView:
                 coordinates = packed[rows[link]]
             out[link] = Pose._make(self._semantics_wrt(link, base_pose), coordinates)
         return out
-
-    def _all_poses(
-        self,
-        q: Any,
-        base_pose: Pose | None,
-        root: Components | None,
-        batch: tuple[int, ...],
-        dtype: Any,
-    ) -> dict[str, Pose]:
-        """Every link's pose from the unrolled kernel, one kernel per link."""
-        from geosem_jax._backend import JAX
-
-        root = IDENTITY if root is None else root
-        coordinates = self._model.all_poses(q, root, batch, dtype)
-        coordinates[self._model.base] = SE3._from_components(
-            materialize(JAX, root, batch, dtype, q)
-        )
-        return {
-            link: Pose._make(self._semantics_wrt(link, base_pose), coordinates[link])
-            for link in self._model.links
-        }
 
     def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
         ops, components, batch, dtype = self._model.prepare(q)
