@@ -82,16 +82,16 @@ def _jaxlie_fk(all_links: bool) -> Any:
         i = 0
         for joint, origin in zip(joints, origins, strict=True):
             pose = origin if pose is None else pose @ origin
-            if joint.type in ("revolute", "continuous"):
+            if joint.kind.moves and joint.kind.angular:
                 axis = tuple(float(a) for a in joint.axis)
                 if axis in aligned:
                     rotation = aligned[axis](q[i])
                 else:
                     rotation = jaxlie.SO3.exp(jnp.asarray(axis, q.dtype) * q[i])
                 pose = pose @ jaxlie.SE3.from_rotation(rotation)
-            elif joint.type == "prismatic":
+            elif joint.kind.moves:
                 pose = pose @ jaxlie.SE3.from_translation(jnp.asarray(joint.axis, q.dtype) * q[i])
-            i += 0 if joint.type == "fixed" else 1
+            i += 1 if joint.kind.moves else 0
             poses.append(pose.wxyz_xyz)
         return jnp.stack(poses) if all_links else pose.wxyz_xyz
 
@@ -347,8 +347,8 @@ def _tree_rows(op: str, config: Config) -> list[Row]:
 
 def _compile_rows(config: Config) -> list[Row]:
     """Compile time of full-tree FK and a leaf Jacobian of generated trees, beside a jit
-    that only returns as many slices of one array as the tree has links (XLA:CPU's floor
-    for that many outputs)."""
+    that only returns one scaled slice of an input per link (XLA:CPU's cost of that many
+    ``(N, 8)`` outputs)."""
     import geosem_jax as gs
 
     rows: list[Row] = []
@@ -361,14 +361,15 @@ def _compile_rows(config: Config) -> list[Row]:
         leaf = tree.links[-1]
         n_links = len(tree.links)
 
-        def outputs_only(q: jax.Array, n_links: int = n_links) -> list[jax.Array]:
-            packed = jnp.broadcast_to(q[..., :1], (n_links, *q.shape[:-1], 8)) * 2.0
-            return [packed[k] for k in range(n_links)]
+        def outputs_only(packed: jax.Array) -> list[jax.Array]:
+            return [packed[k] * 2.0 for k in range(packed.shape[0])]
+
+        packed_input = jax.device_put(jnp.ones((n_links, n, 8), config.dtype))
 
         cases = [
             Case("geosem_fk", tree.forward_kinematics, (q,)),
             Case("geosem_jacobian", lambda q, tree=tree, leaf=leaf: tree.jacobian(q, leaf), (q,)),
-            Case("xla_outputs_only", outputs_only, (q,)),
+            Case("xla_outputs_only", outputs_only, (packed_input,)),
         ]
         config.log(
             f"  {TREE_GROUP}.tree_compile joints={joints}: {', '.join(c.impl for c in cases)}"

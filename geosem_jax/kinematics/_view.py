@@ -3,7 +3,11 @@
 from collections.abc import Mapping
 from typing import Any
 
+import functools
+
+import jax
 import jax.numpy as jnp
+from jax import lax
 import numpy as np
 
 from geosem_jax._operations import compose
@@ -199,7 +203,11 @@ class ModelView:
                 components = materialize(JAX, IDENTITY if root is None else root, batch, dtype, q)
                 coordinates = SE3._from_components(components)
             else:
-                coordinates = packed[rows[link]]
+                # A static slice of each leaf (indexing may lower to a gather per link, which
+                # XLA:CPU compiles ~20x slower).
+                coordinates = jax.tree.map(
+                    functools.partial(lax.index_in_dim, index=rows[link], keepdims=False), packed
+                )
             out[link] = Pose._make(self._semantics_wrt(link, base_pose), coordinates)
         return out
 
