@@ -1,14 +1,13 @@
 """What trees and chains share: labels, semantics, and poses and Jacobians from the model."""
 
+import functools
 from collections.abc import Mapping
 from typing import Any
 
-import functools
-
 import jax
 import jax.numpy as jnp
-from jax import lax
 import numpy as np
+from jax import lax
 
 from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
