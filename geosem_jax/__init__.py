@@ -16,6 +16,10 @@ from geosem_jax._errors import get_checks as get_checks
 from geosem_jax._errors import print_checks as print_checks
 from geosem_jax._errors import set_checks as set_checks
 from geosem_jax._format import format_kdl as format_kdl
+from geosem_jax._frame_graph import FrameGraph as FrameGraph
+from geosem_jax._frame_graph import FrameLookupError as FrameLookupError
+from geosem_jax._interpolation import PoseTrajectory as PoseTrajectory
+from geosem_jax._interpolation import interpolate as interpolate
 from geosem_jax._operations import Verdict as Verdict
 from geosem_jax._operations import check as check
 from geosem_jax._operations import compose as compose

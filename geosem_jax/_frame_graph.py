@@ -1,0 +1,505 @@
+"""A frame graph: a semantic tf tree whose lookups are resolved while JAX traces.
+
+A :class:`FrameGraph` holds Poses (and :class:`PoseTrajectory` time series) as edges between
+frames, the ``(point, orientation_frame, body)`` ends of each Pose. Its structure (frames,
+edges, semantics) is static pytree metadata and its coordinates are the leaves, so a lookup
+finds its path in Python while JAX traces and composes the edges with ``gs.compose`` and
+``gs.inverse``: the semantics of the result are inferred and checked by the library's rules,
+and the compiled program is the hand-written chain of ``@`` and ``inverse()``.
+
+The graph is a forest (undirected: an edge may be stored in either direction), so every
+lookup between connected frames has exactly one answer.
+"""
+
+import difflib
+from collections.abc import Iterable, Iterator, Sequence
+from typing import Any, cast
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from geosem_jax._errors import SemanticError
+from geosem_jax._interpolation import PoseTrajectory
+from geosem_jax._operations import compose, inverse
+from geosem_jax._relations import (
+    AngularVelocity,
+    Force,
+    LinearVelocity,
+    Pose,
+    Position,
+    Relation,
+    Torque,
+    Twist,
+    Wrench,
+)
+from geosem_jax._se3 import SE3
+from geosem_jax._semantics import PoseCoordinatesSemantics
+
+__all__ = ["Frame", "FrameGraph", "FrameLookupError"]
+
+Frame = tuple[str, str, str]
+"""A frame of the graph: ``(point, orientation_frame, body)``."""
+
+Edge = Pose | PoseTrajectory
+
+_VECTOR_RELATIONS = (Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench)
+_LISTED = 12  # frames listed per connected component in an error message
+
+
+class FrameLookupError(SemanticError):
+    """A lookup names a frame the graph does not hold, or two frames it does not connect."""
+
+
+def format_frame(frame: Frame) -> str:
+    """``(a,[a])|A`` as the paper prints the frame of a Pose."""
+    point, orientation_frame, body = frame
+    return f"({point},[{orientation_frame}])|{body}"
+
+
+def _child(semantics: Any) -> Frame:
+    return (semantics.point, semantics.orientation_frame, semantics.body)
+
+
+def _parent(semantics: Any) -> Frame:
+    return (semantics.ref_point, semantics.ref_orientation_frame, semantics.ref_body)
+
+
+def _listing(frames: Sequence[Frame]) -> str:
+    shown = ", ".join(format_frame(f) for f in frames[:_LISTED])
+    more = len(frames) - _LISTED
+    return shown + (f" and {more} more" if more > 0 else "")
+
+
+class _Structure:
+    """The static part of a graph: the semantics and kind of every edge, in insertion order.
+
+    Frozen and hashable (hash computed once): it is the graph's pytree aux data, compared on
+    every jit cache lookup. Adjacency, components and paths are derived from it and cached.
+    """
+
+    __slots__ = ("_key", "_hash", "_frames", "_adjacency", "_component", "_paths", "_by_name")
+
+    def __init__(self, key: tuple[tuple[PoseCoordinatesSemantics, bool], ...]) -> None:
+        self._key = key
+        self._hash = hash(key)
+        frames: dict[Frame, None] = {}
+        adjacency: dict[Frame, list[tuple[Frame, int]]] = {}
+        for index, (semantics, _) in enumerate(key):
+            child, parent = _child(semantics), _parent(semantics)
+            for frame in (parent, child):
+                frames.setdefault(frame, None)
+                adjacency.setdefault(frame, [])
+            adjacency[child].append((parent, index))
+            adjacency[parent].append((child, index))
+        self._frames = tuple(frames)
+        self._adjacency = adjacency
+        component: dict[Frame, int] = {}
+        for root in self._frames:
+            if root in component:
+                continue
+            label = len(set(component.values()))
+            stack = [root]
+            component[root] = label
+            while stack:
+                for neighbour, _ in adjacency[stack.pop()]:
+                    if neighbour not in component:
+                        component[neighbour] = label
+                        stack.append(neighbour)
+        self._component = component
+        by_name: dict[str, list[Frame]] = {}
+        for frame in self._frames:
+            by_name.setdefault(frame[0], []).append(frame)
+        self._by_name = by_name
+        self._paths: dict[tuple[Frame, Frame], tuple[tuple[Frame, int], ...]] = {}
+
+    def __eq__(self, other: object) -> bool:
+        return self is other or (
+            isinstance(other, _Structure) and self._hash == other._hash and self._key == other._key
+        )
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    @property
+    def key(self) -> tuple[tuple[PoseCoordinatesSemantics, bool], ...]:
+        return self._key
+
+    @property
+    def frames(self) -> tuple[Frame, ...]:
+        return self._frames
+
+    def neighbours(self, frame: Frame) -> list[tuple[Frame, int]]:
+        return self._adjacency[frame]
+
+    def connected(self, a: Frame, b: Frame) -> bool:
+        return (
+            a in self._component
+            and b in self._component
+            and (self._component[a] == self._component[b])
+        )
+
+    def component_of(self, frame: Frame) -> list[Frame]:
+        label = self._component[frame]
+        return [f for f in self._frames if self._component[f] == label]
+
+    def resolve(self, name: Any, role: str) -> Frame:
+        """The frame named by a point name (unique in the graph) or a full triple."""
+        if isinstance(name, str):
+            matches = self._by_name.get(name, [])
+            if len(matches) == 1:
+                return matches[0]
+            if matches:
+                raise FrameLookupError(
+                    f"Lookup of frame {name!r} ({role}) in the frame graph",
+                    [
+                        f"{name!r} names {len(matches)} frames: {_listing(matches)}; pass the "
+                        "(point, orientation_frame, body) triple of the one meant"
+                    ],
+                )
+            close = difflib.get_close_matches(name, list(self._by_name), n=3, cutoff=0.5)
+            hint = [format_frame(f) for c in close for f in self._by_name[c]]
+            raise FrameLookupError(
+                f"Lookup of frame {name!r} ({role}) in the frame graph",
+                [_unknown(repr(name), hint, self._frames)],
+            )
+        if (
+            isinstance(name, tuple)
+            and len(name) == 3
+            and all(isinstance(part, str) for part in name)
+        ):
+            frame = cast(Frame, name)
+            if frame in self._adjacency:
+                return frame
+            text = format_frame(frame)
+            known = {format_frame(f): f for f in self._frames}
+            close = difflib.get_close_matches(text, list(known), n=3, cutoff=0.5)
+            raise FrameLookupError(
+                f"Lookup of frame {text} ({role}) in the frame graph",
+                [_unknown(text, close, self._frames)],
+            )
+        raise TypeError(
+            f"a frame is named by its point name (str) or its (point, orientation_frame, body) "
+            f"triple of str, got {name!r} ({role})"
+        )
+
+    def path(self, start: Frame, end: Frame) -> tuple[tuple[Frame, int], ...]:
+        """The frames after ``start`` on the unique path to ``end``, each with the edge index
+        that reaches it. Raises :class:`FrameLookupError` if they are not connected."""
+        cached = self._paths.get((start, end))
+        if cached is not None:
+            return cached
+        if not self.connected(start, end):
+            raise FrameLookupError(
+                f"Lookup of the pose of {format_frame(end)} w.r.t. {format_frame(start)} in "
+                "the frame graph",
+                [
+                    f"{format_frame(end)} and {format_frame(start)} are not connected: "
+                    f"{format_frame(end)} is connected to [{_listing(self.component_of(end))}] "
+                    f"and {format_frame(start)} to [{_listing(self.component_of(start))}]"
+                ],
+            )
+        came_from: dict[Frame, tuple[Frame, int] | None] = {start: None}
+        queue = [start]
+        for frame in queue:
+            if frame == end:
+                break
+            for neighbour, index in self._adjacency[frame]:
+                if neighbour not in came_from:
+                    came_from[neighbour] = (frame, index)
+                    queue.append(neighbour)
+        steps: list[tuple[Frame, int]] = []
+        frame = end
+        while frame != start:
+            previous = came_from[frame]
+            assert previous is not None
+            steps.append((frame, previous[1]))
+            frame = previous[0]
+        path = tuple(reversed(steps))
+        self._paths[(start, end)] = path
+        return path
+
+
+def _unknown(text: str, close: Sequence[str], frames: Sequence[Frame]) -> str:
+    if close:
+        return f"{text} names no frame of the graph; the closest known: {', '.join(close)}"
+    return f"{text} names no frame of the graph; the known frames: [{_listing(list(frames))}]"
+
+
+class FrameGraph:
+    """A forest of frames joined by Poses: ``FrameGraph(relations=())``.
+
+    ``relations`` are :class:`Pose` and :class:`PoseTrajectory` edges, added in order
+    (:meth:`add`). The graph is immutable; :meth:`add` and :meth:`add_robot` return new graphs.
+    As a pytree its leaves are the edges' coordinates (and sample times) and its static aux
+    data the edges' semantics, so ``jax.jit`` traces a lookup once per graph structure.
+
+    Lookups (``T_wrt_of = graph.pose(of, wrt).coordinates``, ``p_wrt = T_wrt_of @ p_of``)::
+
+        graph = gs.FrameGraph([camera_on_wrist, wrist_on_base, object_in_camera])
+        graph.pose("object", "base")     # gs.compose of the three edges, checked
+    """
+
+    __slots__ = ("_structure", "_edges")
+    _structure: _Structure
+    _edges: tuple[Edge, ...]
+
+    def __init__(self, relations: Iterable[Edge] = ()) -> None:
+        graph = _EMPTY
+        for relation in relations:
+            graph = graph.add(relation)
+        object.__setattr__(self, "_structure", graph._structure)
+        object.__setattr__(self, "_edges", graph._edges)
+
+    @classmethod
+    def _make(cls, structure: _Structure, edges: tuple[Any, ...]) -> "FrameGraph":
+        obj = object.__new__(cls)
+        object.__setattr__(obj, "_structure", structure)
+        object.__setattr__(obj, "_edges", tuple(edges))
+        return obj
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("FrameGraph is immutable")
+
+    # -- building -----------------------------------------------------------------------------
+    def add(self, relation: Edge) -> "FrameGraph":
+        """A new graph with the edge ``relation``: a Pose or a :class:`PoseTrajectory`.
+
+        The edge joins the Pose's frame ``(point, orientation_frame, body)`` to its reference
+        frame. An edge between two frames the graph already connects (a loop) raises
+        :class:`SemanticError` naming the existing path: every lookup has one answer.
+        """
+        if not isinstance(relation, (Pose, PoseTrajectory)):
+            raise TypeError(
+                "a FrameGraph edge is a gs.Pose or a gs.PoseTrajectory, got "
+                f"{type(relation).__name__}"
+            )
+        semantics = cast(PoseCoordinatesSemantics, relation.semantics)
+        child, parent = _child(semantics), _parent(semantics)
+        subject = f"Adding {semantics} to the frame graph"
+        if child == parent:
+            raise SemanticError(
+                subject, [f"The frame and the reference frame are both {format_frame(child)}"]
+            )
+        if self._structure.connected(child, parent):
+            path = [parent, *(frame for frame, _ in self._structure.path(parent, child))]
+            via = [
+                str(self._structure.key[index][0])
+                for _, index in self._structure.path(parent, child)
+            ]
+            raise SemanticError(
+                subject,
+                [
+                    f"{format_frame(child)} and {format_frame(parent)} are already connected "
+                    f"by the path {' -> '.join(format_frame(f) for f in path)} (edges "
+                    f"{', '.join(via)}); a frame graph is a forest, so that every lookup has "
+                    "exactly one answer"
+                ],
+            )
+        structure = _Structure(
+            (*self._structure.key, (semantics, isinstance(relation, PoseTrajectory)))
+        )
+        return FrameGraph._make(structure, (*self._edges, relation))
+
+    def add_robot(
+        self, tree: Any, q: Any, base_pose: Pose | None = None, prefix: str = ""
+    ) -> "FrameGraph":
+        """A new graph with an edge per link of ``tree`` at joint values ``q`` (batched).
+
+        ``tree`` is a ``gs.KinematicTree`` or ``gs.KinematicChain``: each link's edge is its
+        ``tree.forward_kinematics(q)`` pose ``Pose((link,[link])|link,(base,[base])|base,
+        [base])`` (one fused kernel; a lookup between two links composes two edges, a lookup
+        of a link w.r.t. the base is forward kinematics exactly). ``prefix`` is prepended to
+        every frame and body label (two robots of one URDF in one scene). ``base_pose``, a
+        Pose of the robot's base w.r.t. a scene frame (``Pose((base,[base])|base,
+        (w,[w])|W,[w])``), is added as the edge from the base to the scene.
+        """
+        if not isinstance(prefix, str):
+            raise TypeError(f"prefix must be a str, got {type(prefix).__name__}")
+        poses = tree.forward_kinematics(q)
+        graph = self
+        base: Frame | None = None
+        for pose in poses.values():
+            if prefix:
+                labels = [prefix + label for label in pose.semantics.labels]
+                pose = Pose(PoseCoordinatesSemantics(*labels), pose.coordinates)
+            semantics = cast(PoseCoordinatesSemantics, pose.semantics)
+            base = _parent(semantics)
+            if _child(semantics) != base:  # the base link's own pose is the identity
+                graph = graph.add(pose)
+        if base_pose is not None:
+            if not isinstance(base_pose, Pose):
+                raise TypeError(f"base_pose must be a gs.Pose, got {type(base_pose).__name__}")
+            if base is not None and _child(cast(PoseCoordinatesSemantics, base_pose.semantics)) != (
+                base
+            ):
+                raise SemanticError(
+                    f"Adding the base pose {base_pose.semantics} of the robot to the frame graph",
+                    [
+                        f"The point, orientation frame and body of {base_pose.semantics} have "
+                        f"to be the robot's base frame {format_frame(base)}"
+                    ],
+                )
+            graph = graph.add(base_pose)
+        return graph
+
+    # -- description --------------------------------------------------------------------------
+    @property
+    def frames(self) -> tuple[Frame, ...]:
+        """Every frame ``(point, orientation_frame, body)``, in the order they were added."""
+        return self._structure.frames
+
+    @property
+    def edges(self) -> tuple[Edge, ...]:
+        """The stored edges (Poses and PoseTrajectories), in the order they were added."""
+        return self._edges
+
+    def __len__(self) -> int:
+        return len(self._edges)
+
+    def __contains__(self, frame: object) -> bool:
+        try:
+            self._structure.resolve(frame, "frame")
+        except (FrameLookupError, TypeError):
+            return False
+        return True
+
+    # -- lookups ------------------------------------------------------------------------------
+    def pose(self, of: Any, wrt: Any, time: Any = None) -> Any:
+        """The Pose of frame ``of`` w.r.t. frame ``wrt``, composed along the unique path.
+
+        ``of`` and ``wrt`` are point names (when unique in the graph) or ``(point,
+        orientation_frame, body)`` triples. The result is ``Pose((of)|O,(wrt)|W,[wrt])``
+        with coordinates ``T_wrt_of``, the left-to-right product of the edges from ``wrt``
+        to ``of`` (each used as stored or through ``gs.inverse``), every step checked by
+        ``gs.compose``. ``pose(x, x)`` is the identity with ``x``'s semantics.
+
+        Without ``time`` the path must hold only static edges. With ``time`` (a scalar or an
+        array of shape ``(*time,)``) every :class:`PoseTrajectory` on the path is interpolated
+        at it (:meth:`PoseTrajectory.at`) and the result is ``(pose, valid)``: ``valid``
+        (shape ``(*time,)``) is false where ``time`` lies outside an edge's span. Unknown or
+        disconnected frames raise :class:`FrameLookupError` while tracing.
+        """
+        start = self._structure.resolve(wrt, "wrt")
+        end = self._structure.resolve(of, "of")
+        path = self._structure.path(start, end) if start != end else ()
+        valid: Any = None if time is None else jnp.ones(jnp.shape(time), bool)
+        result: Any = None
+        for nxt, index in path:
+            edge = self._edges[index]
+            if isinstance(edge, PoseTrajectory):
+                if time is None:
+                    raise ValueError(
+                        f"the lookup of {format_frame(end)} w.r.t. {format_frame(start)} "
+                        f"passes the time series {edge.semantics}: pass time="
+                    )
+                edge, inside = edge.at(time)
+                valid = valid & inside
+            # The edge as Pose(nxt w.r.t. the frame before it): stored that way, or inverted.
+            step = edge if _child(edge.semantics) == nxt else inverse(edge)
+            result = step if result is None else compose(result, step)
+        if result is None:
+            result = self._identity(start, time)
+        return result if time is None else (result, valid)
+
+    def _identity(self, frame: Frame, time: Any) -> Pose:
+        point, orientation_frame, body = frame
+        semantics = PoseCoordinatesSemantics(
+            point, orientation_frame, body, point, orientation_frame, body, orientation_frame
+        )
+        dtype = self._dtype()
+        batch = () if time is None else tuple(jnp.shape(time))
+        return Pose(semantics, SE3.identity(batch, dtype))
+
+    def _dtype(self) -> Any:
+        for edge in self._edges:
+            pose = edge.pose if isinstance(edge, PoseTrajectory) else edge
+            return pose.coordinates.dtype
+        return None
+
+    def express(self, relation: Relation, frame: Any, time: Any = None) -> Any:
+        """``relation`` (a vector relation) re-expressed in the orientation of ``frame``.
+
+        ``relation.change_coordinate_frame(graph.pose(c, frame).orientation())`` where ``c``
+        is the graph frame whose orientation frame is ``relation``'s coordinate frame — so the
+        rule of ``change_coordinate_frame`` checks it. Position, LinearVelocity,
+        AngularVelocity, Twist, Force, Torque and Wrench only (a Pose is looked up with
+        :meth:`pose`). With ``time``, returns ``(relation, valid)`` as :meth:`pose` does.
+        """
+        if not isinstance(relation, _VECTOR_RELATIONS):
+            raise TypeError(
+                "express re-expresses a vector relation (Position, LinearVelocity, "
+                "AngularVelocity, Twist, Force, Torque, Wrench), got "
+                f"{type(relation).__name__}; look poses up with graph.pose(of, wrt)"
+            )
+        current_name = relation.semantics.coordinate_frame
+        current = [f for f in self.frames if f[1] == current_name]
+        if len(current) != 1:
+            reason = (
+                f"no frame of the graph has the orientation frame [{current_name}]"
+                if not current
+                else f"[{current_name}] is the orientation frame of {_listing(current)}"
+            )
+            raise FrameLookupError(
+                f"Lookup of the coordinate frame [{current_name}] of {relation.semantics} in "
+                "the frame graph",
+                [reason],
+            )
+        looked_up = self.pose(current[0], frame, time)
+        pose, valid = (looked_up, None) if time is None else looked_up
+        expressed = relation.change_coordinate_frame(pose.orientation())
+        return expressed if time is None else (expressed, valid)
+
+    # -- printing -----------------------------------------------------------------------------
+    def __str__(self) -> str:
+        structure = self._structure
+        lines = [f"FrameGraph: {len(self.frames)} frames, {len(self._edges)} edges"]
+        stored_child = {_child(s) for s, _ in structure.key}
+        seen: set[Frame] = set()
+        for root in self.frames:
+            if root in seen:
+                continue
+            members = structure.component_of(root)
+            top = next((f for f in members if f not in stored_child), root)
+            seen.update(members)
+            lines.append(format_frame(top))
+            lines.extend(self._subtree(top, None, ""))
+        return "\n".join(lines)
+
+    def _subtree(self, frame: Frame, parent: Frame | None, indent: str) -> Iterator[str]:
+        below = [(f, i) for f, i in self._structure.neighbours(frame) if f != parent]
+        for k, (child, index) in enumerate(below):
+            last = k == len(below) - 1
+            yield f"{indent}{'└── ' if last else '├── '}{format_frame(child)}  " + self._describe(
+                index, child
+            )
+            yield from self._subtree(child, frame, indent + ("    " if last else "│   "))
+
+    def _describe(self, index: int, child: Frame) -> str:
+        edge = self._edges[index]
+        semantics = edge.semantics
+        text = str(semantics) if _child(semantics) == child else f"inverse of {semantics}"
+        if isinstance(edge, PoseTrajectory):
+            times = edge.times
+            span = ""
+            if isinstance(times, (np.ndarray, jax.Array)) and not isinstance(
+                times, jax.core.Tracer
+            ):
+                span = f", t in [{float(times[0]):g}, {float(times[-1]):g}]"
+            text += f"  [trajectory: {len(edge)} samples{span}]"
+        batch = edge.batch_axes
+        if batch:
+            text += f"  [batch {batch}]"
+        return text
+
+    def __repr__(self) -> str:
+        return f"FrameGraph(frames={len(self.frames)}, edges={len(self._edges)})"
+
+
+_EMPTY = FrameGraph._make(_Structure(()), ())
+
+jax.tree_util.register_pytree_node(
+    FrameGraph,
+    lambda graph: (graph._edges, graph._structure),
+    lambda structure, edges: FrameGraph._make(structure, tuple(edges)),
+)
