@@ -399,8 +399,15 @@ class FrameGraph:
             step = edge if _child(edge.semantics) == nxt else inverse(edge)
             result = step if result is None else compose(result, step)
         if result is None:
-            result = self._identity(start, time)
-        return result if time is None else (result, valid)
+            identity = self._identity(start, time)
+            return identity if time is None else (identity, valid)
+        if time is None:
+            return result
+        if not any(isinstance(self._edges[index], PoseTrajectory) for _, index in path):
+            # Static edges hold for all time: the pose repeated over the time axes.
+            batch = (*jnp.shape(time), *result.batch_axes)
+            result = Pose(result.semantics, result.coordinates.broadcast_to(batch))
+        return result, valid
 
     def _identity(self, frame: Frame, time: Any) -> Pose:
         point, orientation_frame, body = frame
