@@ -179,45 +179,82 @@ def solve_joint_angles(pose_e_b: gs.Pose) -> tuple[np.ndarray, gs.KinematicChain
     return np.asarray(solutions["solve_ik (JAX, LM)"].q), chain
 
 
-def plot(path: str, chain: gs.KinematicChain, q: np.ndarray) -> None:
-    """Draw the robot at ``q``, the cylinder and the frames {b}, {e}, {o1}, {o2}."""
+BASE_IN_WORLD = np.array([0.0, 0.0, 0.2])  # the robot stands on a 0.2 m pedestal
+
+
+def scene_graph(pose_e_b: gs.Pose) -> gs.FrameGraph:
+    """The scene as a frame graph: world, robot base, cylinder, nozzle; the IK target from it."""
+    print("=== The scene as a frame graph ===")
+    base = gs.Pose(
+        gs.PoseCoordinatesSemantics("b", "b", "B", "w", "w", "W", "w"),
+        gs.SE3.from_translation(BASE_IN_WORLD),
+    )
+    data = gs.examples_data
+    scene = gs.FrameGraph([base, data.pose_o1_b(), data.pose_o2_o1(), data.pose_o2_e()])
+    print(scene)
+    target = scene.pose("e", "b")  # b -> o1 -> o2 -> e, composed and checked by the graph
+    print(f"IK target looked up from the graph: {target}")
+    error = (gs.inverse(pose_e_b) @ target).coordinates.log()
+    assert float(np.linalg.norm(error)) < 1e-12, error
+    return scene
+
+
+def plot(path: str, chain: gs.KinematicChain, q: np.ndarray, scene: gs.FrameGraph) -> None:
+    """Draw the robot at ``q``, the cylinder and the frames {w}, {b}, {e}, {o1}, {o2}.
+
+    Everything is looked up in a frame graph of the scene with the robot added at ``q``
+    (the painted pose {o2} w.r.t. {o1} is left out: the solved robot closes that loop).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    poses = chain.forward_kinematics(q)
-    origins = np.array([np.asarray(p.coordinates.translation()) for p in poses.values()])
-    frames = {
-        "b": gs.SE3.identity(),
-        "e": poses[chain.tip].coordinates,
-        "o1": gs.examples_data.pose_o1_b().coordinates,
-        "o2": poses[chain.tip].coordinates @ gs.examples_data.pose_o2_e().coordinates,
-    }
+    edges = [e for e in scene.edges if e.semantics != gs.examples_data.pose_o2_o1().semantics]
+    solved = gs.FrameGraph(edges).add_robot(chain, q)
+    painted = solved.pose("o2", "o1")  # read back at the solved joints: the task's pose
+    task = scene.pose("o2", "o1")
+    error = (gs.inverse(task) @ painted).coordinates.log()
+    assert float(np.linalg.norm(error)) < 1e-6, error
+
+    def world(frame: Any) -> gs.SE3:
+        return solved.pose(frame, "w").coordinates
+
+    links = [chain.labels[link][0] for link in chain.links]
+    origins = np.array([np.asarray(world(link).translation()) for link in links])
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
     ax.plot(*origins.T, "-o", color="0.3", linewidth=4, markersize=5, label="spray robot")
-    o1 = frames["o1"]
-    angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(-0.3, 0.3, 2))
-    radius = 0.3
+    # The cylinder's axis is the z axis of {o1}; the painted frame {o2} lies on its surface.
+    o2_in_o1 = np.asarray(task.coordinates.translation())
+    radius = float(np.hypot(o2_in_o1[0], o2_in_o1[1]))
+    angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 60), np.linspace(-0.3, 0.3, 2))
     local = np.stack([radius * np.cos(angle), radius * np.sin(angle), height], axis=-1)
-    world = np.asarray(o1.apply(local))
-    ax.plot_surface(world[..., 0], world[..., 1], world[..., 2], color="tab:orange", alpha=0.35)
-    for name, pose in frames.items():
+    surface = np.asarray(world("o1").apply(local))
+    ax.plot_surface(*np.moveaxis(surface, -1, 0), color="tab:orange", alpha=0.25)
+    # Label offsets (m, in {w}) that keep the labels of the close frames {e} and {o2} apart.
+    label_offset = {
+        "w": (0.03, -0.12, -0.06),
+        "b": (0.03, 0.03, 0.03),
+        "e": (0.05, 0.0, -0.1),
+        "o1": (0.03, 0.03, 0.05),
+        "o2": (-0.05, 0.0, 0.08),
+    }
+    for name, offset in label_offset.items():
+        pose = world(name)
         origin = np.asarray(pose.translation())
         axes = np.asarray(pose.rotation().as_matrix())
         for k, color in enumerate(("r", "g", "b")):
             ax.quiver(*origin, *(0.12 * axes[:, k]), color=color)
-        ax.text(*(origin + 0.03), f"{{{name}}}")
+        ax.text(*(origin + np.asarray(offset)), f"{{{name}}}", fontsize=11)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     ax.set_box_aspect((1, 1, 1))
-    lim = (-0.8, 0.8)
-    ax.set_xlim(*lim)
-    ax.set_ylim(*lim)
-    ax.set_zlim(-0.2, 1.0)
-    ax.set_title("Spray painting: robot at the solved joint angles")
+    ax.set_xlim(-1.1, 0.7)
+    ax.set_ylim(-0.4, 1.4)
+    ax.set_zlim(0.0, 1.8)
+    ax.set_title("Spray painting: robot at the solved joint angles (frames in {w})")
     fig.savefig(path, dpi=120)
     print(f"Plot written to {path}")
 
@@ -233,9 +270,10 @@ def main(argv: list[str] | None = None) -> None:
         use_case_3_coordinate_semantics_checking()
         pose_e_b = use_case_4_coordinates_and_semantics()
     check_without_numbers()
-    q, chain = solve_joint_angles(pose_e_b)
+    scene = scene_graph(pose_e_b)
+    q, chain = solve_joint_angles(scene.pose("e", "b"))
     if args.plot:
-        plot(args.plot, chain, q)
+        plot(args.plot, chain, q, scene)
 
 
 if __name__ == "__main__":
