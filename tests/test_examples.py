@@ -121,3 +121,33 @@ def test_common_errors_prints_the_papers_five_messages() -> None:
     ]
     for line in expected:
         assert line in lines, line
+
+
+def test_frame_graph_example_looks_up_interpolates_and_catches_the_mistakes() -> None:
+    lines = _run("frame_graph.py").splitlines()
+    for line in (
+        "└── (obj,[obj])|OBJ  Pose((obj,[obj])|OBJ,(w,[w])|W,[w])  "
+        "[trajectory: 5 samples, t in [0, 4]]",
+        "Composed by hand (wrist, mount, inverse, object at t): "
+        "Pose((obj,[obj])|OBJ,(cam,[cam])|CAM,[cam]) - equal",
+        "A misspelt frame: Lookup of frame 'camera' (wrt) in the frame graph is NOK since:",
+        "* 'camera' names no frame of the graph; the closest known: (cam,[cam])|CAM",
+        "A detection added as a second parent of the object: Adding "
+        "Pose((obj,[obj])|OBJ,(cam,[cam])|CAM,[cam]) to the frame graph is NOK since:",
+        "Composing poses that do not chain: Composition of "
+        "Pose((cam,[cam])|CAM,(wrist_3_link,[wrist_3_link])|wrist_3_link) and "
+        "Pose((obj,[obj])|OBJ,(w,[w])|W) is NOK since:",
+    ):
+        assert line in lines, line
+    for start in (
+        "Pose of the object in the camera at t = 1.5 s (valid=True): ",
+        "The belt velocity LinearVelocity(obj|OBJ,W,[w]) in the camera: "
+        "LinearVelocity(obj|OBJ,W,[cam]) = [",
+    ):
+        assert any(line.startswith(start) for line in lines), start
+    stamps = [line for line in lines if line.startswith("t = ") and " in {cam}, valid=" in line]
+    assert [line.endswith("valid=True") for line in stamps] == [True] * 5 + [False]
+    assert (
+        stamps[-1].split(" in {cam}")[0].split("at ")[1]
+        == stamps[-2].split(" in {cam}")[0].split("at ")[1]
+    )  # clamped: after the last stamp the last sample holds
