@@ -3,9 +3,10 @@
 A :class:`FrameGraph` holds Poses (and :class:`PoseTrajectory` time series) as edges between
 frames, the ``(point, orientation_frame, body)`` ends of each Pose. Its structure (frames,
 edges, semantics) is static pytree metadata and its coordinates are the leaves, so a lookup
-finds its path in Python while JAX traces and composes the edges with ``gs.compose`` and
-``gs.inverse``: the semantics of the result are inferred and checked by the library's rules,
-and the compiled program is the hand-written chain of ``@`` and ``inverse()``.
+finds its path in Python while JAX traces and composes the edges: their semantics with the
+rules of ``gs.inverse`` and of ``gs.compose`` in matrix order (``@`` on semantics), so the
+result's semantics are inferred and checked by the library's rules; their coordinates with
+``SE3.inverse`` and ``@``, so the compiled program is the hand-written chain of products.
 
 The graph is a forest (undirected: an edge may be stored in either direction), so every
 lookup between connected frames has exactly one answer.
@@ -21,7 +22,7 @@ import numpy as np
 
 from geosem_jax._errors import SemanticError
 from geosem_jax._interpolation import PoseTrajectory
-from geosem_jax._operations import compose, inverse
+from geosem_jax._operations import inverse
 from geosem_jax._relations import (
     AngularVelocity,
     Force,
@@ -45,6 +46,27 @@ Edge = Pose | PoseTrajectory
 
 _VECTOR_RELATIONS = (Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench)
 _LISTED = 12  # frames listed per connected component in an error message
+
+
+def _product(a: SE3, b: SE3) -> SE3:
+    return a @ b
+
+
+def _inverse(a: SE3) -> SE3:
+    return a.inverse()
+
+
+_JITTED = {kernel: jax.jit(kernel) for kernel in (_product, _inverse)}
+
+
+def _kernel(kernel: Any, *args: SE3) -> SE3:
+    """``kernel(*args)``, jitted for JAX coordinates so that a lookup traces each SE3 kernel
+    once per shape and dtype instead of once per edge (7x faster tracing of a 20-edge path);
+    inside an outer ``jit`` XLA inlines the calls, so the optimised HLO is the hand-written
+    product's (``tests/test_frame_graph.py``). CasADi coordinates take the plain kernel."""
+    if all(arg.ops.is_jax for arg in args):
+        return cast(SE3, _JITTED[kernel](*args))
+    return cast(SE3, kernel(*args))
 
 
 class FrameLookupError(SemanticError):
@@ -371,8 +393,9 @@ class FrameGraph:
         ``of`` and ``wrt`` are point names (when unique in the graph) or ``(point,
         orientation_frame, body)`` triples. The result is ``Pose((of)|O,(wrt)|W,[wrt])``
         with coordinates ``T_wrt_of``, the left-to-right product of the edges from ``wrt``
-        to ``of`` (each used as stored or through ``gs.inverse``), every step checked by
-        ``gs.compose``. ``pose(x, x)`` is the identity with ``x``'s semantics.
+        to ``of`` (each used as stored or inverted), every step checked by the rules of
+        ``gs.inverse`` and of ``gs.compose`` in matrix order (``@`` on the semantics).
+        ``pose(x, x)`` is the identity with ``x``'s semantics.
 
         Without ``time`` the path must hold only static edges. With ``time`` (a scalar or an
         array of shape ``(*time,)``) every :class:`PoseTrajectory` on the path is interpolated
@@ -384,7 +407,8 @@ class FrameGraph:
         end = self._structure.resolve(of, "of")
         path = self._structure.path(start, end) if start != end else ()
         valid: Any = None if time is None else jnp.ones(jnp.shape(time), bool)
-        result: Any = None
+        semantics: Any = None
+        coordinates: Any = None
         for nxt, index in path:
             edge = self._edges[index]
             if isinstance(edge, PoseTrajectory):
@@ -395,12 +419,21 @@ class FrameGraph:
                     )
                 edge, inside = edge.at(time)
                 valid = valid & inside
-            # The edge as Pose(nxt w.r.t. the frame before it): stored that way, or inverted.
-            step = edge if _child(edge.semantics) == nxt else inverse(edge)
-            result = step if result is None else compose(result, step)
-        if result is None:
+            # The edge as Pose(nxt w.r.t. the frame before it): stored that way, or inverted
+            # (gs.inverse's rule on the semantics, SE3.inverse on the coordinates).
+            step: Any = edge.semantics
+            c = edge.coordinates
+            if _child(step) != nxt:
+                step, c = inverse(step), _kernel(_inverse, c)
+            if semantics is None:
+                semantics, coordinates = step, c
+            else:
+                # gs.compose's rule in matrix order (T_wrt_a @ T_a_b), checked on the semantics.
+                semantics, coordinates = semantics @ step, _kernel(_product, coordinates, c)
+        if semantics is None:
             identity = self._identity(start, time)
             return identity if time is None else (identity, valid)
+        result = Pose(semantics, coordinates)
         if time is None:
             return result
         if not any(isinstance(self._edges[index], PoseTrajectory) for _, index in path):
