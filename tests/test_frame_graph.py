@@ -555,3 +555,29 @@ def test_the_graph_is_a_pytree_that_vmaps() -> None:
     np.testing.assert_allclose(
         looked_up, graph.pose("x", "w").coordinates.parameters(), atol=tolerance(np.float32).jit
     )
+
+
+def test_a_lookup_is_checked_without_numbers() -> None:
+    abstract = gs.SE3.abstract((1000,))
+    graph = gs.FrameGraph(
+        [gs.Pose(_expected(child, parent), abstract) for child, parent in (("a", "w"), ("w", "c"))]
+    ).add(gs.Pose(_expected("y", "x"), abstract))
+    verdict = gs.check(lambda g: g.pose("a", "c"), graph)
+    assert verdict.ok and verdict.output.semantics == _expected("a", "c")
+    assert verdict.output.coordinates.batch_axes == (1000,)
+    verdict = gs.check(lambda g: g.pose("a", "y"), graph)
+    assert not verdict.ok and isinstance(verdict.error, gs.FrameLookupError)
+
+
+def test_express_at_a_time_uses_the_interpolated_orientation(x64: None) -> None:
+    rng = np.random.default_rng(19)
+    trajectory, _ = _trajectory(rng, np.array([0.0, 1.0, 2.0]))
+    graph = gs.FrameGraph([trajectory, _pose("cam", "o", _random_matrix(rng))])
+    force = gs.Force(gs.ForceCoordinatesSemantics("p", "P", "Q", "cam"), jnp.array([1.0, 2.0, 3.0]))
+    t = jnp.array([0.5, 1.5, 2.5])
+    expressed, valid = graph.express(force, "w", time=t)
+    pose, pose_valid = graph.pose("cam", "w", time=t)
+    assert expressed.semantics == gs.ForceCoordinatesSemantics("p", "P", "Q", "w")
+    np.testing.assert_array_equal(np.asarray(valid), np.asarray(pose_valid))
+    expected = np.einsum("nij,j->ni", _matrix(pose)[:, :3, :3], np.array([1.0, 2.0, 3.0]))
+    np.testing.assert_allclose(np.asarray(expressed), expected, atol=tolerance(np.float64).value)
