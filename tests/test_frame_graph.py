@@ -363,7 +363,8 @@ def test_trajectory_batch_axes_follow_the_time_axes(x64: None) -> None:
     rng = np.random.default_rng(14)
     trajectory, samples = _trajectory(rng, np.array([1.0, 2.0]), batch=(5,))
     pose, valid = trajectory.at(jnp.array([1.25, 0.0, 2.0]))
-    assert pose.batch_axes == (3, 5) and valid.shape == (3,)
+    assert pose.batch_axes == (3, 5)
+    np.testing.assert_array_equal(np.asarray(valid), [True, False, True])  # the span is closed
     tol = tolerance(np.float64)
     for j in range(5):
         np.testing.assert_allclose(
