@@ -10,7 +10,8 @@ Rows (group ``graph``):
   one lookup between the two frames farthest apart in a random 200-frame tree (edges in
   random directions), each repeat on a freshly built graph so no path is cached; and of the
   same composition written by hand on the bare coordinates (the same 199 arguments), which
-  shows what the graph adds to the tracing of the SE3 kernels. Bar: 100 ms.
+  traces the SE3 kernels once per edge where the graph traces them once per shape.
+  Bar: 100 ms.
 """
 
 import statistics
