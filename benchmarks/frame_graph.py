@@ -53,7 +53,7 @@ def graph_lookup(graph: gs.FrameGraph) -> gs.Pose:
 def hand_lookup(
     c_d: gs.SE3, y_a: gs.SE3, a_w: gs.SE3, x_d: gs.SE3, a_b: gs.SE3, w_z: gs.SE3, c_b: gs.SE3
 ) -> gs.SE3:
-    return a_w @ a_b.inverse() @ c_b @ c_d.inverse() @ x_d
+    return a_w @ (a_b.inverse() @ (c_b @ (c_d.inverse() @ x_d)))
 
 
 def _lookup_rows(config: Config) -> list[Row]:
@@ -145,9 +145,9 @@ def _trace_rows(config: Config) -> list[Row]:
 
     def by_hand(*c: gs.SE3) -> gs.SE3:
         result = None
-        for edge, inverted in steps:
+        for edge, inverted in reversed(steps):  # T_w_a @ (T_a_b @ ...), as the graph
             step = c[edge].inverse() if inverted else c[edge]
-            result = step if result is None else result @ step
+            result = step if result is None else step @ result
         assert result is not None
         return result
 

@@ -392,8 +392,9 @@ class FrameGraph:
 
         ``of`` and ``wrt`` are point names (when unique in the graph) or ``(point,
         orientation_frame, body)`` triples. The result is ``Pose((of)|O,(wrt)|W,[wrt])``
-        with coordinates ``T_wrt_of``, the left-to-right product of the edges from ``wrt``
-        to ``of`` (each used as stored or inverted), every step checked by the rules of
+        with coordinates ``T_wrt_of``, the product of the edges from ``wrt`` to ``of`` (each
+        used as stored or inverted), multiplied from the ``of`` end as the paper's outline
+        does (``T_w_a @ (T_a_b @ T_b_of)``), every step checked by the rules of
         ``gs.inverse`` and of ``gs.compose`` in matrix order (``@`` on the semantics).
         ``pose(x, x)`` is the identity with ``x``'s semantics.
 
@@ -409,7 +410,8 @@ class FrameGraph:
         valid: Any = None if time is None else jnp.ones(jnp.shape(time), bool)
         semantics: Any = None
         coordinates: Any = None
-        for nxt, index in path:
+        # From the `of` end towards `wrt`, as the paper's outline: T_w_a @ (T_a_b @ T_b_of).
+        for nxt, index in reversed(path):
             edge = self._edges[index]
             if isinstance(edge, PoseTrajectory):
                 if time is None:
@@ -428,8 +430,8 @@ class FrameGraph:
             if semantics is None:
                 semantics, coordinates = step, c
             else:
-                # gs.compose's rule in matrix order (T_wrt_a @ T_a_b), checked on the semantics.
-                semantics, coordinates = semantics @ step, _kernel(_product, coordinates, c)
+                # gs.compose's rule in matrix order (step @ result), checked on the semantics.
+                semantics, coordinates = step @ semantics, _kernel(_product, c, coordinates)
         if semantics is None:
             identity = self._identity(start, time)
             return identity if time is None else (identity, valid)

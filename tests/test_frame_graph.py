@@ -142,7 +142,7 @@ def test_lookup_equals_the_hand_composition_and_numpy(dtype: np.dtype, tol: Tole
     rng = np.random.default_rng(3)
     graph, world = _chain_graph(rng)
     b_a, a_w, w_c = graph.edges[1], graph.edges[0], graph.edges[2]
-    by_hand = gs.compose(gs.compose(w_c, a_w), b_a)
+    by_hand = gs.compose(w_c, gs.compose(a_w, b_a))
     looked_up = graph.pose("b", "c")
     assert looked_up.semantics == by_hand.semantics == _expected("b", "c")
     np.testing.assert_allclose(_matrix(looked_up), _matrix(by_hand), atol=tol.jit)
@@ -519,7 +519,7 @@ def test_a_lookup_compiles_to_the_hand_written_composition(n: int) -> None:
     checked = jax.jit(program).lower(graph)
 
     def program(c_d, y_a, a_w, x_d, a_b, w_z, c_b):  # type: ignore[no-untyped-def]  # noqa: F811 - same name, same HLO module name
-        return a_w @ a_b.inverse() @ c_b @ c_d.inverse() @ x_d
+        return a_w @ (a_b.inverse() @ (c_b @ (c_d.inverse() @ x_d)))
 
     bare = jax.jit(program).lower(*(edge.coordinates for edge in graph.edges))
     assert _normalised_hlo(checked) == _normalised_hlo(bare)
