@@ -10,8 +10,10 @@ import scipy.linalg
 from _tolerances import Tolerance, tolerance
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from robots import ROBOTS
 from scipy.spatial.transform import Rotation, Slerp
 from test_zero_cost import _normalised_hlo
+from urdf_cases import pinocchio_configuration
 
 import geosem_jax as gs
 
@@ -582,3 +584,42 @@ def test_express_at_a_time_uses_the_interpolated_orientation(x64: None) -> None:
     np.testing.assert_array_equal(np.asarray(valid), np.asarray(pose_valid))
     expected = np.einsum("nij,j->ni", _matrix(pose)[:, :3, :3], np.array([1.0, 2.0, 3.0]))
     np.testing.assert_allclose(np.asarray(expressed), expected, atol=tolerance(np.float64).value)
+
+
+def test_add_robot_takes_a_kinematic_tree_with_mimic_joints(x64: None) -> None:
+    xml = ROBOTS["humanoid"]
+    tree = gs.KinematicTree.from_urdf(xml)
+    assert tree.mimic  # the grippers' mimic joints are not degrees of freedom
+    model = pin.buildModelFromXML(xml)  # every joint independent: mimic values set below
+    data = model.createData()
+    rng = np.random.default_rng(20)
+    lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
+    upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
+    q = rng.uniform(lower, upper, size=(2, tree.dof))
+    t_w_base = _random_matrix(rng)
+    base = tree.base
+    base_pose = gs.Pose(
+        S("h_" + base, "h_" + base, "h_" + base, "w", "w", "W", "w"), gs.SE3.from_matrix(t_w_base)
+    )
+    graph = gs.FrameGraph().add_robot(tree, q, base_pose=base_pose, prefix="h_")
+    assert len(graph.frames) == len(tree.links) + 1
+    queries = [tuple(rng.choice(tree.links, 2, replace=False)) for _ in range(6)]
+    tol = tolerance(np.float64)
+    for k in range(2):
+        values = dict(zip(tree.joint_names, q[k], strict=True))
+        for joint, (master, multiplier, offset) in tree.mimic.items():
+            values[joint] = multiplier * values[master] + offset
+        pin.framesForwardKinematics(model, data, pinocchio_configuration(model, values))
+        world = {
+            link: t_w_base @ data.oMf[model.getFrameId(link, pin.BODY)].homogeneous
+            for link in tree.links
+        }
+        for of, wrt in queries:
+            pose = graph.pose("h_" + of, "h_" + wrt)
+            np.testing.assert_allclose(
+                _matrix(pose)[k], np.linalg.inv(world[wrt]) @ world[of], atol=tol.oracle
+            )
+        tip = tree.links[-1]
+        np.testing.assert_allclose(
+            _matrix(graph.pose("h_" + tip, "w"))[k], world[tip], atol=tol.oracle
+        )
