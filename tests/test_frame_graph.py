@@ -1,5 +1,10 @@
 """The frame graph: lookups against NumPy 4x4 matrices composed by hand, errors, time, cost."""
 
+import json
+import os
+import subprocess
+import sys
+
 import chex
 import jax
 import jax.numpy as jnp
@@ -623,3 +628,61 @@ def test_add_robot_takes_a_kinematic_tree_with_mimic_joints(x64: None) -> None:
         np.testing.assert_allclose(
             _matrix(graph.pose("h_" + tip, "w"))[k], world[tip], atol=tol.oracle
         )
+
+
+_SHARDED_LOOKUP = """
+import json, os
+os.environ["XLA_FLAGS"] = "--xla_force_host_platform_device_count=2"
+import jax, jax.numpy as jnp, numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec as P
+import geosem_jax as gs
+
+batch = NamedSharding(Mesh(np.array(jax.devices()), ("batch",)), P("batch"))
+S = gs.PoseCoordinatesSemantics
+keys = jax.random.split(jax.random.PRNGKey(0), 4)
+edges = [
+    gs.Pose(S(c, c, c.upper(), r, r, r.upper(), r), gs.SE3.sample_uniform(k, (8,)))
+    for (c, r), k in zip([("a", "w"), ("a", "b"), ("c", "b")], keys)
+]
+samples = gs.Pose(S("o", "o", "O", "w", "w", "W", "w"), gs.SE3.sample_uniform(keys[3], (4,)))
+trajectory = gs.PoseTrajectory(jnp.arange(4.0), samples)
+plain = gs.FrameGraph(edges)
+sharded = jax.device_put(plain, batch)
+out = jax.jit(lambda g: g.pose("c", "w"))(sharded)
+t = jnp.linspace(-0.5, 3.5, 8)
+timed, valid = jax.jit(lambda g, t: g.pose("o", "w", time=t))(
+    gs.FrameGraph([trajectory]), jax.device_put(t, batch)
+)
+reference, _ = gs.FrameGraph([trajectory]).pose("o", "w", time=t)
+
+def leaf(x):
+    return jax.tree_util.tree_leaves(x)[0]
+
+def error(x, y):
+    return float(np.abs(np.asarray(x.coordinates.parameters() - y.coordinates.parameters())).max())
+
+print(json.dumps({
+    "semantics": str(out.semantics),
+    "sharded": [leaf(out).sharding.is_equivalent_to(batch, 2),
+                leaf(timed).sharding.is_equivalent_to(batch, 2),
+                valid.sharding.is_equivalent_to(batch, 1)],
+    "errors": [error(out, plain.pose("c", "w")), error(timed, reference)],
+}))
+"""
+
+
+def test_lookups_of_sharded_batches_stay_sharded() -> None:
+    """Two CPU devices (a subprocess: the device count is fixed when JAX starts)."""
+    result = subprocess.run(
+        [sys.executable, "-c", _SHARDED_LOOKUP],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)),
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr[-4000:]
+    report = json.loads(result.stdout.splitlines()[-1])
+    assert report["semantics"] == "Pose((c,[c])|C,(w,[w])|W,[w])"
+    assert report["sharded"] == [True, True, True]
+    assert max(report["errors"]) <= tolerance(np.float32).jit
