@@ -95,7 +95,7 @@ forests = st.integers(1, 10).flatmap(
 )
 
 
-@settings(max_examples=25, deadline=None, derandomize=True)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(forest=forests, data=st.data())
 def test_random_forests_answer_every_query_as_numpy_and_refuse_every_wrong_one(
     forest: tuple[list[int], list[bool], int], data: st.DataObject
