@@ -61,7 +61,7 @@ _JITTED = {kernel: jax.jit(kernel) for kernel in (_product, _inverse)}
 
 def _kernel(kernel: Any, *args: SE3) -> SE3:
     """``kernel(*args)``, jitted for JAX coordinates so that a lookup traces each SE3 kernel
-    once per shape and dtype instead of once per edge (7x faster tracing of a 20-edge path);
+    once per shape and dtype instead of once per edge (see `benchmarks/frame_graph.py`);
     inside an outer ``jit`` XLA inlines the calls, so the optimised HLO is the hand-written
     product's (``tests/test_frame_graph.py``). CasADi coordinates take the plain kernel."""
     if all(arg.ops.is_jax for arg in args):
