@@ -373,21 +373,23 @@ class Model:
         if not indices:
             return {}
         steps = [self.steps[i] for i in indices]
-        if isinstance(q, Columns):
-            # v / 2 of all of them from the joint vector at once: one gather, not one op each
-            picked = jnp.moveaxis(q.array[..., np.array([s.column for s in steps])], -1, 0)
-            scale = np.array([0.5 * s.multiplier for s in steps])
-            shift = np.array([0.5 * s.offset for s in steps])
-            if np.all(scale == 0.5) and np.all(shift == 0.0):
-                halves = 0.5 * picked
-            else:
-                shape = (len(steps),) + (1,) * (picked.ndim - 1)
-                dtype = picked.dtype
-                halves = jnp.asarray(scale.reshape(shape), dtype) * picked + jnp.asarray(
-                    shift.reshape(shape), dtype
-                )
+        # v / 2 of all of them at once: the columns stacked when they are consecutive (chains;
+        # XLA:CPU fuses the slices into the stack), else gathered (per-column slices that are
+        # not consecutive cost it one kernel each)
+        columns = np.array([s.column for s in steps])
+        if np.array_equal(columns, np.arange(columns[0], columns[0] + len(columns))):
+            picked = jnp.stack(jnp.broadcast_arrays(*[q[c] for c in columns]))
         else:
-            halves = jnp.stack(jnp.broadcast_arrays(*[0.5 * s.value(q) for s in steps]))
+            picked = jnp.moveaxis(cast(Columns, q).array[..., columns], -1, 0)
+        scale = np.array([0.5 * s.multiplier for s in steps])
+        shift = np.array([0.5 * s.offset for s in steps])
+        if np.all(scale == 0.5) and np.all(shift == 0.0):
+            halves = 0.5 * picked
+        else:
+            shape = (len(steps),) + (1,) * (picked.ndim - 1)
+            halves = jnp.asarray(scale.reshape(shape), picked.dtype) * picked + jnp.asarray(
+                shift.reshape(shape), picked.dtype
+            )
         cos, sin = computed_once_all(cos_sin(halves))
         return {i: (cos[k], sin[k]) for k, i in enumerate(indices)}
 
