@@ -9,7 +9,13 @@ builds the paper's message::
     * <reason 2>
 
 and raises :class:`SemanticError`, emits a :class:`SemanticWarning` or does nothing, according
-to the context-local check mode (``"raise"``, ``"warn"`` or ``"off"``).
+to the context-local check mode (``"raise"``, ``"warn"`` or ``"off"``). A failing composition
+adds a hint line after the paper's message naming the first labels that differ.
+
+The check mode is held in a :class:`contextvars.ContextVar` and mirrored into a JAX
+configuration state that is part of the jit cache key: a function traced under one mode is
+traced again under another, so the compilation cache never hides a semantic error, whether
+the relations are arguments of the jitted function or closed over by it.
 """
 
 import contextlib
@@ -18,7 +24,7 @@ import logging
 import sys
 import warnings
 from collections.abc import Callable, Iterator, Sequence
-from typing import Literal, TextIO
+from typing import Any, Literal, TextIO
 
 __all__ = [
     "CHECK_MODES",
@@ -40,14 +46,40 @@ LEVELS: tuple[str, ...] = ("Semantic", "CoordSemantic")
 logger = logging.getLogger("geosem_jax")
 
 _mode: contextvars.ContextVar[str] = contextvars.ContextVar("geosem_jax_checks", default="raise")
+_print_streams: contextvars.ContextVar[tuple[TextIO | None, ...]] = contextvars.ContextVar(
+    "geosem_jax_print_checks", default=()
+)
+
+
+def _jit_key_state() -> Any:
+    """A JAX configuration state included in the jit cache key and the trace context.
+
+    JAX keys its compilation caches on the values of such states (``jax_enable_x64`` is
+    one); ours holds the check mode, so switching modes retraces. It is thread-local, like
+    JAX's own context managers. ``None`` if this JAX does not offer the mechanism; relations
+    then still carry the mode in their pytree aux data (arguments only).
+    """
+    try:
+        from jax._src import config as jax_config
+
+        return jax_config.config_ext.Config(
+            "geosem_jax_check_mode", "raise", include_in_jit_key=True, include_in_trace_context=True
+        )
+    except (ImportError, AttributeError, TypeError):  # pragma: no cover - other JAX versions
+        return None
+
+
+_mode_key = _jit_key_state()
 
 _PACKAGE_PREFIXES = ("geosem_jax.", "solvers.")
 _PACKAGE_NAMES = ("geosem_jax", "solvers")
 
 
-def format_message(subject: str, reasons: Sequence[str]) -> str:
-    """Build the paper's ``"<subject> is NOK since:"`` message with one bullet per reason."""
-    return f"{subject} is NOK since:\n" + "\n".join("* " + reason for reason in reasons)
+def format_message(subject: str, reasons: Sequence[str], hint: str | None = None) -> str:
+    """Build the paper's ``"<subject> is NOK since:"`` message with one bullet per reason,
+    then ``"  (hint: ...)"`` on a line of its own when a hint is given."""
+    message = f"{subject} is NOK since:\n" + "\n".join("* " + reason for reason in reasons)
+    return message + f"\n  (hint: {hint})" if hint else message
 
 
 class SemanticError(TypeError):
@@ -61,15 +93,20 @@ class SemanticError(TypeError):
     """
 
     def __init__(
-        self, operation: str, reasons: Sequence[str] = (), level: str = "Semantic"
+        self,
+        operation: str,
+        reasons: Sequence[str] = (),
+        level: str = "Semantic",
+        hint: str | None = None,
     ) -> None:
         self.operation = operation
         self.reasons = tuple(reasons)
         self.level = level
-        super().__init__(format_message(operation, self.reasons))
+        self.hint = hint
+        super().__init__(format_message(operation, self.reasons, hint))
 
-    def __reduce__(self) -> tuple[type, tuple[str, tuple[str, ...], str]]:
-        return (type(self), (self.operation, self.reasons, self.level))
+    def __reduce__(self) -> tuple[type, tuple[str, tuple[str, ...], str, str | None]]:
+        return (type(self), (self.operation, self.reasons, self.level, self.hint))
 
 
 class SemanticWarning(UserWarning):
@@ -105,12 +142,17 @@ def _validate_mode(mode: str) -> str:
 
 def get_checks() -> str:
     """Return the check mode of the current context (``"raise"`` unless changed)."""
-    return _mode.get()
+    mode = _mode.get()
+    if _mode_key is not None and _mode_key.value != mode:
+        _mode_key.set_local(mode)  # re-align the jit key after a mode set in another context
+    return mode
 
 
 def set_checks(mode: CheckMode) -> None:
     """Set the check mode of the current context (``"raise"``, ``"warn"`` or ``"off"``)."""
     _mode.set(_validate_mode(mode))
+    if _mode_key is not None:
+        _mode_key.set_local(mode)
 
 
 @contextlib.contextmanager
@@ -118,12 +160,16 @@ def checks(mode: CheckMode) -> Iterator[None]:
     """Context manager that sets the check mode for the enclosed block, then restores it.
 
     The mode is context-local (a :class:`contextvars.ContextVar`): other threads and other
-    asyncio tasks keep their own setting.
+    asyncio tasks keep their own setting. It is part of the jit cache key, so a function
+    jitted under one mode is traced (and checked) again under another.
     """
     token = _mode.set(_validate_mode(mode))
+    previous = None if _mode_key is None else _mode_key.swap_local(mode)
     try:
         yield
     finally:
+        if _mode_key is not None:
+            _mode_key.set_local(previous)
         _mode.reset(token)
 
 
@@ -144,7 +190,12 @@ def _stacklevel_outside_package() -> int:
     return level
 
 
-def report(subject: str | Callable[[], str], reasons: Sequence[str], level: str) -> None:
+def report(
+    subject: str | Callable[[], str],
+    reasons: Sequence[str],
+    level: str,
+    hint: str | Callable[[], str] | None = None,
+) -> None:
     """Report the verdict of one semantic rule.
 
     Args:
@@ -153,25 +204,31 @@ def report(subject: str | Callable[[], str], reasons: Sequence[str], level: str)
             string is needed).
         reasons: one text per violated rule; empty when the check passes.
         level: ``"Semantic"`` or ``"CoordSemantic"``.
+        hint: an optional line for the user (string or callable), added after the reasons.
 
     A passing check logs ``"<subject> is OK."`` at DEBUG level (with
-    ``extra={"geosem_level": level}``). A failing one raises :class:`SemanticError`
-    (mode ``"raise"``), emits a :class:`SemanticWarning` (mode ``"warn"``) or does nothing
-    (mode ``"off"``). Nothing is logged in mode ``"off"``.
+    ``extra={"geosem_level": level}``) and prints it to the streams of the enclosing
+    :func:`print_checks` blocks. A failing one raises :class:`SemanticError` (mode
+    ``"raise"``), emits a :class:`SemanticWarning` (mode ``"warn"``) or does nothing (mode
+    ``"off"``). Nothing is logged in mode ``"off"``.
     """
     mode = _mode.get()
     if mode == "off":
         return
     if not reasons:
-        if logger.isEnabledFor(logging.DEBUG):
+        streams = _print_streams.get()
+        if streams or logger.isEnabledFor(logging.DEBUG):
             text = subject() if callable(subject) else subject
             logger.debug("%s is OK.", text, extra={"geosem_level": level})
+            for stream in streams:
+                print(f"{level} output: {text} is OK.", file=stream or sys.stdout)
         return
     text = subject() if callable(subject) else subject
     reasons = tuple(reasons)
+    hint_text = hint() if callable(hint) else hint
     if mode == "raise":
-        raise SemanticError(text, reasons, level)
-    message = format_message(text, reasons)
+        raise SemanticError(text, reasons, level, hint_text)
+    message = format_message(text, reasons, hint_text)
     warnings.warn(
         SemanticWarning(message, text, reasons, level),
         stacklevel=_stacklevel_outside_package(),
@@ -184,16 +241,11 @@ def print_checks(stream: TextIO | None = None) -> Iterator[None]:
 
     Lines read ``Semantic output: Composition of … is OK.`` (coordinate-free rules) or
     ``CoordSemantic output: … is OK.`` (coordinate-frame rules); ``stream`` defaults to
-    ``sys.stdout``. The logger's level is restored afterwards.
+    ``sys.stdout`` (looked up when a line is printed). Context-local like :func:`checks`:
+    other threads and tasks print nothing, and no logger setting is touched.
     """
-    handler = logging.StreamHandler(stream if stream is not None else sys.stdout)
-    handler.setFormatter(logging.Formatter("%(geosem_level)s output: %(message)s"))
-    handler.addFilter(lambda record: hasattr(record, "geosem_level"))
-    level = logger.level
-    logger.addHandler(handler)
-    logger.setLevel(logging.DEBUG)
+    token = _print_streams.set(_print_streams.get() + (stream,))
     try:
         yield
     finally:
-        logger.removeHandler(handler)
-        logger.setLevel(level)
+        _print_streams.reset(token)

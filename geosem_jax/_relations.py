@@ -1,13 +1,17 @@
 """Full geometric relations: coordinate semantics (static) joined with coordinates (leaves).
 
 A relation is a pytree whose only child is its coordinates (an :class:`SE3`, an
-:class:`SO3`, or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or CasADi) and whose aux data
-is its :class:`~geosem_jax._semantics.CoordinatesSemantics`. Every operation first runs the
-semantic rule of :mod:`geosem_jax._rules` on the semantics — at trace time, since they are
-static — and then computes the coordinates; the compiled program is therefore the program on
-bare coordinates.
+:class:`SO3`, or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
+expression) and whose aux data is its
+:class:`~geosem_jax._semantics.CoordinatesSemantics`. Each relation class is declared by one
+statement naming its kind (``class Pose(Relation, kind="Pose")``); its semantics class,
+coordinate type and size, and operation methods come from the kind's entry in
+:data:`geosem_jax._kinds.KINDS`. Every operation first runs the semantic rule of
+:mod:`geosem_jax._rules` on the semantics — at trace time, since they are static — and then
+computes the coordinates; the compiled program is therefore the program on bare coordinates.
 """
 
+from collections.abc import Callable
 from typing import Any, ClassVar, Self, cast
 
 import jax
@@ -16,35 +20,34 @@ import numpy as np
 
 from geosem_jax import _rules
 from geosem_jax._backend import backend_for, is_casadi
-from geosem_jax._base import batch_index
+from geosem_jax._base import LieGroup, batch_index
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
+from geosem_jax._kinds import KINDS, Kind
 from geosem_jax._numerics import check_finite, check_trailing_shape
 from geosem_jax._se3 import SE3
-from geosem_jax._semantics import (
-    AngularVelocityCoordinatesSemantics,
-    CoordinatesSemantics,
-    ForceCoordinatesSemantics,
-    LinearVelocityCoordinatesSemantics,
-    OrientationCoordinatesSemantics,
-    PoseCoordinatesSemantics,
-    PositionCoordinatesSemantics,
-    Semantics,
-    TorqueCoordinatesSemantics,
-    TwistCoordinatesSemantics,
-    WrenchCoordinatesSemantics,
-)
+from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
 from geosem_jax._so3 import SO3, cross, quat_rotate
+
+_GROUPS: dict[str, Any] = {"SE3": SE3, "SO3": SO3}
 
 
 def _is_abstract(value: Any) -> bool:
     return isinstance(value, jax.ShapeDtypeStruct)
 
 
-class Relation:
+def _rebuild(cls: type["Relation"], semantics: Semantics, group: Any, leaves: Any) -> "Relation":
+    """Unpickle a relation (see ``Relation.__reduce__``)."""
+    coordinates = leaves if group is None else group.tree_unflatten(None, leaves)
+    return cls._make(semantics, coordinates)
+
+
+class Relation(metaclass=Slotted):
     """Base of the nine full relations: ``X(semantics, coordinates)``."""
 
     __slots__ = ("_semantics", "_coordinates")
+    kind: ClassVar[str]
+    spec: ClassVar[Kind]
     semantics_class: ClassVar[type[CoordinatesSemantics]]
     coordinates_kind: ClassVar[str]
     """``"SE3"``, ``"SO3"``, ``"vector3"`` or ``"vector6"``."""
@@ -52,33 +55,76 @@ class Relation:
     _semantics: CoordinatesSemantics
     _coordinates: Any
 
+    def __init_subclass__(cls, kind: str | None = None, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if kind is None:
+            return
+        spec = KINDS[kind]
+        cls.kind, cls.spec = kind, spec
+        cls.semantics_class = cast(type[CoordinatesSemantics], semantics_class(kind, True))
+        cls.coordinates_kind = spec.representation
+        base = "vector" if spec.coordinates == "vector" else "group"
+        for operation in (base, *spec.operations):
+            for name, function in _METHODS.get(operation, {}).items():
+                setattr(cls, name, function)
+        _RELATION_OF[cls.semantics_class] = cls
+        # The aux data is the semantics *and the check mode* (see _errors: the mode is also
+        # part of the jit cache key, which covers closed-over relations as well).
+        jax.tree_util.register_pytree_node(
+            cls,
+            lambda r: ((r._coordinates,), (r._semantics, get_checks())),
+            lambda aux, children: cls._make(aux[0], children[0]),
+        )
+
     def __init__(self, semantics: Semantics, coordinates: Any) -> None:
-        if not isinstance(semantics, self.semantics_class):
+        if type(semantics) is not self.semantics_class:
             raise TypeError(
                 f"{type(self).__name__} needs a {self.semantics_class.__name__} (the semantics "
                 f"with a coordinate frame), got {type(semantics).__name__}: {semantics}"
             )
         coordinates = self._validate_coordinates(coordinates)
-        if self.coordinates_kind in ("SE3", "SO3") and get_checks() != "off":
+        if self.spec.coordinates != "vector" and get_checks() != "off":
             _rules.representation_semantics_check(semantics, self.coordinates_kind)
         object.__setattr__(self, "_semantics", semantics)
         object.__setattr__(self, "_coordinates", coordinates)
 
     @classmethod
+    def of(cls, *labels_and_coordinates: Any, **options: str) -> Self:
+        """The short form: the labels of the semantics shorthand, then the coordinates.
+
+        ``Pose.of("obj", "cam", T, body="Object", ref_body="Camera")`` is
+        ``Pose(PoseCoordinatesSemantics.between("obj", "cam", body=..., ref_body=...), T)``;
+        ``Twist.of("e", "C", "D", xi, coordinate_frame="r")`` is
+        ``Twist(TwistCoordinatesSemantics.at("e", "C", "D", coordinate_frame="r"), xi)``.
+        Checked as the long form.
+        """
+        shorthand = getattr(cls.semantics_class, "between", None) or getattr(
+            cls.semantics_class, "at", None
+        )
+        if shorthand is None:
+            raise TypeError(f"{cls.__name__} has no short form; use {cls.__name__}(semantics, x)")
+        if not labels_and_coordinates:
+            raise TypeError(f"{cls.__name__}.of needs the labels and then the coordinates")
+        *labels, coordinates = labels_and_coordinates
+        return cls(shorthand(*labels, **options), coordinates)
+
+    @classmethod
     def _validate_coordinates(cls, coordinates: Any) -> Any:
-        kind = cls.coordinates_kind
-        if kind in ("SE3", "SO3"):
-            expected = SE3 if kind == "SE3" else SO3
+        spec = cls.spec
+        if spec.coordinates != "vector":
+            group = _GROUPS[spec.coordinates]
             if _is_abstract(coordinates):
                 # Matrices without numbers, for gs.check: an abstract SE3/SO3 of that batch.
-                return expected.from_matrix(coordinates)
-            if not isinstance(coordinates, expected):
+                return group.from_matrix(coordinates)
+            if not isinstance(coordinates, group):
                 raise TypeError(
-                    f"{cls.__name__} coordinates must be an {kind}, "
+                    f"{cls.__name__} coordinates must be an {spec.coordinates}, "
                     f"got {type(coordinates).__name__}"
                 )
+            for leaf in jax.tree_util.tree_leaves(coordinates):
+                check_finite(f"{cls.__name__} coordinates", leaf)
             return coordinates
-        size = 3 if kind == "vector3" else 6
+        size = spec.size
         if _is_abstract(coordinates):
             check_trailing_shape(f"{cls.__name__} coordinates", coordinates, (size,))
             return coordinates
@@ -89,7 +135,7 @@ class Relation:
                     f"{coordinates.shape}"
                 )
             return coordinates
-        if isinstance(coordinates, (SE3, SO3)):
+        if isinstance(coordinates, LieGroup):
             raise TypeError(f"{cls.__name__} coordinates must be a ({size},) array, not an SE3/SO3")
         array = jnp.asarray(coordinates)
         if not jnp.issubdtype(array.dtype, jnp.floating):
@@ -109,15 +155,11 @@ class Relation:
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"{type(self).__name__} is immutable")
 
-    def __init_subclass__(cls, **kwargs: Any) -> None:
-        super().__init_subclass__(**kwargs)
-        # The aux data is the semantics *and the check mode*: a jitted function traced with
-        # checks off is traced again (and checked) when called with checks on.
-        jax.tree_util.register_pytree_node(
-            cls,
-            lambda r: ((r._coordinates,), (r._semantics, get_checks())),
-            lambda aux, children: cls._make(aux[0], children[0]),
-        )
+    def __reduce__(self) -> tuple[Any, ...]:
+        c = self._coordinates
+        if isinstance(c, LieGroup):
+            return (_rebuild, (type(self), self._semantics, type(c), c.tree_flatten()[0]))
+        return (_rebuild, (type(self), self._semantics, None, c))
 
     @property
     def semantics(self) -> CoordinatesSemantics:
@@ -133,17 +175,27 @@ class Relation:
     def batch_axes(self) -> tuple[int, ...]:
         """The leading batch shape."""
         c = self._coordinates
-        if isinstance(c, (SE3, SO3)):
+        if isinstance(c, LieGroup):
             return c.batch_axes
         if is_casadi(c):
             return ()
         return tuple(np.shape(c))[:-1]
 
     def __getitem__(self, index: Any) -> Self:
-        if not self.batch_axes:
+        batch = self.batch_axes
+        if not batch:
             raise IndexError(f"cannot index an unbatched {type(self).__name__}")
+        if not any(isinstance(i, jax.core.Tracer) for i in jax.tree_util.tree_leaves(index)):
+            # NumPy's bounds rules on the batch shape (JAX would clamp out-of-range indices).
+            try:
+                np.broadcast_to(np.empty((), np.int8), batch)[index]
+            except IndexError as error:
+                raise IndexError(
+                    f"index {index!r} is out of range for a {type(self).__name__} of batch "
+                    f"shape {batch}: {error}"
+                ) from None
         c = self._coordinates
-        if not isinstance(c, (SE3, SO3)):
+        if not isinstance(c, LieGroup):
             index = batch_index(index)
         return self._make(self._semantics, c[index])
 
@@ -151,6 +203,22 @@ class Relation:
         if not self.batch_axes:
             raise TypeError(f"len() of an unbatched {type(self).__name__}")
         return self.batch_axes[0]
+
+    def __bool__(self) -> bool:
+        raise TypeError(
+            f"the truth value of a {type(self).__name__} is undefined: test its coordinates "
+            f"(e.g. `jnp.any(x.coordinates != 0)`) or compare its semantics "
+            f"(`x.semantics == ...`)"
+        )
+
+    def __matmul__(self, other: Any) -> Any:
+        """The strict matrix-order composition ``x @ y`` (``T_b_a @ T_a_c == T_b_c``) of the
+        kinds with the ``matmul`` operation (Pose, Orientation)."""
+        if not self.spec.has("matmul") or not isinstance(other, type(self)):
+            return NotImplemented
+        semantics = _rules.matmul_semantics(self._semantics, other._semantics)
+        _batch_shape("Composition", self, other)
+        return self._make(semantics, self._coordinates @ other._coordinates)
 
     def _with(self, semantics: Semantics, coordinates: Any) -> Any:
         return semantics_relation(semantics)._make(semantics, coordinates)
@@ -181,24 +249,33 @@ def semantics_relation(semantics: Semantics) -> type[Relation]:
     return _RELATION_OF[type(semantics)]
 
 
-class _Vector(Relation):
-    """Relations with vector coordinates: frame changes rotate them."""
+def _batch_shape(operation: str, x: Relation, y: Relation) -> None:
+    """Raise ``ValueError`` naming ``operation`` unless the batch shapes broadcast."""
+    try:
+        np.broadcast_shapes(x.batch_axes, y.batch_axes)
+    except ValueError:
+        raise ValueError(
+            f"{operation} of {x.semantics} and {y.semantics}: batch shapes {x.batch_axes} and "
+            f"{y.batch_axes} do not broadcast"
+        ) from None
 
-    __slots__ = ()
 
-    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
-        """``np.asarray(x)``: the coordinates (the semantics stay behind)."""
-        return np.asarray(self._coordinates, dtype=dtype)
+# --------------------------------------------------------------------------- operation methods
+# The methods a relation gets from its kind's ``operations`` (``"vector"``/``"group"``: what
+# every relation with vector/group coordinates has; ``@`` is ``Relation.__matmul__``, which
+# reads the table too, so that static type checkers see it).
 
-    def change_coordinate_frame(self, orientation: "Orientation") -> Self:
-        """Express in a new frame; ``orientation`` is Orientation(current frame w.r.t. new one)."""
-        if not isinstance(orientation, Orientation):
-            raise TypeError(
-                f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
-            )
-        semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
-        size = 3 if self.coordinates_kind == "vector3" else 6
-        return self._make(semantics, _rotate(orientation.coordinates, self._coordinates, size))
+
+def _as_array(self: Relation, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+    """``np.asarray(x)``: the coordinates (the semantics stay behind)."""
+    return np.asarray(self._coordinates, dtype=dtype)
+
+
+def _refuse_array(self: Relation, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+    raise TypeError(
+        f"np.asarray of a {type(self).__name__} is ambiguous: take "
+        f"x.coordinates.as_matrix() or x.coordinates.parameters()"
+    )
 
 
 def _rotate(rotation: SO3, vectors: Any, size: int) -> Any:
@@ -206,144 +283,85 @@ def _rotate(rotation: SO3, vectors: Any, size: int) -> Any:
     ops = backend_for(vectors, *rotation.wxyz_components)
     parts = ops.unstack(vectors, size)
     q = rotation.wxyz_components
-    rotated: tuple[Any, ...] = quat_rotate(q, parts[:3])
-    if size == 6:
-        rotated = rotated + quat_rotate(q, parts[3:])
+    rotated: tuple[Any, ...] = ()
+    for start in range(0, size, 3):
+        rotated = rotated + quat_rotate(q, parts[start : start + 3])
     return ops.vector(rotated)
 
 
-def _compose_vectors(x: Relation, y: Relation) -> Any:
-    semantics, _order = _rules.compose_semantics(x.semantics, y.semantics)
-    return x._with(semantics, x.coordinates + y.coordinates)
+def _change_coordinate_frame(self: Relation, orientation: Relation) -> Any:
+    """Express in a new frame; ``orientation`` is Orientation(current frame w.r.t. new one)."""
+    if not isinstance(orientation, Orientation):
+        raise TypeError(
+            f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
+        )
+    semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
+    rotated = _rotate(orientation.coordinates, self._coordinates, self.spec.size)
+    return self._make(semantics, rotated)
 
 
-class Position(_Vector):
+def _twist_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
+    # v_f = v_e + omega × p_(e->f)
+    v, w = c[:3], c[3:]
+    wp = cross(w, p)
+    return (v[0] + wp[0], v[1] + wp[1], v[2] + wp[2]) + tuple(w)
+
+
+def _wrench_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
+    # tau_f = tau_e + f × p_(e->f)
+    f, tau = c[:3], c[3:]
+    fp = cross(f, p)
+    return tuple(f) + (tau[0] + fp[0], tau[1] + fp[1], tau[2] + fp[2])
+
+
+_AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any, ...]]] = {
+    "Twist": _twist_at,
+    "Wrench": _wrench_at,
+}
+"""The coordinates of a screw at a new point, from its components and the offset ``p``."""
+
+
+def _change_point(self: Relation, position: Relation) -> Any:
+    """Refer to a new point; ``position`` is Position(new point w.r.t. old point)."""
+    if not isinstance(position, Position):
+        raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
+    semantics = _rules.change_point_semantics(self._semantics, position.semantics)
+    ops = backend_for(self._coordinates, position.coordinates)
+    c = ops.unstack(self._coordinates, self.spec.size)
+    p = ops.unstack(position.coordinates, 3)
+    return self._make(semantics, ops.vector(_AT_NEW_POINT[self.kind](c, p)))
+
+
+def _integrate(self: Relation, dt: Any) -> "Pose":
+    """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)``."""
+    semantics = _rules.integrate_semantics(self._semantics)
+    return Pose._make(semantics, SE3.exp(self._coordinates * dt))
+
+
+_METHODS: dict[str, dict[str, Callable[..., Any]]] = {
+    "vector": {"__array__": _as_array},
+    "group": {"__array__": _refuse_array},
+    "change_coordinate_frame": {"change_coordinate_frame": _change_coordinate_frame},
+    "change_point": {"change_point": _change_point},
+    "integrate": {"integrate": _integrate},
+}
+
+_RELATION_OF: dict[type, type[Relation]] = {}
+
+
+# --------------------------------------------------------------------------- the nine relations
+
+
+class Position(Relation, kind="Position"):
     """``Position(PositionCoordinatesSemantics, (*batch, 3))``: a point w.r.t. another point."""
 
-    __slots__ = ()
-    semantics_class = PositionCoordinatesSemantics
-    coordinates_kind = "vector3"
 
-
-class LinearVelocity(_Vector):
-    """``LinearVelocity(semantics, (*batch, 3))``."""
-
-    __slots__ = ()
-    semantics_class = LinearVelocityCoordinatesSemantics
-    coordinates_kind = "vector3"
-
-
-class AngularVelocity(_Vector):
-    """``AngularVelocity(semantics, (*batch, 3))``."""
-
-    __slots__ = ()
-    semantics_class = AngularVelocityCoordinatesSemantics
-    coordinates_kind = "vector3"
-
-
-class Force(_Vector):
-    """``Force(semantics, (*batch, 3))``: force by the reference body on the body, at the point."""
-
-    __slots__ = ()
-    semantics_class = ForceCoordinatesSemantics
-    coordinates_kind = "vector3"
-
-
-class Torque(_Vector):
-    """``Torque(semantics, (*batch, 3))``: pure torque by the reference body on the body."""
-
-    __slots__ = ()
-    semantics_class = TorqueCoordinatesSemantics
-    coordinates_kind = "vector3"
-
-
-class _ScrewVector(_Vector):
-    """Twists and wrenches: 6-vectors ``(linear, angular)`` that depend on a point."""
-
-    __slots__ = ()
-
-    def change_point(self, position: Position) -> Self:
-        """Refer to a new point; ``position`` is Position(new point w.r.t. old point)."""
-        if not isinstance(position, Position):
-            raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
-        semantics = _rules.change_point_semantics(self._semantics, position.semantics)
-        ops = backend_for(self._coordinates, position.coordinates)
-        c = ops.unstack(self._coordinates, 6)
-        p = ops.unstack(position.coordinates, 3)
-        return self._make(semantics, ops.vector(self._shift(c, p)))
-
-    @staticmethod
-    def _shift(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
-        raise TypeError("abstract")  # overridden by Twist and Wrench
-
-
-class Twist(_ScrewVector):
-    """``Twist(semantics, (*batch, 6))`` with coordinates ``(v, omega)``."""
-
-    __slots__ = ()
-    semantics_class = TwistCoordinatesSemantics
-    coordinates_kind = "vector6"
-
-    @staticmethod
-    def _shift(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
-        # v_f = v_e + omega × p_(e->f)
-        v, w = c[:3], c[3:]
-        wp = cross(w, p)
-        return (v[0] + wp[0], v[1] + wp[1], v[2] + wp[2]) + tuple(w)
-
-    def integrate(self, dt: Any) -> "Pose":
-        """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)``."""
-        semantics = _rules.integrate_semantics(self._semantics)
-        return Pose._make(semantics, SE3.exp(self._coordinates * dt))
-
-
-class Wrench(_ScrewVector):
-    """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
-
-    __slots__ = ()
-    semantics_class = WrenchCoordinatesSemantics
-    coordinates_kind = "vector6"
-
-    @staticmethod
-    def _shift(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
-        # tau_f = tau_e + f × p_(e->f)
-        f, tau = c[:3], c[3:]
-        fp = cross(f, p)
-        return tuple(f) + (tau[0] + fp[0], tau[1] + fp[1], tau[2] + fp[2])
-
-
-class _Matrix(Relation):
-    """Orientation and Pose: group-valued coordinates composed by multiplication."""
-
-    __slots__ = ()
-
-    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
-        raise TypeError(
-            f"np.asarray of a {type(self).__name__} is ambiguous: take "
-            f"x.coordinates.as_matrix() or x.coordinates.parameters()"
-        )
-
-    def __matmul__(self, other: Any) -> Any:
-        if not isinstance(other, type(self)):
-            return NotImplemented
-        semantics = _rules.matmul_semantics(self._semantics, other._semantics)
-        return self._make(semantics, self._coordinates @ other._coordinates)
-
-
-class Orientation(_Matrix):
+class Orientation(Relation, kind="Orientation"):
     """``Orientation(semantics, SO3)``; the coordinate frame must be the reference frame."""
 
-    __slots__ = ()
-    semantics_class = OrientationCoordinatesSemantics
-    coordinates_kind = "SO3"
 
-
-class Pose(_Matrix):
+class Pose(Relation, kind="Pose"):
     """``Pose(semantics, SE3)`` holding ``T_ref_point`` (``p_ref = T @ p_point``)."""
-
-    __slots__ = ()
-    semantics_class = PoseCoordinatesSemantics
-    coordinates_kind = "SE3"
 
     @classmethod
     def from_position_orientation(cls, position: Position, orientation: Orientation) -> "Pose":
@@ -359,40 +377,58 @@ class Pose(_Matrix):
 
     def position(self) -> Position:
         """The translation part as a Position (point w.r.t. reference point, in [ref])."""
-        s = cast(PoseCoordinatesSemantics, self._semantics)
-        sem = PositionCoordinatesSemantics(
-            s.point,
-            s.body,
-            s.ref_point,
-            s.ref_body,
-            s.coordinate_frame,
-        )
+        s = self._semantics
+        sem = Position.semantics_class(s.point, s.body, s.ref_point, s.ref_body, s.coordinate_frame)
         return Position._make(sem, self._coordinates.translation())
 
     def orientation(self) -> Orientation:
         """The rotation part as an Orientation."""
-        s = cast(PoseCoordinatesSemantics, self._semantics)
-        sem = OrientationCoordinatesSemantics(
-            s.orientation_frame,
-            s.body,
-            s.ref_orientation_frame,
-            s.ref_body,
-            s.coordinate_frame,
+        s = self._semantics
+        sem = Orientation.semantics_class(
+            s.orientation_frame, s.body, s.ref_orientation_frame, s.ref_body, s.coordinate_frame
         )
         return Orientation._make(sem, self._coordinates.rotation())
+
+
+class LinearVelocity(Relation, kind="LinearVelocity"):
+    """``LinearVelocity(semantics, (*batch, 3))``."""
+
+
+class AngularVelocity(Relation, kind="AngularVelocity"):
+    """``AngularVelocity(semantics, (*batch, 3))``."""
+
+
+class Twist(Relation, kind="Twist"):
+    """``Twist(semantics, (*batch, 6))`` with coordinates ``(v, omega)``."""
+
+
+class Force(Relation, kind="Force"):
+    """``Force(semantics, (*batch, 3))``: force by the reference body on the body, at the point."""
+
+
+class Torque(Relation, kind="Torque"):
+    """``Torque(semantics, (*batch, 3))``: pure torque by the reference body on the body."""
+
+
+class Wrench(Relation, kind="Wrench"):
+    """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
+
+
+# --------------------------------------------------------------------------- free functions
 
 
 def compose_relations(x: Relation, y: Relation) -> Relation:
     """Order-free composition at the full level (multiplication order from the semantics)."""
     if type(x) is not type(y):
         raise TypeError(f"cannot compose a {type(x).__name__} with a {type(y).__name__}")
-    if isinstance(x, _Matrix):
-        semantics, order = _rules.compose_semantics(x.semantics, y.semantics)
-        a, b = (x, y) if order == "xy" else (y, x)
-        return x._make(semantics, a.coordinates @ b.coordinates)
-    if isinstance(x, (Position, LinearVelocity, AngularVelocity, Twist)):
-        return _compose_vectors(x, y)
-    raise TypeError(f"{type(x).__name__} relations do not compose")
+    if not x.spec.has("compose"):
+        raise TypeError(f"{type(x).__name__} relations do not compose")
+    semantics, order = _rules.compose_semantics(x.semantics, y.semantics)
+    _batch_shape("Composition", x, y)
+    if x.spec.coordinates == "vector":
+        return x._with(semantics, x.coordinates + y.coordinates)
+    a, b = (x, y) if order == "xy" else (y, x)
+    return x._make(semantics, a.coordinates @ b.coordinates)
 
 
 def power_relations(wrench: Relation, twist: Relation) -> Any:
@@ -405,24 +441,9 @@ def power_relations(wrench: Relation, twist: Relation) -> Any:
         )
     # The rule names the pairs it defines and raises on any other.
     _rules.power_semantics(wrench.semantics, twist.semantics)
+    _batch_shape("Power", wrench, twist)
     return (
         (wrench.coordinates * twist.coordinates).sum(axis=-1)
         if not is_casadi(wrench.coordinates)
         else (wrench.coordinates.T @ twist.coordinates)
     )
-
-
-_RELATION_OF: dict[type, type[Relation]] = {
-    cls.semantics_class: cls
-    for cls in (
-        Position,
-        Orientation,
-        Pose,
-        LinearVelocity,
-        AngularVelocity,
-        Twist,
-        Force,
-        Torque,
-        Wrench,
-    )
-}

@@ -13,28 +13,23 @@ of ``y``; the result is ``y``'s point part w.r.t. ``x``'s reference part) and ``
 they combine as ``y @ x``.
 """
 
-import operator
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import cast
+from typing import Any
 
 from geosem_jax._errors import report
-from geosem_jax._semantics import (
-    CoordinatesSemantics,
-    OrientationCoordinatesSemantics,
-    OrientationSemantics,
-    PoseCoordinatesSemantics,
-    PoseSemantics,
-    PositionCoordinatesSemantics,
-    PositionSemantics,
-    Semantics,
-    TwistCoordinatesSemantics,
-    TwistSemantics,
-    WrenchSemantics,
+from geosem_jax._kinds import (
+    KINDS,
+    Kind,
+    class_of,
+    is_semantics,
+    kinds_with,
+    phrase,
+    representation_kinds,
 )
 
 __all__ = [
     "COMPOSABLE_KINDS",
+    "POWER_PAIRS",
     "REPRESENTATIONS",
     "change_coordinate_frame_semantics",
     "change_point_semantics",
@@ -48,93 +43,34 @@ __all__ = [
     "representation_semantics_check",
 ]
 
+Semantics = Any
+"""A semantics object of :mod:`geosem_jax._semantics` (this module sits below it and reads
+only its labels, ``kind``, ``is_coordinate``, ``semantics`` and ``coordinate_frame``)."""
+
 SEMANTIC = "Semantic"
 COORD_SEMANTIC = "CoordSemantic"
 
-
-@dataclass(frozen=True)
-class _Kind:
-    """How a relation kind chains: its point part, reference part and their wording."""
-
-    point_part: tuple[str, ...]
-    ref_part: tuple[str, ...]
-    point_phrase: str
-    ref_phrase: str
-    shared: tuple[str, ...] = ()
-    matrix: bool = False
-    plural: bool = True
-    point_of: Callable[[object], object] = field(init=False, repr=False, compare=False)
-    ref_of: Callable[[object], object] = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "point_of", operator.attrgetter(*self.point_part))
-        object.__setattr__(self, "ref_of", operator.attrgetter(*self.ref_part))
-
-
-_BODY = _Kind(("body",), ("ref_body",), "body", "reference body", plural=False)
-_POINT_BODY = _Kind(
-    ("body",), ("ref_body",), "body", "reference body", shared=("point",), plural=False
-)
-
-_KINDS: dict[str, _Kind] = {
-    "Position": _Kind(
-        ("point", "body"),
-        ("ref_point", "ref_body"),
-        "point and body",
-        "reference point and reference body",
-    ),
-    "Orientation": _Kind(
-        ("orientation_frame", "body"),
-        ("ref_orientation_frame", "ref_body"),
-        "orientation frame and body",
-        "reference orientation frame and reference body",
-        matrix=True,
-    ),
-    "Pose": _Kind(
-        ("point", "orientation_frame", "body"),
-        ("ref_point", "ref_orientation_frame", "ref_body"),
-        "point, orientation frame, and body",
-        "reference point, reference orientation frame, and reference body",
-        matrix=True,
-    ),
-    "LinearVelocity": _POINT_BODY,
-    "AngularVelocity": _BODY,
-    "Twist": _POINT_BODY,
-    "Force": _POINT_BODY,
-    "Torque": _BODY,
-    "Wrench": _POINT_BODY,
+COMPOSABLE_KINDS: tuple[str, ...] = kinds_with("compose")
+_MATRIX_KINDS: tuple[str, ...] = kinds_with("matmul")
+_VECTOR_KINDS: tuple[str, ...] = representation_kinds("vector")
+POWER_PAIRS: dict[tuple[str, str], bool] = {
+    (kind.name, kind.power_with): "point" in kind.fields
+    for kind in sorted(KINDS.values(), key=lambda k: -k.size)
+    if kind.power_with is not None
 }
-
-COMPOSABLE_KINDS: tuple[str, ...] = (
-    "Position",
-    "Orientation",
-    "Pose",
-    "LinearVelocity",
-    "AngularVelocity",
-    "Twist",
-)
-_MATRIX_KINDS: tuple[str, ...] = ("Orientation", "Pose")
-_VECTOR_KINDS: tuple[str, ...] = (
-    "Position",
-    "LinearVelocity",
-    "AngularVelocity",
-    "Twist",
-    "Force",
-    "Torque",
-    "Wrench",
-)
-_POWER_PAIRS: dict[tuple[str, str], bool] = {
-    ("Wrench", "Twist"): True,
-    ("Force", "LinearVelocity"): True,
-    ("Torque", "AngularVelocity"): False,
-}
+"""(effort, motion) kind pairs that make a power -> whether they share a point (screws
+first, then forces, then torques)."""
 REPRESENTATIONS: dict[str, tuple[str, ...]] = {
-    "SO3": ("Orientation",),
-    "SE3": ("Pose",),
-    "vector": _VECTOR_KINDS,
-    "vector3": ("Position", "LinearVelocity", "AngularVelocity", "Force", "Torque"),
-    "vector6": ("Twist", "Wrench"),
+    name: representation_kinds(name) for name in ("SO3", "SE3", "vector", "vector3", "vector6")
 }
+
+
+def _point_of(x: Semantics, kind: Kind) -> tuple[str, ...]:
+    return tuple(getattr(x, role) for role in kind.point_part)
+
+
+def _ref_of(x: Semantics, kind: Kind) -> tuple[str, ...]:
+    return tuple(getattr(x, role) for role in kind.ref_part)
 
 
 # --------------------------------------------------------------------------- argument checks
@@ -142,7 +78,7 @@ REPRESENTATIONS: dict[str, tuple[str, ...]] = {
 
 def _require_semantics(x: object, operation: str) -> Semantics:
     """Return ``x`` if it is a semantics object, else raise ``TypeError``."""
-    if not isinstance(x, Semantics):
+    if not is_semantics(x):
         raise TypeError(
             f"{operation} expects semantics objects (e.g. PoseSemantics), got {type(x).__name__}"
         )
@@ -189,8 +125,9 @@ def _require_pair(x: object, y: object, operation: str, kinds: Sequence[str]) ->
     _require_kind(a, operation, kinds)
 
 
-def _require_class(x: object, cls: type[Semantics], operation: str, role: str) -> None:
-    """Raise ``TypeError`` unless ``x`` is an instance of exactly ``cls``."""
+def _require_class(x: object, kind: str, operation: str, role: str, coordinate: bool) -> None:
+    """Raise ``TypeError`` unless ``x`` is a semantics object of ``kind`` at that level."""
+    cls = class_of(kind, coordinate)
     if type(x) is not cls:
         raise TypeError(
             f"{operation} expects {role} to be a {cls.__name__}, got {type(x).__name__}"
@@ -200,26 +137,19 @@ def _require_class(x: object, cls: type[Semantics], operation: str, role: str) -
 # --------------------------------------------------------------------------- helpers
 
 
-def _label(x: Semantics, role: str) -> str:
-    """Return the label of ``x`` for ``role`` (``"point"``, ``"ref_body"``, ...)."""
-    return cast(str, getattr(x, role))
-
-
-def _chained(
-    result_cls: type[Semantics], point_src: Semantics, ref_src: Semantics, kind: _Kind
-) -> Semantics:
-    """Build ``point_src``'s point part (and shared labels) w.r.t. ``ref_src``'s ref part."""
-    values = {name: getattr(point_src, name) for name in kind.point_part + kind.shared}
+def _chained(point_src: Semantics, ref_src: Semantics, kind: Kind) -> Semantics:
+    """``point_src``'s point part (and shared labels) w.r.t. ``ref_src``'s reference part."""
+    values = point_src.as_dict()
     values.update({name: getattr(ref_src, name) for name in kind.ref_part})
-    return result_cls._from_fields(values)
+    return type(point_src)._new(tuple(values[name] for name in point_src.fields))
 
 
-def _swapped(x: Semantics, kind: _Kind) -> Semantics:
+def _swapped(x: Semantics, kind: Kind) -> Semantics:
     """Return ``x`` with its point part and reference part swapped."""
     values = x.as_dict()
     for point_name, ref_name in zip(kind.point_part, kind.ref_part, strict=True):
         values[point_name], values[ref_name] = values[ref_name], values[point_name]
-    return type(x)._from_fields(values)
+    return type(x)._new(tuple(values[name] for name in x.fields))
 
 
 def _subject(template: str, *args: object) -> Callable[[], str]:
@@ -237,23 +167,26 @@ def _frames_differ(x: Semantics, y: Semantics) -> str:
     return f"Coordinate frame of {x} != coordinate frame of {y}"
 
 
-def _verb(kind: _Kind) -> str:
+def _verb(kind: Kind) -> str:
     """Return ``"have"`` or ``"has"`` for the kind's (plural or singular) label phrases."""
     return "have" if kind.plural else "has"
 
 
-def _no_chain_reason(x: Semantics, y: Semantics, kind: _Kind) -> str:
+def _tail(kind: Kind) -> str:
+    return " respectively" if kind.plural else ""
+
+
+def _no_chain_reason(x: Semantics, y: Semantics, kind: Kind) -> str:
     """The paper's reason when neither composition order chains."""
     verb = _verb(kind)
-    tail = " respectively" if kind.plural else ""
     return (
         f"Either the {kind.ref_phrase} of {x} {verb} to be equal to the {kind.point_phrase} "
-        f"of {y}{tail}\nOR\nthe {kind.point_phrase} of {x} {verb} to be equal to the "
-        f"{kind.ref_phrase} of {y}{tail}."
+        f"of {y}{_tail(kind)}\nOR\nthe {kind.point_phrase} of {x} {verb} to be equal to the "
+        f"{kind.ref_phrase} of {y}{_tail(kind)}."
     )
 
 
-def _ambiguous_reason(x: Semantics, y: Semantics, kind: _Kind) -> str:
+def _ambiguous_reason(x: Semantics, y: Semantics, kind: Kind) -> str:
     """Reason when both composition orders chain."""
     verb = "are" if kind.plural else "is"
     return (
@@ -262,16 +195,29 @@ def _ambiguous_reason(x: Semantics, y: Semantics, kind: _Kind) -> str:
     )
 
 
-def _matmul_reason(x: Semantics, y: Semantics, kind: _Kind) -> str:
+def _matmul_reason(x: Semantics, y: Semantics, kind: Kind) -> str:
     """Reason when the strict matrix product ``x @ y`` does not chain."""
-    tail = " respectively" if kind.plural else ""
     return (
         f"For {x} @ {y}, the {kind.point_phrase} of {x} {_verb(kind)} to be equal to the "
-        f"{kind.ref_phrase} of {y}{tail}."
+        f"{kind.ref_phrase} of {y}{_tail(kind)}."
     )
 
 
-def _shared_reasons(x: Semantics, y: Semantics, kind: _Kind) -> list[str]:
+def _first_difference(
+    x: Semantics, x_roles: tuple[str, ...], y: Semantics, y_roles: tuple[str, ...]
+) -> str:
+    """``"reference point 'h' of the first ≠ point 'i' of the second"`` for the first label
+    of ``x_roles`` that differs from its counterpart in ``y_roles``."""
+    for x_role, y_role in zip(x_roles, y_roles, strict=True):
+        a, b = getattr(x, x_role), getattr(y, y_role)
+        if a != b:
+            return (
+                f"{phrase((x_role,))} {a!r} of the first ≠ {phrase((y_role,))} {b!r} of the second"
+            )
+    return ""
+
+
+def _shared_reasons(x: Semantics, y: Semantics, kind: Kind) -> list[str]:
     """Reasons for shared labels (the point of velocities and twists) that differ."""
     return [
         f"The {name} of {x} and {y} have to be equal."
@@ -280,27 +226,36 @@ def _shared_reasons(x: Semantics, y: Semantics, kind: _Kind) -> list[str]:
     ]
 
 
-def _with_frame(sem: Semantics, coordinate_frame: str) -> CoordinatesSemantics:
+def _with_frame(sem: Semantics, coordinate_frame: str) -> Semantics:
     """Return the coordinate semantics of ``sem`` in (already validated) ``coordinate_frame``."""
     return sem.coordinate_class._wrap(sem, coordinate_frame)
 
 
-def _compose_frame(
-    x: CoordinatesSemantics, y: CoordinatesSemantics, result: Semantics, kind: _Kind
-) -> CoordinatesSemantics:
+def _expressed_reasons(x: Semantics, kind: Kind) -> list[str]:
+    """SO3/SE3 coordinates: the coordinate frame has to be the reference orientation frame."""
+    if kind.expressed_in is None or x.coordinate_frame == getattr(x, kind.expressed_in):
+        return []
+    return [_frame_vs_ref_frame(x)]
+
+
+def _result_frame(x: Semantics, result: Semantics, kind: Kind) -> str:
+    """The coordinate frame of a result: SO3/SE3 ones are expressed in their reference frame."""
+    return x.coordinate_frame if kind.expressed_in is None else getattr(result, kind.expressed_in)
+
+
+def _compose_frame(x: Semantics, y: Semantics, result: Semantics, kind: Kind) -> Semantics:
     """The coordinate-frame rule of compositions; return the coordinate result."""
-    if kind.matrix:
-        reasons = [
-            _frame_vs_ref_frame(s)
-            for s in (x, y)
-            if s.coordinate_frame != _label(s, "ref_orientation_frame")
-        ]
-        frame = _label(result, "ref_orientation_frame")
+    if kind.expressed_in is not None:
+        reasons = _expressed_reasons(x, kind) + _expressed_reasons(y, kind)
     else:
         reasons = [_frames_differ(x, y)] if x.coordinate_frame != y.coordinate_frame else []
-        frame = x.coordinate_frame
     report(_subject("Composition of {} and {}", x, y), reasons, COORD_SEMANTIC)
-    return _with_frame(result, frame)
+    return _with_frame(result, _result_frame(x, result, kind))
+
+
+def _free(x: Semantics) -> Semantics:
+    """The coordinate-free part of ``x`` (``x`` itself when it has no coordinate frame)."""
+    return x.semantics if x.is_coordinate else x
 
 
 # --------------------------------------------------------------------------- composition
@@ -308,36 +263,42 @@ def _compose_frame(
 
 def _compose_free(x: Semantics, y: Semantics) -> tuple[Semantics, str]:
     """The coordinate-free composition rule; return the result and the order."""
-    kind = _KINDS[x.kind]
-    xy = kind.point_of(x) == kind.ref_of(y)
-    yx = kind.point_of(y) == kind.ref_of(x)
+    kind = KINDS[x.kind]
+    xy = _point_of(x, kind) == _ref_of(y, kind)
+    yx = _point_of(y, kind) == _ref_of(x, kind)
     reasons: list[str] = []
+    hint = None
     if xy and yx:
         reasons.append(_ambiguous_reason(x, y, kind))
     elif not (xy or yx):
         reasons.append(_no_chain_reason(x, y, kind))
+        hint = _subject(
+            "{}; {}",
+            _first_difference(x, kind.ref_part, y, kind.point_part),
+            _first_difference(x, kind.point_part, y, kind.ref_part),
+        )
     reasons.extend(_shared_reasons(x, y, kind))
-    cls = type(x)
     if yx and not xy:
-        result, order = _chained(cls, x, y, kind), "yx"
+        result, order = _chained(x, y, kind), "yx"
     else:
-        result, order = _chained(cls, y, x, kind), "xy"
-    report(_subject("Composition of {} and {}", x, y), reasons, SEMANTIC)
+        result, order = _chained(y, x, kind), "xy"
+    report(_subject("Composition of {} and {}", x, y), reasons, SEMANTIC, hint)
     return result, order
 
 
 def compose_semantics(x: Semantics, y: Semantics) -> tuple[Semantics, str]:
     """Return the semantics of the composition of ``x`` and ``y`` and the order ``"xy"``/``"yx"``.
 
-    Defined for Position, Orientation, Pose, LinearVelocity, AngularVelocity and Twist; the
-    argument order is free, the multiplication order is picked from the semantics. If no
-    order chains (``"warn"``/``"off"`` mode), the result is built as if ``x @ y`` chained.
+    Defined for the kinds with the ``compose`` operation (Position, Orientation, Pose,
+    LinearVelocity, AngularVelocity, Twist); the argument order is free, the multiplication
+    order is picked from the semantics. If no order chains (``"warn"``/``"off"`` mode), the
+    result is built as if ``x @ y`` chained.
     """
     _require_pair(x, y, "Composition", COMPOSABLE_KINDS)
-    if isinstance(x, CoordinatesSemantics) and isinstance(y, CoordinatesSemantics):
-        result, order = _compose_free(x.semantics, y.semantics)
-        return _compose_frame(x, y, result, _KINDS[x.kind]), order
-    return _compose_free(x, y)
+    if not x.is_coordinate:
+        return _compose_free(x, y)
+    result, order = _compose_free(x.semantics, y.semantics)
+    return _compose_frame(x, y, result, KINDS[x.kind]), order
 
 
 def matmul_semantics(x: Semantics, y: Semantics) -> Semantics:
@@ -347,55 +308,42 @@ def matmul_semantics(x: Semantics, y: Semantics) -> Semantics:
     part w.r.t. ``x``'s reference part.
     """
     _require_pair(x, y, "Composition", _MATRIX_KINDS)
-    kind = _KINDS[x.kind]
-    free_x = x.semantics if isinstance(x, CoordinatesSemantics) else x
-    free_y = y.semantics if isinstance(y, CoordinatesSemantics) else y
-    chains = kind.point_of(free_x) == kind.ref_of(free_y)
+    kind = KINDS[x.kind]
+    free_x, free_y = _free(x), _free(y)
+    chains = _point_of(free_x, kind) == _ref_of(free_y, kind)
     reasons = [] if chains else [_matmul_reason(free_x, free_y, kind)]
-    report(_subject("Composition of {} and {}", free_x, free_y), reasons, SEMANTIC)
-    result = _chained(type(free_x), free_y, free_x, kind)
-    if isinstance(x, CoordinatesSemantics) and isinstance(y, CoordinatesSemantics):
-        return _compose_frame(x, y, result, kind)
-    return result
+    hint = None if chains else _first_difference(free_x, kind.point_part, free_y, kind.ref_part)
+    report(_subject("Composition of {} and {}", free_x, free_y), reasons, SEMANTIC, hint)
+    result = _chained(free_y, free_x, kind)
+    return _compose_frame(x, y, result, kind) if x.is_coordinate else result
 
 
 # --------------------------------------------------------------------------- inverse
 
 
-def _inverse_free(x: Semantics) -> Semantics:
-    """The coordinate-free inverse rule (always OK)."""
-    result = _swapped(x, _KINDS[x.kind])
-    report(_subject("{}.inverse()", x), (), SEMANTIC)
-    return result
-
-
 def inverse_semantics(x: Semantics) -> Semantics:
     """Return the semantics of the inverse of ``x``.
 
-    Position: point and reference point swap; velocities, twists: bodies swap, the point is
-    kept; forces, torques, wrenches: action-reaction (bodies swap); Pose/Orientation: point
-    part and reference part swap, and at the coordinate level the result is expressed in its
-    new reference orientation frame, which needs the coordinate frame of ``x`` to be its
-    reference orientation frame. Vectors keep their coordinate frame.
+    The point part and the reference part swap (Position: the points and bodies; velocities,
+    twists: the bodies, the point is kept; forces, torques, wrenches: action-reaction). At the
+    coordinate level SO3/SE3 results are expressed in their new reference orientation frame,
+    which needs the coordinate frame of ``x`` to be its reference orientation frame; vectors
+    keep their coordinate frame.
     """
     _require_semantics(x, "inverse")
-    if not isinstance(x, CoordinatesSemantics):
-        return _inverse_free(x)
-    result = _inverse_free(x.semantics)
-    if x.kind in _MATRIX_KINDS:
-        ok = x.coordinate_frame == _label(x, "ref_orientation_frame")
-        reasons = [] if ok else [_frame_vs_ref_frame(x)]
-        frame = _label(result, "ref_orientation_frame")
-    else:
-        reasons, frame = [], x.coordinate_frame
-    report(_subject("{}.inverse()", x), reasons, COORD_SEMANTIC)
-    return _with_frame(result, frame)
+    kind = KINDS[x.kind]
+    result = _swapped(_free(x), kind)
+    report(_subject("{}.inverse()", _free(x)), (), SEMANTIC)
+    if not x.is_coordinate:
+        return result
+    report(_subject("{}.inverse()", x), _expressed_reasons(x, kind), COORD_SEMANTIC)
+    return _with_frame(result, _result_frame(x, result, kind))
 
 
 # --------------------------------------------------------------------------- frames and points
 
 
-def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> CoordinatesSemantics:
+def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> Semantics:
     """Return ``x`` expressed in the reference orientation frame of ``orientation``.
 
     ``x`` is a coordinate vector (Position, velocities, Twist, Force, Torque, Wrench);
@@ -405,25 +353,20 @@ def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> C
     operation = "change_coordinate_frame"
     _require_semantics(x, operation)
     _require_coordinate(x, operation)
-    _require_kind(x, operation, _VECTOR_KINDS)
-    _require_class(orientation, OrientationCoordinatesSemantics, operation, "the orientation")
-    assert isinstance(x, CoordinatesSemantics)
-    assert isinstance(orientation, OrientationCoordinatesSemantics)
+    _require_kind(x, operation, kinds_with(operation))
+    _require_class(orientation, "Orientation", operation, "the orientation", True)
     reasons = []
     if orientation.orientation_frame != x.coordinate_frame:
         reasons.append(
             f"The orientation frame [{orientation.orientation_frame}] of {orientation} has to "
             f"be equal to the coordinate frame [{x.coordinate_frame}] of {x}"
         )
-    if orientation.coordinate_frame != orientation.ref_orientation_frame:
-        reasons.append(_frame_vs_ref_frame(orientation))
+    reasons.extend(_expressed_reasons(orientation, KINDS["Orientation"]))
     report(_subject("{}.change_coordinate_frame({})", x, orientation), reasons, COORD_SEMANTIC)
     return x._with_frame(orientation.ref_orientation_frame)
 
 
-def _change_point_free(
-    x: TwistSemantics | WrenchSemantics, p: PositionSemantics
-) -> TwistSemantics | WrenchSemantics:
+def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
     """The coordinate-free change-point rule."""
     reasons = []
     if p.ref_point != x.point:
@@ -450,16 +393,11 @@ def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
     """
     operation = "change_point"
     _require_semantics(x, operation)
-    _require_kind(x, operation, ("Twist", "Wrench"))
-    expected = PositionCoordinatesSemantics if x.is_coordinate else PositionSemantics
-    _require_class(position, expected, operation, "the position")
-    if isinstance(x, (TwistSemantics, WrenchSemantics)):
-        assert isinstance(position, PositionSemantics)
-        return _change_point_free(x, position)
-    assert isinstance(x, CoordinatesSemantics)
-    assert isinstance(x.semantics, (TwistSemantics, WrenchSemantics))
-    assert isinstance(position, PositionCoordinatesSemantics)
-    result = _change_point_free(x.semantics, position.semantics)
+    _require_kind(x, operation, kinds_with(operation))
+    _require_class(position, "Position", operation, "the position", x.is_coordinate)
+    result = _change_point_free(_free(x), _free(position))
+    if not x.is_coordinate:
+        return result
     ok = position.coordinate_frame == x.coordinate_frame
     reasons = [] if ok else [_frames_differ(x, position)]
     report(_subject("{}.change_point({})", x, position), reasons, COORD_SEMANTIC)
@@ -469,29 +407,28 @@ def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
 # --------------------------------------------------------------------------- integrate, power
 
 
-def integrate_semantics(twist: Semantics) -> PoseCoordinatesSemantics:
+def integrate_semantics(twist: Semantics) -> Semantics:
     """Return the semantics ``Pose((e,[e])|C,(e,[e])|D,[e])`` of integrating ``Twist(e|C,D,[e])``.
 
     The twist has to be expressed in a coordinate frame whose origin is its point.
     """
     operation = "integrate"
     _require_semantics(twist, operation)
-    _require_kind(twist, operation, ("Twist",))
+    _require_kind(twist, operation, kinds_with(operation))
     _require_coordinate(twist, operation)
-    assert isinstance(twist, TwistCoordinatesSemantics)
     point, body, ref_body = twist.point, twist.body, twist.ref_body
     ok = twist.coordinate_frame == point
     reasons = [] if ok else [f"Coordinate frame of {twist} != point of {twist}"]
     report(_subject("{}.integrate()", twist), reasons, COORD_SEMANTIC)
-    return PoseCoordinatesSemantics._new((point, point, body, point, point, ref_body, point))
+    return class_of("Pose", True)._new((point, point, body, point, point, ref_body, point))
 
 
 def _power_free(wrench: Semantics, twist: Semantics, has_point: bool) -> None:
     """The coordinate-free power rule."""
     reasons = []
-    if has_point and _label(wrench, "point") != _label(twist, "point"):
+    if has_point and wrench.point != twist.point:
         reasons.append(f"The point of {wrench} and {twist} have to be equal.")
-    if _label(wrench, "body") != _label(twist, "body"):
+    if wrench.body != twist.body:
         reasons.append(f"The body of {wrench} and {twist} have to be equal.")
     report(_subject("Power of {} and {}", wrench, twist), reasons, SEMANTIC)
 
@@ -499,24 +436,24 @@ def _power_free(wrench: Semantics, twist: Semantics, has_point: bool) -> None:
 def power_semantics(wrench: Semantics, twist: Semantics) -> None:
     """Check that ``wrench`` and ``twist`` may be paired into a power.
 
-    Pairs: (Wrench, Twist), (Force, LinearVelocity), (Torque, AngularVelocity). Same point,
-    same body and, at the coordinate level, same coordinate frame.
+    Pairs (:data:`POWER_PAIRS`): (Wrench, Twist), (Force, LinearVelocity), (Torque,
+    AngularVelocity). Same point, same body and, at the coordinate level, same coordinate
+    frame.
     """
     operation = "Power"
     _require_semantics(wrench, operation)
     _require_semantics(twist, operation)
-    has_point = _POWER_PAIRS.get((wrench.kind, twist.kind))
+    has_point = POWER_PAIRS.get((wrench.kind, twist.kind))
     if has_point is None:
-        pairs = ", ".join(f"({a}, {b})" for a, b in _POWER_PAIRS)
+        pairs = ", ".join(f"({a}, {b})" for a, b in POWER_PAIRS)
         raise TypeError(
             f"Power of {type(wrench).__name__} and {type(twist).__name__} is not defined "
             f"(defined for: {pairs})"
         )
     _require_same_level(wrench, twist, operation)
-    if not (isinstance(wrench, CoordinatesSemantics) and isinstance(twist, CoordinatesSemantics)):
-        _power_free(wrench, twist, has_point)
+    _power_free(_free(wrench), _free(twist), has_point)
+    if not wrench.is_coordinate:
         return
-    _power_free(wrench.semantics, twist.semantics, has_point)
     ok = wrench.coordinate_frame == twist.coordinate_frame
     reasons = [] if ok else [_frames_differ(wrench, twist)]
     report(_subject("Power of {} and {}", wrench, twist), reasons, COORD_SEMANTIC)
@@ -525,18 +462,15 @@ def power_semantics(wrench: Semantics, twist: Semantics) -> None:
 # --------------------------------------------------------------------------- pose from parts
 
 
-def _pose_from_free(
-    position: PositionSemantics, orientation: OrientationSemantics
-) -> PoseSemantics:
+def _pose_from_free(p: Semantics, o: Semantics) -> Semantics:
     """The coordinate-free rule for building a Pose from a Position and an Orientation."""
-    p, o = position, orientation
     reasons = []
     if p.body != o.body:
         reasons.append(f"The body of {p} and {o} have to be equal.")
     if p.ref_body != o.ref_body:
         reasons.append(f"The reference body of {p} and {o} have to be equal.")
     report(_subject("Construction of a Pose from {} and {}", p, o), reasons, SEMANTIC)
-    return PoseSemantics._new(
+    return class_of("Pose", False)._new(
         (p.point, o.orientation_frame, p.body, p.ref_point, o.ref_orientation_frame, p.ref_body)
     )
 
@@ -556,11 +490,9 @@ def pose_from_position_orientation_semantics(
     _require_kind(position, operation + " (position argument)", ("Position",))
     _require_kind(orientation, operation + " (orientation argument)", ("Orientation",))
     _require_same_level(position, orientation, operation)
-    if isinstance(position, PositionSemantics) and isinstance(orientation, OrientationSemantics):
-        return _pose_from_free(position, orientation)
-    assert isinstance(position, PositionCoordinatesSemantics)
-    assert isinstance(orientation, OrientationCoordinatesSemantics)
-    result = _pose_from_free(position.semantics, orientation.semantics)
+    result = _pose_from_free(_free(position), _free(orientation))
+    if not position.is_coordinate:
+        return result
     ok = position.coordinate_frame == orientation.coordinate_frame
     reasons = [] if ok else [_frames_differ(position, orientation)]
     report(
@@ -574,31 +506,10 @@ def pose_from_position_orientation_semantics(
 # --------------------------------------------------------------------------- representations
 
 
-def _se3_reasons(x: PoseCoordinatesSemantics) -> list[str]:
-    """Reasons why the pose ``x`` cannot be held as a homogeneous matrix."""
-    reasons = []
-    if x.point != x.orientation_frame:
-        reasons.append(
-            f"The point {x.point} and the orientation frame [{x.orientation_frame}] of {x} "
-            "have to belong to the same frame"
-        )
-    if x.ref_point != x.ref_orientation_frame:
-        reasons.append(
-            f"The reference point {x.ref_point} and the reference orientation frame "
-            f"[{x.ref_orientation_frame}] of {x} have to belong to the same frame"
-        )
-    return reasons
-
-
-def _ref_frame_reason(x: CoordinatesSemantics) -> list[str]:
-    """Reason why ``x`` is not expressed in its reference orientation frame (if it is not)."""
-    ref = _label(x, "ref_orientation_frame")
-    if x.coordinate_frame == ref:
-        return []
-    return [
-        f"The coordinate frame [{x.coordinate_frame}] of {x} has to be equal to its "
-        f"reference orientation frame [{ref}]"
-    ]
+def _role_value(x: Semantics, role: str) -> str:
+    """A label as the paper prints it in a reason: frames in brackets (``[b]``)."""
+    value = getattr(x, role)
+    return f"[{value}]" if role.endswith("frame") else value
 
 
 def representation_semantics_check(coord_sem: Semantics, representation: str) -> None:
@@ -607,7 +518,9 @@ def representation_semantics_check(coord_sem: Semantics, representation: str) ->
     ``representation`` is ``"SO3"`` (rotation matrix; Orientation only), ``"SE3"``
     (homogeneous matrix; Pose only), ``"vector3"`` (Position, LinearVelocity,
     AngularVelocity, Force, Torque), ``"vector6"`` (Twist, Wrench) or ``"vector"`` (any of
-    these); vectors impose no constraint.
+    these). The constraints are the kind's ``same_frame`` pairs (SE3: the point and the
+    orientation frame name one frame) and its ``expressed_in`` label (SO3/SE3: the
+    coordinate frame is the reference orientation frame); vectors impose none.
     """
     operation = "representation check"
     _require_semantics(coord_sem, operation)
@@ -617,15 +530,24 @@ def representation_semantics_check(coord_sem: Semantics, representation: str) ->
             f"unknown coordinate representation {representation!r}; expected one of "
             + ", ".join(map(repr, REPRESENTATIONS))
         )
-    kinds = REPRESENTATIONS[representation]
-    _require_kind(coord_sem, f"the {representation} representation", kinds)
-    assert isinstance(coord_sem, CoordinatesSemantics)
-    reasons: list[str] = []
-    if isinstance(coord_sem, PoseCoordinatesSemantics):
-        reasons.extend(_se3_reasons(coord_sem))
-    if representation in ("SO3", "SE3"):
-        reasons.extend(_ref_frame_reason(coord_sem))
-    report(_subject("{} with {} coordinates", coord_sem, representation), reasons, COORD_SEMANTIC)
+    _require_kind(
+        coord_sem, f"the {representation} representation", REPRESENTATIONS[representation]
+    )
+    kind = KINDS[coord_sem.kind]
+    x = coord_sem
+    reasons = [
+        f"The {phrase((a,))} {_role_value(x, a)} and the {phrase((b,))} {_role_value(x, b)} "
+        f"of {x} have to belong to the same frame"
+        for a, b in kind.same_frame
+        if getattr(x, a) != getattr(x, b)
+    ]
+    if kind.expressed_in is not None and x.coordinate_frame != getattr(x, kind.expressed_in):
+        role = kind.expressed_in
+        reasons.append(
+            f"The coordinate frame [{x.coordinate_frame}] of {x} has to be equal to its "
+            f"{phrase((role,))} {_role_value(x, role)}"
+        )
+    report(_subject("{} with {} coordinates", x, representation), reasons, COORD_SEMANTIC)
 
 
 # --------------------------------------------------------------------------- interface checks
@@ -646,9 +568,7 @@ def expect_semantics(actual: Semantics, expected: Semantics) -> None:
             f"{actual} is a {type(actual).__name__}, expected a {type(expected).__name__}"
         )
     else:
-        compared = actual
-        if isinstance(actual, CoordinatesSemantics) and not expected.is_coordinate:
-            compared = actual.semantics
+        compared = actual if expected.is_coordinate else _free(actual)
         for name, got, want in zip(expected.fields, compared.labels, expected.labels, strict=True):
             if got != want:
                 reasons.append(f"The {name} of {actual} is {got!r}, expected {want!r}")

@@ -1,21 +1,25 @@
 """The semantics classes: coordinate-free ``XSemantics`` and ``XCoordinatesSemantics``.
 
-Each class holds label names only (no arrays). Objects are frozen, compare by value (the
-class included), are hashable with the hash computed once, and print in the paper's
-notation, e.g. ``Pose((a,[a])|C,(b,[b])|D)`` or ``Pose((a,[a])|C,(b,[b])|D,[b])``. Every class
-is registered as a JAX pytree node without children whose aux data is the object itself, so
-semantics pass through ``jax.jit`` / ``jax.eval_shape`` unchanged and take part in the jit
-cache key.
+Each class is declared by one statement naming its kind, ``class PoseSemantics(Semantics,
+kind="Pose")``; its fields (in positional-argument order), label attributes, printed
+notation and operation methods come from the kind's entry in :data:`geosem_jax._kinds.KINDS`.
 
-The operations (``inverse``, ``change_point``, ...) delegate to the rule functions of
-:mod:`geosem_jax._rules`, written once for both levels.
+Objects hold label names only (no arrays). They are frozen, compare by value (the class
+included), are hashable with the hash computed once, and print in the paper's notation, e.g.
+``Pose((a,[a])|C,(b,[b])|D)`` or ``Pose((a,[a])|C,(b,[b])|D,[b])``. Every class is a JAX
+pytree node without children whose aux data is the object itself, so semantics pass through
+``jax.jit`` / ``jax.eval_shape`` unchanged and take part in the jit cache key. The operation
+methods delegate to the rules of :mod:`geosem_jax._rules`, written once for both levels.
 """
 
-from collections.abc import Mapping
-from typing import Any, ClassVar, TypeVar, cast
+import inspect
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar, cast
 
 import jax
 
+from geosem_jax import _kinds, _rules
+from geosem_jax._kinds import KINDS, Kind
 from geosem_jax._labels import validate_label, validate_labels
 
 __all__ = [
@@ -44,14 +48,74 @@ __all__ = [
 ]
 
 _S = TypeVar("_S", bound="Semantics")
-_C = TypeVar("_C", bound="CoordinatesSemantics")
 
 
-class Semantics:
+class Slotted(type):
+    """Metaclass giving every class empty ``__slots__`` unless it declares its own, so that no
+    instance of a semantics or relation class has a ``__dict__`` (they are frozen and cheap)."""
+
+    def __new__(mcs, name: str, bases: tuple[type, ...], namespace: dict[str, Any], **kw: Any):
+        namespace.setdefault("__slots__", ())
+        return super().__new__(mcs, name, bases, namespace, **kw)
+
+
+# --------------------------------------------------------------------------- operation methods
+# The methods a kind gets from its ``operations`` (see ``_kinds.OPERATIONS``); each is the
+# rule of ``_rules``, which checks the arguments and infers the semantics of the result.
+# (``@`` is ``Semantics.__matmul__``, which reads the table too.)
+
+
+def _change_point(self: "Semantics", position: "Semantics") -> Any:
+    """Return the same relation at the point of ``position`` (the new point w.r.t. this one)."""
+    return _rules.change_point_semantics(self, position)
+
+
+def _change_coordinate_frame(self: "Semantics", orientation: "Semantics") -> Any:
+    """Return this relation expressed in the reference orientation frame of ``orientation``
+    (the orientation of the current coordinate frame w.r.t. the new one)."""
+    return _rules.change_coordinate_frame_semantics(self, orientation)
+
+
+def _integrate(self: "Semantics", dt: Any = 1.0) -> Any:
+    """Return the semantics ``Pose((e,[e])|C,(e,[e])|D,[e])`` of integrating this twist.
+
+    ``dt`` does not enter the semantics; it is accepted for symmetry with the relation.
+    """
+    del dt
+    return _rules.integrate_semantics(self)
+
+
+# operation -> (method name, function, coordinate level only)
+_METHODS: dict[str, tuple[str, Callable[..., Any], bool]] = {
+    "change_point": ("change_point", _change_point, False),
+    "change_coordinate_frame": ("change_coordinate_frame", _change_coordinate_frame, True),
+    "integrate": ("integrate", _integrate, True),
+}
+
+
+def _label_property(index: int, role: str) -> property:
+    return property(lambda self: self._labels[index], doc=f"The {role} label.")
+
+
+def _flatten(obj: "Semantics") -> tuple[tuple[()], "Semantics"]:
+    """Pytree flatten: no children, the object itself is the aux data."""
+    return (), obj
+
+
+def _unflatten(aux: "Semantics", children: Any) -> "Semantics":
+    """Pytree unflatten: the aux data is the object."""
+    return aux
+
+
+# --------------------------------------------------------------------------- base classes
+
+
+class Semantics(metaclass=Slotted):
     """Base class of all semantics objects (coordinate-free and coordinate semantics).
 
     Class attributes:
         kind: the relation type, e.g. ``"Pose"``.
+        spec: its :class:`~geosem_jax._kinds.Kind` entry.
         is_coordinate: whether the class carries a coordinate frame.
         fields: the label roles in positional-argument order.
     """
@@ -59,6 +123,7 @@ class Semantics:
     __slots__ = ("_labels", "_hash", "_str")
 
     kind: ClassVar[str] = ""
+    spec: ClassVar[Kind]
     is_coordinate: ClassVar[bool] = False
     fields: ClassVar[tuple[str, ...]] = ()
     coordinate_class: ClassVar[type["CoordinatesSemantics"]]
@@ -67,15 +132,42 @@ class Semantics:
     _hash: int
     _str: str | None
 
-    def _init_labels(self, labels: tuple[object, ...]) -> None:
-        """Validate ``labels`` (in ``fields`` order) and store them."""
+    if TYPE_CHECKING:  # the label attributes (point, body, ...) are derived from the kind
+
+        def __getattr__(self, role: str) -> str: ...
+
+    def __init_subclass__(cls, kind: str | None = None, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if kind is None:
+            return  # an abstract base (CoordinatesSemantics)
+        spec = KINDS[kind]
+        cls.kind, cls.spec = kind, spec
+        cls.fields = spec.fields + (("coordinate_frame",) if cls.is_coordinate else ())
+        for index, role in enumerate(cls.fields):
+            setattr(cls, role, _label_property(index, role))
+        cls.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+            [
+                inspect.Parameter(role, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+                for role in cls.fields
+            ]
+        )
+        for operation in spec.operations:
+            if operation in _METHODS:
+                name, function, coordinate_only = _METHODS[operation]
+                if cls.is_coordinate or not coordinate_only:
+                    setattr(cls, name, function)
+        _kinds.register(cls)
+        jax.tree_util.register_pytree_node(cls, _flatten, _unflatten)
+
+    def __init__(self, *labels: str, **named: str) -> None:
+        if named or len(labels) != len(self.fields):
+            bound = type(self).__signature__.bind(*labels, **named)  # type: ignore[attr-defined]
+            labels = tuple(bound.arguments[role] for role in self.fields)
         self._setup(validate_labels(labels, self.fields))
 
     def _setup(self, labels: tuple[str, ...]) -> None:
         """Store already validated ``labels`` and the cached hash."""
         set_ = object.__setattr__
-        for name, value in zip(self.fields, labels, strict=True):
-            set_(self, name, value)
         set_(self, "_labels", labels)
         set_(self, "_hash", hash((self.kind, self.is_coordinate, labels)))
         set_(self, "_str", None)
@@ -88,11 +180,6 @@ class Semantics:
         return obj
 
     @classmethod
-    def _from_fields(cls: type[_S], values: Mapping[str, str]) -> _S:
-        """Build an object from a role -> already validated label mapping (internal)."""
-        return cls._new(tuple(values[name] for name in cls.fields))
-
-    @classmethod
     def from_labels(cls: type[_S], labels: Mapping[str, str]) -> _S:
         """Build an object from a mapping role -> label, e.g. ``{"point": "a", ...}``."""
         missing = [name for name in cls.fields if name not in labels]
@@ -103,9 +190,7 @@ class Semantics:
                 + (f"; missing {', '.join(missing)}" if missing else "")
                 + (f"; unexpected {', '.join(extra)}" if extra else "")
             )
-        obj = object.__new__(cls)
-        obj._init_labels(tuple(labels[name] for name in cls.fields))
-        return obj
+        return cls(*(labels[name] for name in cls.fields))
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -132,8 +217,16 @@ class Semantics:
         return base.coordinate_class._wrap(base, frame)
 
     def _format(self) -> str:
-        """Return the paper's notation (implemented by each class)."""
-        raise NotImplementedError
+        """The paper's notation, from the kind's template."""
+        return self.spec.notation.format(**self.as_dict())
+
+    def __matmul__(self, other: object) -> Any:
+        """The strict matrix-order composition ``x @ y`` of the kinds with the ``matmul``
+        operation: the point part of ``x`` is the reference part of ``y``; the result is
+        ``y``'s point part w.r.t. ``x``'s reference part."""
+        if not self.spec.has("matmul") or not _kinds.is_semantics(other):
+            return NotImplemented
+        return _rules.matmul_semantics(self, other)
 
     def inverse(self: _S) -> _S:
         """Return the semantics of the inverse relation (see ``inverse_semantics``)."""
@@ -186,7 +279,7 @@ class CoordinatesSemantics(Semantics):
     The label attributes of ``semantics`` are available directly on the object too.
     """
 
-    __slots__ = ("semantics", "coordinate_frame")
+    __slots__ = ("semantics",)
 
     is_coordinate: ClassVar[bool] = True
     semantics_class: ClassVar[type[Semantics]]
@@ -194,12 +287,22 @@ class CoordinatesSemantics(Semantics):
     semantics: Semantics
     coordinate_frame: str
 
+    def __init_subclass__(cls, kind: str | None = None, **kwargs: Any) -> None:
+        super().__init_subclass__(kind=kind, **kwargs)
+        if kind is not None:
+            free = _kinds.class_of(kind, False)
+            cls.semantics_class, free.coordinate_class = free, cls
+            if "ref_body" in cls.spec.ref_part and len(cls.spec.ref_part) > 1:
+                cls.between = classmethod(_between)  # type: ignore[attr-defined]
+            elif "point" in cls.spec.shared:
+                cls.at = classmethod(_at)  # type: ignore[attr-defined]
+
     def _setup(self, labels: tuple[str, ...]) -> None:
         super()._setup(labels)
         object.__setattr__(self, "semantics", self.semantics_class._new(labels[:-1]))
 
     @classmethod
-    def _wrap(cls: type[_C], semantics: Semantics, coordinate_frame: str) -> _C:
+    def _wrap(cls, semantics: Semantics, coordinate_frame: str) -> Any:
         """Build from a coordinate-free object and an (already validated) frame (internal)."""
         obj = object.__new__(cls)
         Semantics._setup(obj, semantics._labels + (coordinate_frame,))
@@ -215,481 +318,134 @@ class CoordinatesSemantics(Semantics):
         return f"{inner[:-1]},[{self.coordinate_frame}])"
 
 
-class _MatrixMixin(Semantics):
-    """The strict matrix-order composition ``x @ y`` of poses and orientations."""
-
-    __slots__ = ()
-
-    def __matmul__(self: _S, other: object) -> _S:
-        if not isinstance(other, Semantics):
-            return NotImplemented
-        return cast(_S, _rules.matmul_semantics(self, other))
+# --------------------------------------------------------------------------- shorthands
 
 
-class _ChangePointMixin(Semantics):
-    """Twists and wrenches: change the point (``change_point_semantics``)."""
+def _between(
+    cls: type[CoordinatesSemantics],
+    frame: str,
+    ref_frame: str,
+    *,
+    body: str | None = None,
+    ref_body: str | None = None,
+    coordinate_frame: str | None = None,
+) -> Any:
+    """The semantics of frame ``frame`` w.r.t. frame ``ref_frame``, expressed in ``ref_frame``.
 
-    __slots__ = ()
-
-    def change_point(self: _S, position: Semantics) -> _S:
-        """Return the same relation at the point of ``position`` (the new point w.r.t. this)."""
-        return cast(_S, _rules.change_point_semantics(self, position))
-
-
-class _ChangeFrameMixin(CoordinatesSemantics):
-    """Coordinate vectors: change the coordinate frame (``change_coordinate_frame_semantics``)."""
-
-    __slots__ = ()
-
-    def change_coordinate_frame(self: _S, orientation: Semantics) -> _S:
-        """Return this relation expressed in the reference orientation frame of ``orientation``.
-
-        ``orientation`` is the orientation of the current coordinate frame w.r.t. the new one.
-        """
-        return cast(_S, _rules.change_coordinate_frame_semantics(self, orientation))
-
-
-# --------------------------------------------------------------------------- coordinate-free
+    ``PoseCoordinatesSemantics.between("obj", "cam", body="Object", ref_body="Camera")`` is
+    ``Pose((obj,[obj])|Object,(cam,[cam])|Camera,[cam])``: each frame stands for its point
+    and its orientation frame, ``body`` and ``ref_body`` default to the frames' names and
+    the coordinate frame to ``ref_frame`` (another one, ``coordinate_frame=``, only
+    for Positions: SO3/SE3 coordinates need the reference frame). The labels are validated
+    as by the long form.
+    """
+    ends = {"": frame, "ref_": ref_frame}
+    bodies = {
+        "": frame if body is None else body,
+        "ref_": ref_frame if ref_body is None else ref_body,
+    }
+    labels = []
+    for role in cls.fields[:-1]:
+        prefix = "ref_" if role.startswith("ref_") else ""
+        labels.append(bodies[prefix] if role.endswith("body") else ends[prefix])
+    return cls(*labels, ref_frame if coordinate_frame is None else coordinate_frame)
 
 
-class PositionSemantics(Semantics):
+def _at(
+    cls: type[CoordinatesSemantics],
+    point: str,
+    body: str,
+    ref_body: str,
+    *,
+    coordinate_frame: str | None = None,
+) -> Any:
+    """The semantics of a velocity, force or screw of ``body`` w.r.t. ``ref_body`` at
+    ``point``, expressed in ``coordinate_frame`` (default: the frame whose origin is
+    ``point``, as ``integrate`` needs): ``TwistCoordinatesSemantics.at("e", "C", "D")`` is
+    ``Twist(e|C,D,[e])``. The labels are validated as by the long form."""
+    return cls(point, body, ref_body, point if coordinate_frame is None else coordinate_frame)
+
+
+# --------------------------------------------------------------------------- the 18 classes
+
+
+class PositionSemantics(Semantics, kind="Position"):
     """Position of point ``point`` of ``body`` w.r.t. point ``ref_point`` of ``ref_body``."""
 
-    __slots__ = ("point", "body", "ref_point", "ref_body")
-    kind: ClassVar[str] = "Position"
-    fields: ClassVar[tuple[str, ...]] = ("point", "body", "ref_point", "ref_body")
-    point: str
-    body: str
-    ref_point: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_point: str, ref_body: str) -> None:
-        self._init_labels((point, body, ref_point, ref_body))
-
-    def _format(self) -> str:
-        return f"Position({self.point}|{self.body},{self.ref_point}|{self.ref_body})"
-
-
-class OrientationSemantics(_MatrixMixin):
+class OrientationSemantics(Semantics, kind="Orientation"):
     """Orientation of frame ``orientation_frame`` of ``body`` w.r.t. a frame of ``ref_body``."""
 
-    __slots__ = ("orientation_frame", "body", "ref_orientation_frame", "ref_body")
-    kind: ClassVar[str] = "Orientation"
-    fields: ClassVar[tuple[str, ...]] = (
-        "orientation_frame",
-        "body",
-        "ref_orientation_frame",
-        "ref_body",
-    )
-    orientation_frame: str
-    body: str
-    ref_orientation_frame: str
-    ref_body: str
 
-    def __init__(
-        self, orientation_frame: str, body: str, ref_orientation_frame: str, ref_body: str
-    ) -> None:
-        self._init_labels((orientation_frame, body, ref_orientation_frame, ref_body))
-
-    def _format(self) -> str:
-        return (
-            f"Orientation([{self.orientation_frame}]|{self.body},"
-            f"[{self.ref_orientation_frame}]|{self.ref_body})"
-        )
-
-
-class PoseSemantics(_MatrixMixin):
+class PoseSemantics(Semantics, kind="Pose"):
     """Pose of frame (``point``, [``orientation_frame``]) of ``body`` w.r.t. one of ``ref_body``."""
 
-    __slots__ = (
-        "point",
-        "orientation_frame",
-        "body",
-        "ref_point",
-        "ref_orientation_frame",
-        "ref_body",
-    )
-    kind: ClassVar[str] = "Pose"
-    fields: ClassVar[tuple[str, ...]] = (
-        "point",
-        "orientation_frame",
-        "body",
-        "ref_point",
-        "ref_orientation_frame",
-        "ref_body",
-    )
-    point: str
-    orientation_frame: str
-    body: str
-    ref_point: str
-    ref_orientation_frame: str
-    ref_body: str
 
-    def __init__(
-        self,
-        point: str,
-        orientation_frame: str,
-        body: str,
-        ref_point: str,
-        ref_orientation_frame: str,
-        ref_body: str,
-    ) -> None:
-        self._init_labels(
-            (point, orientation_frame, body, ref_point, ref_orientation_frame, ref_body)
-        )
-
-    def _format(self) -> str:
-        return (
-            f"Pose(({self.point},[{self.orientation_frame}])|{self.body},"
-            f"({self.ref_point},[{self.ref_orientation_frame}])|{self.ref_body})"
-        )
-
-
-class LinearVelocitySemantics(Semantics):
+class LinearVelocitySemantics(Semantics, kind="LinearVelocity"):
     """Linear velocity of point ``point`` of ``body`` w.r.t. ``ref_body``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "LinearVelocity"
-    fields: ClassVar[tuple[str, ...]] = ("point", "body", "ref_body")
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str) -> None:
-        self._init_labels((point, body, ref_body))
-
-    def _format(self) -> str:
-        return f"LinearVelocity({self.point}|{self.body},{self.ref_body})"
-
-
-class AngularVelocitySemantics(Semantics):
+class AngularVelocitySemantics(Semantics, kind="AngularVelocity"):
     """Angular velocity of ``body`` w.r.t. ``ref_body``."""
 
-    __slots__ = ("body", "ref_body")
-    kind: ClassVar[str] = "AngularVelocity"
-    fields: ClassVar[tuple[str, ...]] = ("body", "ref_body")
-    body: str
-    ref_body: str
 
-    def __init__(self, body: str, ref_body: str) -> None:
-        self._init_labels((body, ref_body))
-
-    def _format(self) -> str:
-        return f"AngularVelocity({self.body},{self.ref_body})"
-
-
-class TwistSemantics(_ChangePointMixin):
+class TwistSemantics(Semantics, kind="Twist"):
     """Twist of ``body`` w.r.t. ``ref_body``, linear velocity taken at point ``point``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Twist"
-    fields: ClassVar[tuple[str, ...]] = ("point", "body", "ref_body")
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str) -> None:
-        self._init_labels((point, body, ref_body))
-
-    def _format(self) -> str:
-        return f"Twist({self.point}|{self.body},{self.ref_body})"
-
-
-class ForceSemantics(Semantics):
+class ForceSemantics(Semantics, kind="Force"):
     """Force exerted by ``ref_body`` on ``body``, applied at point ``point`` of ``body``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Force"
-    fields: ClassVar[tuple[str, ...]] = ("point", "body", "ref_body")
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str) -> None:
-        self._init_labels((point, body, ref_body))
-
-    def _format(self) -> str:
-        return f"Force({self.point}|{self.body},{self.ref_body})"
-
-
-class TorqueSemantics(Semantics):
+class TorqueSemantics(Semantics, kind="Torque"):
     """Pure torque exerted by ``ref_body`` on ``body``."""
 
-    __slots__ = ("body", "ref_body")
-    kind: ClassVar[str] = "Torque"
-    fields: ClassVar[tuple[str, ...]] = ("body", "ref_body")
-    body: str
-    ref_body: str
 
-    def __init__(self, body: str, ref_body: str) -> None:
-        self._init_labels((body, ref_body))
-
-    def _format(self) -> str:
-        return f"Torque({self.body},{self.ref_body})"
-
-
-class WrenchSemantics(_ChangePointMixin):
+class WrenchSemantics(Semantics, kind="Wrench"):
     """Wrench exerted by ``ref_body`` on ``body``: force plus moment about point ``point``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Wrench"
-    fields: ClassVar[tuple[str, ...]] = ("point", "body", "ref_body")
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str) -> None:
-        self._init_labels((point, body, ref_body))
-
-    def _format(self) -> str:
-        return f"Wrench({self.point}|{self.body},{self.ref_body})"
-
-
-# --------------------------------------------------------------------------- coordinate level
-
-
-class PositionCoordinatesSemantics(_ChangeFrameMixin):
+class PositionCoordinatesSemantics(CoordinatesSemantics, kind="Position"):
     """Position semantics plus the coordinate frame of the position vector."""
 
-    __slots__ = ("point", "body", "ref_point", "ref_body")
-    kind: ClassVar[str] = "Position"
-    fields: ClassVar[tuple[str, ...]] = PositionSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = PositionSemantics
-    semantics: PositionSemantics
-    point: str
-    body: str
-    ref_point: str
-    ref_body: str
 
-    def __init__(
-        self, point: str, body: str, ref_point: str, ref_body: str, coordinate_frame: str
-    ) -> None:
-        self._init_labels((point, body, ref_point, ref_body, coordinate_frame))
-
-
-class OrientationCoordinatesSemantics(_MatrixMixin, CoordinatesSemantics):
+class OrientationCoordinatesSemantics(CoordinatesSemantics, kind="Orientation"):
     """Orientation semantics plus the coordinate frame of its coordinates."""
 
-    __slots__ = ("orientation_frame", "body", "ref_orientation_frame", "ref_body")
-    kind: ClassVar[str] = "Orientation"
-    fields: ClassVar[tuple[str, ...]] = OrientationSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = OrientationSemantics
-    semantics: OrientationSemantics
-    orientation_frame: str
-    body: str
-    ref_orientation_frame: str
-    ref_body: str
 
-    def __init__(
-        self,
-        orientation_frame: str,
-        body: str,
-        ref_orientation_frame: str,
-        ref_body: str,
-        coordinate_frame: str,
-    ) -> None:
-        self._init_labels(
-            (orientation_frame, body, ref_orientation_frame, ref_body, coordinate_frame)
-        )
-
-
-class PoseCoordinatesSemantics(_MatrixMixin, CoordinatesSemantics):
+class PoseCoordinatesSemantics(CoordinatesSemantics, kind="Pose"):
     """Pose semantics plus the coordinate frame of its coordinates."""
 
-    __slots__ = (
-        "point",
-        "orientation_frame",
-        "body",
-        "ref_point",
-        "ref_orientation_frame",
-        "ref_body",
-    )
-    kind: ClassVar[str] = "Pose"
-    fields: ClassVar[tuple[str, ...]] = PoseSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = PoseSemantics
-    semantics: PoseSemantics
-    point: str
-    orientation_frame: str
-    body: str
-    ref_point: str
-    ref_orientation_frame: str
-    ref_body: str
 
-    def __init__(
-        self,
-        point: str,
-        orientation_frame: str,
-        body: str,
-        ref_point: str,
-        ref_orientation_frame: str,
-        ref_body: str,
-        coordinate_frame: str,
-    ) -> None:
-        self._init_labels(
-            (
-                point,
-                orientation_frame,
-                body,
-                ref_point,
-                ref_orientation_frame,
-                ref_body,
-                coordinate_frame,
-            )
-        )
-
-
-class LinearVelocityCoordinatesSemantics(_ChangeFrameMixin):
+class LinearVelocityCoordinatesSemantics(CoordinatesSemantics, kind="LinearVelocity"):
     """Linear velocity semantics plus the coordinate frame of the velocity vector."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "LinearVelocity"
-    fields: ClassVar[tuple[str, ...]] = LinearVelocitySemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = LinearVelocitySemantics
-    semantics: LinearVelocitySemantics
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((point, body, ref_body, coordinate_frame))
-
-
-class AngularVelocityCoordinatesSemantics(_ChangeFrameMixin):
+class AngularVelocityCoordinatesSemantics(CoordinatesSemantics, kind="AngularVelocity"):
     """Angular velocity semantics plus the coordinate frame of the velocity vector."""
 
-    __slots__ = ("body", "ref_body")
-    kind: ClassVar[str] = "AngularVelocity"
-    fields: ClassVar[tuple[str, ...]] = AngularVelocitySemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = AngularVelocitySemantics
-    semantics: AngularVelocitySemantics
-    body: str
-    ref_body: str
 
-    def __init__(self, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((body, ref_body, coordinate_frame))
-
-
-class TwistCoordinatesSemantics(_ChangePointMixin, _ChangeFrameMixin):
+class TwistCoordinatesSemantics(CoordinatesSemantics, kind="Twist"):
     """Twist semantics plus the coordinate frame of the 6-vector ``(v, ω)``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Twist"
-    fields: ClassVar[tuple[str, ...]] = TwistSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = TwistSemantics
-    semantics: TwistSemantics
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((point, body, ref_body, coordinate_frame))
-
-    def integrate(self, dt: Any = 1.0) -> "PoseCoordinatesSemantics":
-        """Return the semantics of the pose obtained by integrating this twist.
-
-        ``dt`` does not enter the semantics; it is accepted for symmetry with the full
-        relation.
-        """
-        del dt
-        return _rules.integrate_semantics(self)
-
-
-class ForceCoordinatesSemantics(_ChangeFrameMixin):
+class ForceCoordinatesSemantics(CoordinatesSemantics, kind="Force"):
     """Force semantics plus the coordinate frame of the force vector."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Force"
-    fields: ClassVar[tuple[str, ...]] = ForceSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = ForceSemantics
-    semantics: ForceSemantics
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((point, body, ref_body, coordinate_frame))
-
-
-class TorqueCoordinatesSemantics(_ChangeFrameMixin):
+class TorqueCoordinatesSemantics(CoordinatesSemantics, kind="Torque"):
     """Torque semantics plus the coordinate frame of the torque vector."""
 
-    __slots__ = ("body", "ref_body")
-    kind: ClassVar[str] = "Torque"
-    fields: ClassVar[tuple[str, ...]] = TorqueSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = TorqueSemantics
-    semantics: TorqueSemantics
-    body: str
-    ref_body: str
 
-    def __init__(self, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((body, ref_body, coordinate_frame))
-
-
-class WrenchCoordinatesSemantics(_ChangePointMixin, _ChangeFrameMixin):
+class WrenchCoordinatesSemantics(CoordinatesSemantics, kind="Wrench"):
     """Wrench semantics plus the coordinate frame of the 6-vector ``(f, τ)``."""
 
-    __slots__ = ("point", "body", "ref_body")
-    kind: ClassVar[str] = "Wrench"
-    fields: ClassVar[tuple[str, ...]] = WrenchSemantics.fields + ("coordinate_frame",)
-    semantics_class: ClassVar[type[Semantics]] = WrenchSemantics
-    semantics: WrenchSemantics
-    point: str
-    body: str
-    ref_body: str
 
-    def __init__(self, point: str, body: str, ref_body: str, coordinate_frame: str) -> None:
-        self._init_labels((point, body, ref_body, coordinate_frame))
-
-
-# --------------------------------------------------------------------------- registry
-
-_PAIRS: tuple[tuple[type[Semantics], type[CoordinatesSemantics]], ...] = (
-    (PositionSemantics, PositionCoordinatesSemantics),
-    (OrientationSemantics, OrientationCoordinatesSemantics),
-    (PoseSemantics, PoseCoordinatesSemantics),
-    (LinearVelocitySemantics, LinearVelocityCoordinatesSemantics),
-    (AngularVelocitySemantics, AngularVelocityCoordinatesSemantics),
-    (TwistSemantics, TwistCoordinatesSemantics),
-    (ForceSemantics, ForceCoordinatesSemantics),
-    (TorqueSemantics, TorqueCoordinatesSemantics),
-    (WrenchSemantics, WrenchCoordinatesSemantics),
+SEMANTICS_CLASSES: tuple[type[Semantics], ...] = tuple(
+    _kinds.class_of(kind, coordinate) for kind in KINDS for coordinate in (False, True)
 )
-
-SEMANTICS_CLASSES: tuple[type[Semantics], ...] = tuple(c for pair in _PAIRS for c in pair)
-
-_BY_KIND: dict[tuple[str, bool], type[Semantics]] = {
-    (cls.kind, cls.is_coordinate): cls for cls in SEMANTICS_CLASSES
-}
 
 
 def semantics_class(kind: str, coordinate: bool = False) -> type[Semantics]:
     """Return the semantics class of relation ``kind`` (e.g. ``"Pose"``) at the given level."""
-    try:
-        return _BY_KIND[(kind, coordinate)]
-    except KeyError:
-        kinds = ", ".join(cls.kind for cls, _ in _PAIRS)
-        raise ValueError(f"unknown relation kind {kind!r}; expected one of {kinds}") from None
-
-
-def _flatten(obj: Semantics) -> tuple[tuple[()], Semantics]:
-    """Pytree flatten: no children, the object itself is the aux data."""
-    return (), obj
-
-
-def _unflatten(aux: Semantics, children: Any) -> Semantics:
-    """Pytree unflatten: the aux data is the object."""
-    return aux
-
-
-def _register_pytrees() -> None:
-    """Link each class to its coordinate class and register all of them as pytree nodes."""
-    for free, coord in _PAIRS:
-        free.coordinate_class = coord
-    cls: type[Any]
-    for cls in SEMANTICS_CLASSES:
-        jax.tree_util.register_pytree_node(cls, _flatten, _unflatten)
-
-
-_register_pytrees()
-
-from geosem_jax import _rules  # noqa: E402  (circular: the rules build these classes)
+    return cast(type[Semantics], _kinds.class_of(kind, coordinate))

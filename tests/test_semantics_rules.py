@@ -268,7 +268,9 @@ def test_box1_listing2_logic_errors() -> None:
         "OR\n"
         "the point, orientation frame, and body of Pose((g,[g])|C,(h,[h])|D) have to be equal "
         "to the reference point, reference orientation frame, and reference body of "
-        "Pose((i,[i])|E,(h,[h])|D) respectively."
+        "Pose((i,[i])|E,(h,[h])|D) respectively.\n"
+        "  (hint: reference point 'h' of the first ≠ point 'i' of the second; "
+        "point 'g' of the first ≠ reference point 'h' of the second)"
     )
     assert exc.value.level == "Semantic"
     assert exc.value.operation == (
@@ -555,7 +557,8 @@ def test_matmul() -> None:
         "* For Pose((c,[c])|C,(a,[a])|A) @ Pose((a,[a])|A,(b,[b])|B), the point, orientation "
         "frame, and body of Pose((c,[c])|C,(a,[a])|A) have to be equal to the reference point, "
         "reference orientation frame, and reference body of Pose((a,[a])|A,(b,[b])|B) "
-        "respectively."
+        "respectively.\n"
+        "  (hint: point 'c' of the first ≠ reference point 'b' of the second)"
     )
     o1 = OrientationSemantics("a", "C", "b", "D")
     o2 = OrientationSemantics("b", "D", "c", "E")
