@@ -2,11 +2,15 @@
 
 A label is a non-empty ``str`` without surrounding white space and without any of the
 characters ``|,()[]{}`` (they delimit labels in the printed semantics, e.g.
-``Pose((a,[a])|C,(b,[b])|D,[b])``). Anything else raises ``ValueError`` naming the role of
+``Pose((a,[a])|C,(b,[b])|D,[b])``), nor control, zero-width or other invisible format
+characters (Unicode categories Cc, Cf, Zl, Zp). Labels are normalised to Unicode NFC, so two
+labels that print alike compare alike (``"é"`` typed as one code point or as ``e`` plus a
+combining accent is the same label). Anything else raises ``ValueError`` naming the role of
 the argument and the bad value.
 """
 
 import functools
+import unicodedata
 
 __all__ = ["FORBIDDEN_CHARACTERS", "is_valid_label", "validate_label", "validate_labels"]
 
@@ -16,6 +20,7 @@ _RULE = (
     "labels must be non-empty strings without surrounding white space "
     f"or any of {FORBIDDEN_CHARACTERS}"
 )
+_RULE_INVISIBLE = "labels must not contain control or invisible characters"
 
 
 _KNOWN_LABELS: set[str] = set()
@@ -23,15 +28,25 @@ _KNOWN_LIMIT = 65536
 _STR_ONLY = {str}
 
 
+_INVISIBLE_CATEGORIES = frozenset({"Cc", "Cf", "Zl", "Zp"})
+
+
+def _invisible(value: str) -> str | None:
+    """The first control or invisible format character of ``value``, if any."""
+    return next((c for c in value if unicodedata.category(c) in _INVISIBLE_CATEGORIES), None)
+
+
 @functools.lru_cache(maxsize=4096)
-def _is_valid_str(value: str) -> bool:
-    """Return whether the plain string ``value`` is a valid label (cached)."""
-    return bool(value) and value == value.strip() and _FORBIDDEN.isdisjoint(value)
+def _normalised(value: str) -> str | None:
+    """The NFC form of the plain string ``value`` if it is a valid label, else ``None``."""
+    value = unicodedata.normalize("NFC", value)
+    ok = value and value == value.strip() and _FORBIDDEN.isdisjoint(value)
+    return value if ok and _invisible(value) is None else None
 
 
 def is_valid_label(value: object) -> bool:
     """Return whether ``value`` is a valid label name."""
-    return isinstance(value, str) and _is_valid_str(str.__str__(value))
+    return isinstance(value, str) and _normalised(str.__str__(value)) is not None
 
 
 def validate_label(value: object, role: str) -> str:
@@ -42,15 +57,18 @@ def validate_label(value: object, role: str) -> str:
         role: the argument it was given for (``"point"``, ``"ref_body"``, ...), named in the
             error message.
     """
-    if type(value) is str:
-        if _is_valid_str(value):
-            return value
-    elif isinstance(value, str):
-        plain = str.__str__(value)
-        if _is_valid_str(plain):
-            return plain
-    else:
+    if not isinstance(value, str):
         raise ValueError(f"invalid {role} label {value!r} of type {type(value).__name__}: {_RULE}")
+    plain = str.__str__(value)
+    label = _normalised(plain)
+    if label is not None:
+        return label
+    bad = _invisible(plain)
+    if bad is not None and plain == plain.strip():
+        raise ValueError(
+            f"invalid {role} label {value!r}: it contains the invisible character "
+            f"U+{ord(bad):04X} ({unicodedata.name(bad, 'unnamed')}): {_RULE_INVISIBLE}"
+        )
     raise ValueError(f"invalid {role} label {value!r}: {_RULE}")
 
 

@@ -11,7 +11,7 @@ from typing import Any, TypeVar
 import jax
 
 from geosem_jax import _rules
-from geosem_jax._errors import SemanticError
+from geosem_jax._errors import SemanticError, checks
 from geosem_jax._relations import Relation, compose_relations, power_relations
 from geosem_jax._semantics import Semantics
 
@@ -86,11 +86,13 @@ def check(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Verdict:
 
     ``args`` may be relations holding ``jax.ShapeDtypeStruct`` coordinates (see
     ``SE3.abstract``), concrete relations or semantics objects. The semantic rules run while
-    ``fn`` is traced; no arithmetic is executed. Returns a :class:`Verdict`; errors other
-    than :class:`SemanticError` propagate.
+    ``fn`` is traced; no arithmetic is executed. The checks run in ``"raise"`` mode whatever
+    the ambient mode (a check always checks). Returns a :class:`Verdict`; errors other than
+    :class:`SemanticError` propagate.
     """
     try:
-        output = jax.eval_shape(lambda a, k: fn(*a, **k), args, kwargs)
+        with checks("raise"):
+            output = jax.eval_shape(lambda a, k: fn(*a, **k), args, kwargs)
     except SemanticError as error:
         return Verdict(False, error, None)
     return Verdict(True, None, output)

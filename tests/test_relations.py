@@ -350,3 +350,136 @@ def test_poses_and_orientations_without_numbers_from_shape_structs() -> None:
     assert rotations.coordinates.batch_axes == ()
     with pytest.raises(ValueError, match=r"\(\*batch, 4, 4\)"):
         gs.Pose(POSE(*A_B), jax.ShapeDtypeStruct((10, 3, 3), jnp.float32))
+
+
+# --------------------------------------------------------------------------- short forms
+
+
+def test_short_forms_build_and_check_like_the_long_forms() -> None:
+    T = gs.SE3.from_rpy(0.1, 0.2, 0.3, translation=[1.0, 2.0, 3.0])
+    pose = gs.Pose.of("obj", "camera_optical", T, body="Object", ref_body="Camera")
+    long = gs.Pose(
+        POSE(
+            "obj", "obj", "Object", "camera_optical", "camera_optical", "Camera", "camera_optical"
+        ),
+        T,
+    )
+    assert pose.semantics == long.semantics and pose.coordinates is T
+    assert gs.Orientation.of("a", "b", T.rotation()).semantics == (
+        gs.OrientationCoordinatesSemantics("a", "a", "b", "b", "b")
+    )
+    position = gs.Position.of("e", "f", [1.0, 2.0, 3.0], body="C", coordinate_frame="r")
+    assert position.semantics == gs.PositionCoordinatesSemantics("e", "C", "f", "f", "r")
+    twist = gs.Twist.of("e", "C", "D", jnp.arange(6.0))
+    assert twist.semantics == gs.TwistCoordinatesSemantics("e", "C", "D", "e")
+    assert str(twist.integrate(1.0).semantics) == "Pose((e,[e])|C,(e,[e])|D,[e])"
+    wrench = gs.Wrench.of("e", "C", "D", jnp.ones(6), coordinate_frame="r")
+    assert wrench.semantics == gs.WrenchCoordinatesSemantics("e", "C", "D", "r")
+    # Checked like the long form: the SE3 representation refuses another coordinate frame.
+    with pytest.raises(gs.SemanticError, match="has to be equal to its reference orientation"):
+        gs.Pose.of("a", "b", T, coordinate_frame="a")
+    with pytest.raises(ValueError, match=r"\(\*batch, 6\)"):
+        gs.Twist.of("e", "C", "D", jnp.ones(3))
+    with pytest.raises(TypeError, match="AngularVelocity has no short form"):
+        gs.AngularVelocity.of("C", "D", jnp.ones(3))
+
+
+# --------------------------------------------------------------------------- hardening
+
+
+def _all_relations() -> list[gs.Relation]:
+    xi = jnp.array([0.1, 0.2, 0.3, -0.4, 0.5, 0.6])
+    v = jnp.array([[1.0, -2.0, 0.5], [0.3, 0.2, -0.1]])
+    return [
+        _pose(A_B, 0, (2,)),
+        gs.Orientation.of("a", "b", gs.SO3.from_rpy(0.1, 0.2, 0.3)),
+        gs.Position.of("e", "f", v),
+        gs.LinearVelocity.of("e", "C", "D", v),
+        gs.AngularVelocity(gs.AngularVelocityCoordinatesSemantics("C", "D", "r"), v[0]),
+        gs.Twist.of("e", "C", "D", xi),
+        gs.Force.of("e", "C", "D", v),
+        gs.Torque(gs.TorqueCoordinatesSemantics("C", "D", "r"), v),
+        gs.Wrench.of("e", "C", "D", jnp.stack([xi, -xi])),
+    ]
+
+
+@pytest.mark.parametrize("relation", _all_relations(), ids=lambda r: type(r).__name__)
+def test_relations_pickle_copy_and_deepcopy_with_their_semantics(relation: gs.Relation) -> None:
+    import copy
+    import pickle
+
+    for clone in (
+        pickle.loads(pickle.dumps(relation)),
+        copy.copy(relation),
+        copy.deepcopy(relation),
+    ):
+        assert type(clone) is type(relation) and clone.semantics == relation.semantics
+        chex.assert_trees_all_equal(clone.coordinates, relation.coordinates)
+        assert jax.tree_util.tree_structure(clone) == jax.tree_util.tree_structure(relation)
+    if relation.spec.coordinates == "vector":
+        np.testing.assert_array_equal(np.asarray(relation), np.asarray(relation.coordinates))
+
+
+def test_eager_indexing_out_of_range_raises_index_error() -> None:
+    positions = gs.Position.of("e", "f", jnp.zeros((3, 3)))
+    poses = _pose(A_B, 0, (3, 2))
+    for batch, index in ((positions, 10), (positions, -4), (poses, (0, 2)), (poses, (5,))):
+        with pytest.raises(IndexError, match="out of range .* batch shape"):
+            batch[index]
+    assert positions[-3].batch_axes == () and poses[2, 1].batch_axes == ()
+    assert positions[np.array([0, 2])].batch_axes == (2,)
+    # Traced indices follow JAX (no eager check inside jit).
+    assert jax.jit(lambda i: positions[i].coordinates)(1).shape == (3,)
+
+
+def test_truth_value_of_a_relation_says_what_to_do() -> None:
+    twists = gs.Twist.of("e", "C", "D", jnp.zeros((2, 6)))
+    with pytest.raises(TypeError, match=r"truth value of a Twist is undefined.*coordinates"):
+        bool(twists[0])
+    with pytest.raises(TypeError, match="truth value of a Pose"):
+        if _pose(A_B, 0):
+            pass
+
+
+def test_relations_refuse_concrete_nan_coordinates_eagerly() -> None:
+    # An SE3 holding a NaN, as a jitted computation may return it.
+    bad = jax.jit(gs.SE3.from_parameters)(jnp.array([1.0, 0.0, 0.0, 0.0, jnp.nan, 0.0, 0.0]))
+    with pytest.raises(ValueError, match="Pose coordinates must be finite"):
+        gs.Pose(POSE(*A_B), bad)
+    with pytest.raises(ValueError, match="Twist coordinates must be finite"):
+        gs.Twist.of("e", "C", "D", jnp.array([0.0, 0.0, jnp.inf, 0.0, 0.0, 0.0]))
+    # Inside jit the values are not known: the relation is built (see the README).
+    jax.jit(lambda p: gs.Pose(POSE(*A_B), gs.SE3.from_parameters(p)).coordinates)(
+        jnp.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    )
+
+
+def test_shape_errors_of_compose_name_the_operation_and_both_batch_shapes() -> None:
+    a_b, b_c = _pose(A_B, 0, (3,)), _pose(B_C, 1, (4,))
+    expected = (
+        r"Composition of Pose\(\(a,\[a\]\)\|A,\(b,\[b\]\)\|B,\[b\]\) and "
+        r"Pose\(\(b,\[b\]\)\|B,\(c,\[c\]\)\|C,\[c\]\): "
+        r"batch shapes \(3,\) and \(4,\) do not broadcast"
+    )
+    for operation in (gs.compose, jax.jit(gs.compose)):
+        with pytest.raises(ValueError, match=expected):
+            operation(a_b, b_c)
+    with pytest.raises(ValueError, match=r"Composition of .*: batch shapes \(4,\) and \(3,\)"):
+        b_c @ a_b
+    t1 = gs.Twist.of("e", "C", "D", jnp.zeros((3, 6)), coordinate_frame="r")
+    t2 = gs.Twist.of("e", "D", "E", jnp.zeros((2, 6)), coordinate_frame="r")
+    with pytest.raises(ValueError, match=r"batch shapes \(3,\) and \(2,\)"):
+        gs.compose(t1, t2)
+    assert gs.compose(a_b, _pose(B_C, 1, (1,))).batch_axes == (3,)  # broadcasting is fine
+
+
+def test_cond_refuses_branches_whose_semantics_differ() -> None:
+    a_b = _pose(A_B, 0)
+    a_c = gs.Pose.of("a", "c", a_b.coordinates, body="A", ref_body="C")
+    with pytest.raises(TypeError, match="same pytree structure") as info:
+        jax.lax.cond(True, lambda: a_b, lambda: a_c)
+    message = str(info.value)
+    assert repr(a_b.semantics) in message and repr(a_c.semantics) in message
+    # Same semantics, different numbers: one branch is taken, labels intact.
+    chosen = jax.jit(lambda p: jax.lax.cond(p, lambda: a_b, lambda: a_b.inverse().inverse()))(False)
+    assert chosen.semantics == a_b.semantics

@@ -1,10 +1,13 @@
 """Tests of the pure-Python semantic layer: labels, semantics classes, rules, check modes."""
 
+import ast
 import copy
 import logging
 import pickle
+import re
 import threading
 import warnings
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -17,9 +20,11 @@ from geosem_jax._errors import (
     checks,
     format_message,
     get_checks,
+    print_checks,
     report,
     set_checks,
 )
+from geosem_jax._kinds import KINDS
 from geosem_jax._labels import is_valid_label, validate_label
 from geosem_jax._semantics import (
     SEMANTICS_CLASSES,
@@ -1036,4 +1041,226 @@ def test_semantic_error_raised_while_tracing() -> None:
     with pytest.raises(SemanticError):
         jax.eval_shape(
             lambda: TwistCoordinatesSemantics("e", "C", "D", "r").integrate(jnp.float32(0.1))
+        )
+
+
+# --------------------------------------------------------------------------- the kind table
+
+
+@pytest.mark.parametrize("kind", list(KINDS))
+def test_classes_follow_their_kind_entry(kind: str) -> None:
+    spec = KINDS[kind]
+    free, coord = semantics_class(kind), semantics_class(kind, True)
+    assert free.fields == spec.fields and coord.fields == spec.fields + ("coordinate_frame",)
+    labels = tuple(f"l{i}" for i in range(len(spec.fields)))
+    sem = free(*labels)
+    assert str(sem) == spec.notation.format(**dict(zip(spec.fields, labels, strict=True)))
+    assert str(coord(*labels, "r")) == str(sem)[:-1] + ",[r])"
+    assert free(**dict(zip(spec.fields, labels, strict=True))) == sem  # keywords work too
+    for role, label in zip(spec.fields, labels, strict=True):
+        assert getattr(sem, role) == label
+    # An inverse swaps exactly the point part and the reference part.
+    inverse = sem.inverse().as_dict()
+    for a, b in zip(spec.point_part, spec.ref_part, strict=True):
+        assert (inverse[a], inverse[b]) == (getattr(sem, b), getattr(sem, a))
+    # The operation methods exist exactly where the table says.
+    assert (
+        hasattr(coord, "change_point")
+        == hasattr(free, "change_point")
+        == ("change_point" in spec.operations)
+    )
+    assert hasattr(coord, "integrate") == ("integrate" in spec.operations)
+    assert not hasattr(free, "integrate") and not hasattr(free, "change_coordinate_frame")
+    assert hasattr(coord, "change_coordinate_frame") == (
+        "change_coordinate_frame" in spec.operations
+    )
+    assert (kind in rules.COMPOSABLE_KINDS) == ("compose" in spec.operations)
+
+
+def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
+    assert rules.COMPOSABLE_KINDS == (
+        "Position",
+        "Orientation",
+        "Pose",
+        "LinearVelocity",
+        "AngularVelocity",
+        "Twist",
+    )
+    assert rules.REPRESENTATIONS["vector6"] == ("Twist", "Wrench")
+    assert rules.REPRESENTATIONS["SE3"] == ("Pose",)
+    assert list(rules.POWER_PAIRS) == [
+        ("Wrench", "Twist"),
+        ("Force", "LinearVelocity"),
+        ("Torque", "AngularVelocity"),
+    ]
+    with pytest.raises(TypeError, match="missing a required argument: 'ref_body'"):
+        PoseSemantics("a", "a", "C", "b", "b")  # type: ignore[call-arg]
+    with pytest.raises(TypeError, match="unexpected keyword argument 'frame'"):
+        TwistSemantics("e", "C", "D", frame="r")  # type: ignore[call-arg]
+
+
+def _package_imports() -> dict[str, set[str]]:
+    """Module -> the package modules it imports at module level (``geosem_jax._x``)."""
+    package = Path(rules.__file__).parent
+    graph: dict[str, set[str]] = {}
+    for path in package.glob("*.py"):
+        name = f"geosem_jax.{path.stem}"
+        graph[name] = set()
+        for node in ast.parse(path.read_text()).body:
+            if (
+                isinstance(node, ast.ImportFrom)
+                and node.module
+                and node.module.startswith("geosem_jax")
+            ):
+                targets = [node.module] if node.module != "geosem_jax" else []
+                targets += [
+                    f"geosem_jax.{a.name}" for a in node.names if node.module == "geosem_jax"
+                ]
+                graph[name].update(t for t in targets if t != "geosem_jax")
+    return graph
+
+
+def test_no_import_cycle_in_the_package() -> None:
+    graph = _package_imports()
+    assert "geosem_jax._semantics" not in graph["geosem_jax._rules"]
+    assert "geosem_jax._rules" in graph["geosem_jax._semantics"]
+    visiting: list[str] = []
+    done: set[str] = set()
+
+    def visit(module: str) -> None:
+        assert module not in visiting, f"import cycle: {' -> '.join([*visiting, module])}"
+        if module in done or module not in graph:
+            return
+        visiting.append(module)
+        for target in sorted(graph[module]):
+            visit(target)
+        visiting.pop()
+        done.add(module)
+
+    for module in sorted(graph):
+        if module != "geosem_jax.__init__":
+            visit(module)
+
+
+# --------------------------------------------------------------------------- shorthands
+
+
+def test_between_and_at_build_the_long_forms() -> None:
+    pose = PoseCoordinatesSemantics.between("obj", "cam", body="Object", ref_body="Camera")
+    assert pose == PoseCoordinatesSemantics("obj", "obj", "Object", "cam", "cam", "Camera", "cam")
+    assert PoseCoordinatesSemantics.between("a", "b") == PoseCoordinatesSemantics(
+        "a", "a", "a", "b", "b", "b", "b"
+    )
+    assert OrientationCoordinatesSemantics.between("a", "b", body="A") == (
+        OrientationCoordinatesSemantics("a", "A", "b", "b", "b")
+    )
+    assert PositionCoordinatesSemantics.between("e", "f", coordinate_frame="r") == (
+        PositionCoordinatesSemantics("e", "e", "f", "f", "r")
+    )
+    assert TwistCoordinatesSemantics.at("e", "C", "D") == TwistCoordinatesSemantics(
+        "e", "C", "D", "e"
+    )
+    assert WrenchCoordinatesSemantics.at("e", "C", "D", coordinate_frame="r") == (
+        WrenchCoordinatesSemantics("e", "C", "D", "r")
+    )
+    assert not hasattr(AngularVelocityCoordinatesSemantics, "at")
+    assert not hasattr(PoseCoordinatesSemantics, "at")
+    with pytest.raises(ValueError, match="invalid ref_body label 'a,b'"):
+        PoseCoordinatesSemantics.between("obj", "cam", ref_body="a,b")
+    with pytest.raises(ValueError, match="invalid point label ''"):
+        TwistCoordinatesSemantics.at("", "C", "D")
+
+
+# --------------------------------------------------------------------------- hardening
+
+
+def test_labels_are_nfc_normalised_and_invisible_characters_refused() -> None:
+    composed, decomposed = "caf\u00e9", "cafe\u0301"
+    assert composed != decomposed
+    assert PositionSemantics(decomposed, "C", "f", "D") == PositionSemantics(
+        composed, "C", "f", "D"
+    )
+    assert PositionSemantics(decomposed, "C", "f", "D").point == composed
+    for bad, code in (
+        ("a\u200bb", "U+200B"),
+        ("a\u200db", "U+200D"),
+        ("a\x00b", "U+0000"),
+        ("a\nb", "U+000A"),
+        ("a\u2028b", "U+2028"),
+        ("a\ufeffb", "U+FEFF"),
+    ):
+        with pytest.raises(ValueError, match=rf"invalid body label .*{re.escape(code)}.*invisible"):
+            PositionSemantics("e", bad, "f", "D")
+        assert not is_valid_label(bad)
+
+
+def test_composition_hint_names_the_first_differing_labels() -> None:
+    camera = PoseSemantics("camera_link", "camera_link", "Camera", "base", "base", "Robot")
+    optical = PoseSemantics("obj", "obj", "Object", "camera_optical", "camera_optical", "Camera")
+    with pytest.raises(SemanticError) as exc:
+        compose(camera, optical)
+    lines = str(exc.value).splitlines()
+    assert lines[-1] == (
+        "  (hint: reference point 'base' of the first ≠ point 'obj' of the second; "
+        "point 'camera_link' of the first ≠ reference point 'camera_optical' of the second)"
+    )
+    assert "\n".join(lines[:-1]) == format_message(exc.value.operation, exc.value.reasons)
+    assert pickle.loads(pickle.dumps(exc.value)).hint == exc.value.hint
+    with pytest.raises(SemanticError) as exc:
+        camera @ optical
+    assert (
+        exc.value.hint
+        == "point 'camera_link' of the first ≠ reference point 'camera_optical' of the second"
+    )
+    with checks("warn"), pytest.warns(SemanticWarning, match=r"\(hint: reference point 'base'"):
+        compose(camera, optical)
+
+
+def test_print_checks_is_context_local_and_leaves_the_logger_alone() -> None:
+    import io
+
+    level = logging.getLogger("geosem_jax").level
+    barrier = threading.Barrier(2)
+    outputs: dict[str, str] = {}
+
+    def worker(name: str, printing: bool) -> None:
+        stream = io.StringIO()
+        if printing:
+            with print_checks(stream):
+                barrier.wait()
+                compose(TwistSemantics("e", "C", "D"), TwistSemantics("e", "D", name))
+                barrier.wait()
+        else:
+            barrier.wait()
+            with print_checks(stream):
+                pass  # an overlapping, empty block in the other thread
+            compose(TwistSemantics("e", "C", "D"), TwistSemantics("e", "D", name))
+            barrier.wait()
+        outputs[name] = stream.getvalue()
+
+    threads = [threading.Thread(target=worker, args=(n, n == "P")) for n in ("P", "Q")]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert outputs == {
+        "P": "Semantic output: Composition of Twist(e|C,D) and Twist(e|D,P) is OK.\n",
+        "Q": "",
+    }
+    assert logging.getLogger("geosem_jax").level == level
+    assert not logging.getLogger("geosem_jax").isEnabledFor(logging.DEBUG) or level <= logging.DEBUG
+
+
+def test_check_always_checks_whatever_the_mode() -> None:
+    import geosem_jax as gs
+
+    bad = (TwistSemantics("e", "C", "D"), TwistSemantics("f", "D", "E"))
+    for mode in ("raise", "warn", "off"):
+        with checks(mode), warnings.catch_warnings():
+            warnings.simplefilter("error")
+            verdict = gs.check(gs.compose, *bad)
+            assert get_checks() == mode
+        assert not verdict.ok and isinstance(verdict.error, SemanticError)
+        assert verdict.error.reasons == (
+            "The point of Twist(e|C,D) and Twist(f|D,E) have to be equal.",
         )

@@ -1,6 +1,7 @@
 """The semantics cost nothing at run time: same compiled program, no retracing."""
 
 import re
+import warnings
 
 import chex
 import jax
@@ -118,3 +119,48 @@ def test_a_program_traced_with_checks_off_is_checked_again_with_checks_on() -> N
         program(*wrong)  # traced and compiled without checks
     with pytest.raises(gs.SemanticError, match="is NOK since"):
         program(*wrong)  # the default mode retraces, so the error is not hidden by the cache
+
+
+def test_the_jit_cache_does_not_hide_errors_of_closed_over_semantics() -> None:
+    a, b, _ = _batched_poses(4)
+    traces: list[str] = []
+
+    def program(x, y):  # type: ignore[no-untyped-def]
+        traces.append(gs.get_checks())
+        # The relations are built inside: their semantics are closed over, not arguments.
+        return gs.compose(gs.Pose(O1_B, x), gs.Pose(O2_E, y)).coordinates
+
+    jitted = jax.jit(program)
+    with gs.checks("off"):
+        jitted(a, b)  # traced and compiled without checks
+        jitted(a, b)  # a cache hit
+    assert traces == ["off"]
+    with pytest.raises(gs.SemanticError, match="is NOK since"):
+        jitted(a, b)  # the mode is part of the cache key: traced again, and checked
+    with gs.checks("warn"), pytest.warns(gs.SemanticWarning):
+        jitted(a, b)
+    assert traces == ["off", "raise", "warn"]
+    gs.set_checks("off")
+    try:
+        jitted(a, b)  # set_checks is part of the key too: the "off" trace is reused
+    finally:
+        gs.set_checks("raise")
+    assert traces == ["off", "raise", "warn"]
+    with pytest.raises(gs.SemanticError):
+        jitted(a, b)
+
+
+def test_warn_mode_warns_when_a_jitted_function_is_traced_not_on_cache_hits() -> None:
+    a, b, _ = _batched_poses(4)
+    wrong = (gs.Pose(O1_B, a), gs.Pose(O2_E, b))
+    jitted = jax.jit(gs.compose)
+    with gs.checks("warn"):
+        with pytest.warns(gs.SemanticWarning, match="is NOK since"):
+            jitted(*wrong)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # the documented behaviour: no second warning
+            jitted(*wrong)
+        with pytest.warns(gs.SemanticWarning):
+            gs.compose(*wrong)  # eager calls warn every time
+        with pytest.warns(gs.SemanticWarning):
+            gs.compose(*wrong)
