@@ -387,26 +387,41 @@ def test_short_forms_build_and_check_like_the_long_forms() -> None:
 # --------------------------------------------------------------------------- hardening
 
 
-def _all_relations() -> list[gs.Relation]:
+def _one_relation(kind: str) -> gs.Relation:
+    """A (batched where possible) relation of each kind, built with the long form."""
     xi = jnp.array([0.1, 0.2, 0.3, -0.4, 0.5, 0.6])
     v = jnp.array([[1.0, -2.0, 0.5], [0.3, 0.2, -0.1]])
-    return [
-        _pose(A_B, 0, (2,)),
-        gs.Orientation.of("a", "b", gs.SO3.from_rpy(0.1, 0.2, 0.3)),
-        gs.Position.of("e", "f", v),
-        gs.LinearVelocity.of("e", "C", "D", v),
-        gs.AngularVelocity(gs.AngularVelocityCoordinatesSemantics("C", "D", "r"), v[0]),
-        gs.Twist.of("e", "C", "D", xi),
-        gs.Force.of("e", "C", "D", v),
-        gs.Torque(gs.TorqueCoordinatesSemantics("C", "D", "r"), v),
-        gs.Wrench.of("e", "C", "D", jnp.stack([xi, -xi])),
-    ]
+    if kind == "Pose":
+        return _pose(A_B, 0, (2,))
+    if kind == "Orientation":
+        semantics = gs.OrientationCoordinatesSemantics("a", "A", "b", "B", "b")
+        return gs.Orientation(semantics, gs.SO3.from_rpy(0.1, 0.2, 0.3))
+    cls = getattr(gs, kind)
+    semantics_cls = getattr(gs, kind + "CoordinatesSemantics")
+    labels = {"Position": ("e", "C", "f", "D"), "AngularVelocity": ("C", "D"), "Torque": ("C", "D")}
+    coordinates = jnp.stack([xi, -xi]) if kind in ("Twist", "Wrench") else v
+    return cls(semantics_cls(*labels.get(kind, ("e", "C", "D")), "r"), coordinates)
 
 
-@pytest.mark.parametrize("relation", _all_relations(), ids=lambda r: type(r).__name__)
-def test_relations_pickle_copy_and_deepcopy_with_their_semantics(relation: gs.Relation) -> None:
+@pytest.mark.parametrize(
+    "kind",
+    [
+        "Position",
+        "Orientation",
+        "Pose",
+        "LinearVelocity",
+        "AngularVelocity",
+        "Twist",
+        "Force",
+        "Torque",
+        "Wrench",
+    ],
+)
+def test_relations_pickle_copy_and_deepcopy_with_their_semantics(kind: str) -> None:
     import copy
     import pickle
+
+    relation = _one_relation(kind)
 
     for clone in (
         pickle.loads(pickle.dumps(relation)),
@@ -416,12 +431,14 @@ def test_relations_pickle_copy_and_deepcopy_with_their_semantics(relation: gs.Re
         assert type(clone) is type(relation) and clone.semantics == relation.semantics
         chex.assert_trees_all_equal(clone.coordinates, relation.coordinates)
         assert jax.tree_util.tree_structure(clone) == jax.tree_util.tree_structure(relation)
-    if relation.spec.coordinates == "vector":
+    if kind not in ("Pose", "Orientation"):
         np.testing.assert_array_equal(np.asarray(relation), np.asarray(relation.coordinates))
 
 
 def test_eager_indexing_out_of_range_raises_index_error() -> None:
-    positions = gs.Position.of("e", "f", jnp.zeros((3, 3)))
+    positions = gs.Position(
+        gs.PositionCoordinatesSemantics("e", "C", "f", "D", "r"), jnp.zeros((3, 3))
+    )
     poses = _pose(A_B, 0, (3, 2))
     for batch, index in ((positions, 10), (positions, -4), (poses, (0, 2)), (poses, (5,))):
         with pytest.raises(IndexError, match="out of range .* batch shape"):
@@ -433,7 +450,7 @@ def test_eager_indexing_out_of_range_raises_index_error() -> None:
 
 
 def test_truth_value_of_a_relation_says_what_to_do() -> None:
-    twists = gs.Twist.of("e", "C", "D", jnp.zeros((2, 6)))
+    twists = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((2, 6)))
     with pytest.raises(TypeError, match=r"truth value of a Twist is undefined.*coordinates"):
         bool(twists[0])
     with pytest.raises(TypeError, match="truth value of a Pose"):
@@ -447,7 +464,10 @@ def test_relations_refuse_concrete_nan_coordinates_eagerly() -> None:
     with pytest.raises(ValueError, match="Pose coordinates must be finite"):
         gs.Pose(POSE(*A_B), bad)
     with pytest.raises(ValueError, match="Twist coordinates must be finite"):
-        gs.Twist.of("e", "C", "D", jnp.array([0.0, 0.0, jnp.inf, 0.0, 0.0, 0.0]))
+        gs.Twist(
+            gs.TwistCoordinatesSemantics("e", "C", "D", "r"),
+            jnp.array([0.0, 0.0, jnp.inf, 0.0, 0.0, 0.0]),
+        )
     # Inside jit the values are not known: the relation is built (see the README).
     jax.jit(lambda p: gs.Pose(POSE(*A_B), gs.SE3.from_parameters(p)).coordinates)(
         jnp.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -466,8 +486,8 @@ def test_shape_errors_of_compose_name_the_operation_and_both_batch_shapes() -> N
             operation(a_b, b_c)
     with pytest.raises(ValueError, match=r"Composition of .*: batch shapes \(4,\) and \(3,\)"):
         b_c @ a_b
-    t1 = gs.Twist.of("e", "C", "D", jnp.zeros((3, 6)), coordinate_frame="r")
-    t2 = gs.Twist.of("e", "D", "E", jnp.zeros((2, 6)), coordinate_frame="r")
+    t1 = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((3, 6)))
+    t2 = gs.Twist(gs.TwistCoordinatesSemantics("e", "D", "E", "r"), jnp.zeros((2, 6)))
     with pytest.raises(ValueError, match=r"batch shapes \(3,\) and \(2,\)"):
         gs.compose(t1, t2)
     assert gs.compose(a_b, _pose(B_C, 1, (1,))).batch_axes == (3,)  # broadcasting is fine
@@ -475,7 +495,7 @@ def test_shape_errors_of_compose_name_the_operation_and_both_batch_shapes() -> N
 
 def test_cond_refuses_branches_whose_semantics_differ() -> None:
     a_b = _pose(A_B, 0)
-    a_c = gs.Pose.of("a", "c", a_b.coordinates, body="A", ref_body="C")
+    a_c = gs.Pose(POSE("a", "a", "A", "c", "c", "C", "c"), a_b.coordinates)
     with pytest.raises(TypeError, match="same pytree structure") as info:
         jax.lax.cond(True, lambda: a_b, lambda: a_c)
     message = str(info.value)
