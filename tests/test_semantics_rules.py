@@ -107,9 +107,26 @@ def test_str_forms(sem: Semantics, text: str) -> None:
     assert repr(sem).startswith(type(sem).__name__ + "(")
 
 
-def test_all_eighteen_classes_registered() -> None:
-    assert len(SEMANTICS_CLASSES) == 18
-    assert {type(s) for s, _ in STR_CASES} == set(SEMANTICS_CLASSES)
+PAPER_KINDS = (
+    "Position",
+    "Orientation",
+    "Pose",
+    "LinearVelocity",
+    "AngularVelocity",
+    "Twist",
+    "Force",
+    "Torque",
+    "Wrench",
+)
+
+
+def test_every_kind_has_both_classes_registered() -> None:
+    assert SEMANTICS_CLASSES == tuple(
+        semantics_class(kind, coordinate) for kind in KINDS for coordinate in (False, True)
+    )
+    assert set(PAPER_KINDS) <= set(KINDS)
+    paper_classes = {semantics_class(k, c) for k in PAPER_KINDS for c in (False, True)}
+    assert {type(s) for s, _ in STR_CASES} == paper_classes  # every str form of DESIGN §4.2
     for cls in SEMANTICS_CLASSES:
         assert semantics_class(cls.kind, cls.is_coordinate) is cls
         assert cls.is_coordinate == cls.__name__.endswith("CoordinatesSemantics")
