@@ -112,7 +112,8 @@ class SemanticError(TypeError):
 class SemanticWarning(UserWarning):
     """The warning emitted instead of :class:`SemanticError` in ``"warn"`` check mode.
 
-    It carries the same ``operation``, ``reasons`` and ``level`` attributes as the error.
+    It carries the same ``operation``, ``reasons``, ``level`` and ``hint`` attributes as the
+    error.
     """
 
     def __init__(
@@ -121,14 +122,16 @@ class SemanticWarning(UserWarning):
         operation: str = "",
         reasons: Sequence[str] = (),
         level: str = "Semantic",
+        hint: str | None = None,
     ) -> None:
         super().__init__(message)
         self.operation = operation
         self.reasons = tuple(reasons)
         self.level = level
+        self.hint = hint
 
-    def __reduce__(self) -> tuple[type, tuple[str, str, tuple[str, ...], str]]:
-        return (type(self), (str(self), self.operation, self.reasons, self.level))
+    def __reduce__(self) -> tuple[type, tuple[str, str, tuple[str, ...], str, str | None]]:
+        return (type(self), (str(self), self.operation, self.reasons, self.level, self.hint))
 
 
 def _validate_mode(mode: str) -> str:
@@ -230,7 +233,7 @@ def report(
         raise SemanticError(text, reasons, level, hint_text)
     message = format_message(text, reasons, hint_text)
     warnings.warn(
-        SemanticWarning(message, text, reasons, level),
+        SemanticWarning(message, text, reasons, level, hint_text),
         stacklevel=_stacklevel_outside_package(),
     )
 
