@@ -6,7 +6,10 @@ Rows (group ``sem``):
 - ``spray_chain``: the paper's outline (one inverse, two order-free compositions) on
   semantic Poses vs the same matrix products on bare SE3;
 - ``trace``: wall time to trace (``jax.make_jaxpr``) the spray chain with and without the
-  semantics — the whole price of the checks, paid once per compilation.
+  semantics — the whole price of the checks, paid once per compilation;
+- ``rules``: the semantic rules alone, without JAX: the spray chain (one inverse, two
+  order-free compositions) on coordinate semantics (impl ``chain``), and building one
+  ``PoseCoordinatesSemantics`` from its seven labels (impl ``construct``).
 
 The goal for the runtime ratio semantic / bare is 1.00 within noise: the compiled programs
 are identical (``tests/test_zero_cost.py`` proves it on the optimised HLO).
@@ -126,9 +129,46 @@ def _trace_rows(config: Config) -> list[Row]:
     return rows
 
 
+def _best_seconds(fn: Any, repeats: int, inner: int = 100) -> float:
+    """The fastest of ``repeats`` timings of ``inner`` calls, per call (no JAX involved)."""
+    best = float("inf")
+    for _ in range(repeats):
+        started = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        best = min(best, (time.perf_counter() - started) / inner)
+    return best
+
+
+def _rules_rows(config: Config) -> list[Row]:
+    if not config.wants(GROUP, "rules"):
+        return []
+    repeats = 20 if config.quick else 200
+    cases = {
+        "chain": lambda: gs.compose(gs.compose(O2_O1, O2_E.inverse()), O1_B),
+        "construct": lambda: S("o1", "o1", "O1", "b", "b", "B", "b"),
+    }
+    rows = []
+    for impl, fn in cases.items():
+        seconds = _best_seconds(fn, repeats)
+        rows.append(
+            {
+                "group": GROUP,
+                "op": "rules",
+                "impl": impl,
+                "N": 1,
+                "dtype": config.dtype,
+                "seconds_median": seconds,
+                "throughput_per_s": 1.0 / seconds,
+                "samples": repeats,
+            }
+        )
+    return rows
+
+
 def semantics(config: Config) -> list[Row]:
     """Runtime of checked vs bare programs, and the trace-time cost of the checks."""
-    return _runtime_rows(config) + _trace_rows(config)
+    return _runtime_rows(config) + _trace_rows(config) + _rules_rows(config)
 
 
 GROUPS = {GROUP: semantics}
@@ -139,7 +179,7 @@ def summarize(rows: list[Row], config: Config) -> str:
     mine = [r for r in rows if r["group"] == GROUP]
     lines = [f"{'op':<12} {'N':>8} {'semantic/bare':>14}"]
     for row in mine:
-        if row["impl"] == "semantic" and row["op"] != "trace":
+        if row["impl"] == "semantic" and row["op"] not in ("trace", "rules"):
             lines.append(f"{row['op']:<12} {row['N']:>8} {row['semantic_over_bare']:>14.3f}")
     trace = {r["impl"]: r for r in mine if r["op"] == "trace"}
     if trace:
@@ -148,5 +188,11 @@ def summarize(rows: list[Row], config: Config) -> str:
             f"{trace['semantic']['seconds_median'] * 1e3:.2f} ms, "
             f"bare {trace['bare']['seconds_median'] * 1e3:.2f} ms "
             f"(checks add {trace['semantic']['check_overhead_s'] * 1e3:.2f} ms per trace)"
+        )
+    rules = {r["impl"]: r for r in mine if r["op"] == "rules"}
+    if rules:
+        lines.append(
+            f"rules of the spray chain {rules['chain']['seconds_median'] * 1e6:.1f} us, "
+            f"one PoseCoordinatesSemantics {rules['construct']['seconds_median'] * 1e6:.1f} us"
         )
     return "\n".join(lines)
