@@ -5,10 +5,12 @@ A relation is a pytree whose only child is its coordinates (an :class:`SE3`, an
 expression) and whose aux data is its
 :class:`~geosem_jax._semantics.CoordinatesSemantics`. Each relation class is declared by one
 statement naming its kind (``class Pose(Relation, kind="Pose")``); its semantics class,
-coordinate type and size, and operation methods come from the kind's entry in
-:data:`geosem_jax._kinds.KINDS`. Every operation first runs the semantic rule of
-:mod:`geosem_jax._rules` on the semantics — at trace time, since they are static — and then
-computes the coordinates; the compiled program is therefore the program on bare coordinates.
+coordinate type and size, and which operation methods apply come from the kind's entry in
+:data:`geosem_jax._kinds.KINDS` (the methods are written once on :class:`Relation`, visible
+to type checkers, and refuse kinds whose entry does not list them). Every operation first
+runs the semantic rule of :mod:`geosem_jax._rules` on the semantics — at trace time, since
+they are static — and then computes the coordinates; the compiled program is therefore the
+program on bare coordinates.
 """
 
 from collections.abc import Callable
@@ -23,7 +25,7 @@ from geosem_jax._backend import backend_for, is_casadi
 from geosem_jax._base import LieGroup, batch_index
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
-from geosem_jax._kinds import KINDS, Kind
+from geosem_jax._kinds import KINDS, Kind, kinds_with
 from geosem_jax._numerics import check_finite, check_trailing_shape
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
@@ -63,10 +65,6 @@ class Relation(metaclass=Slotted):
         cls.kind, cls.spec = kind, spec
         cls.semantics_class = cast(type[CoordinatesSemantics], semantics_class(kind, True))
         cls.coordinates_kind = spec.representation
-        base = "vector" if spec.coordinates == "vector" else "group"
-        for operation in (base, *spec.operations):
-            for name, function in _METHODS.get(operation, {}).items():
-                setattr(cls, name, function)
         _RELATION_OF[cls.semantics_class] = cls
         # The aux data is the semantics *and the check mode* (see _errors: the mode is also
         # part of the jit cache key, which covers closed-over relations as well).
@@ -211,6 +209,60 @@ class Relation(metaclass=Slotted):
             f"(`x.semantics == ...`)"
         )
 
+    def _require(self, operation: str) -> None:
+        """Raise ``TypeError`` unless the kind's table entry lists ``operation``."""
+        if not self.spec.has(operation):
+            raise TypeError(
+                f"{operation} is not defined for {type(self).__name__} "
+                f"(defined for: {', '.join(kinds_with(operation))})"
+            )
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        """``np.asarray(x)`` of a vector relation: its coordinates (the semantics stay behind).
+
+        Poses and orientations refuse: their coordinates are a group element, whose matrix or
+        parameters are taken explicitly.
+        """
+        if self.spec.coordinates != "vector":
+            raise TypeError(
+                f"np.asarray of a {type(self).__name__} is ambiguous: take "
+                f"x.coordinates.as_matrix() or x.coordinates.parameters()"
+            )
+        return np.asarray(self._coordinates, dtype=dtype)
+
+    def change_coordinate_frame(self, orientation: "Orientation") -> Self:
+        """Express in a new frame; ``orientation`` is Orientation(current frame w.r.t. new one).
+
+        Vector kinds (``change_coordinate_frame`` in their table entry): ``R @ v``, blockwise
+        ``(R @ linear, R @ angular)`` for 6-vectors.
+        """
+        self._require("change_coordinate_frame")
+        if not isinstance(orientation, Orientation):
+            raise TypeError(
+                f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
+            )
+        semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
+        rotated = _rotate(orientation.coordinates, self._coordinates, self.spec.size)
+        return self._make(semantics, rotated)
+
+    def change_point(self, position: "Position") -> Self:
+        """Refer a twist or wrench to a new point; ``position`` is Position(new point w.r.t.
+        the old one), both fixed to the body, in the relation's coordinate frame."""
+        self._require("change_point")
+        if not isinstance(position, Position):
+            raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
+        semantics = _rules.change_point_semantics(self._semantics, position.semantics)
+        ops = backend_for(self._coordinates, position.coordinates)
+        c = ops.unstack(self._coordinates, self.spec.size)
+        p = ops.unstack(position.coordinates, 3)
+        return self._make(semantics, ops.vector(_AT_NEW_POINT[self.kind](c, p)))
+
+    def integrate(self, dt: Any) -> "Pose":
+        """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)`` (Twist)."""
+        self._require("integrate")
+        semantics = _rules.integrate_semantics(self._semantics)
+        return Pose._make(semantics, SE3.exp(self._coordinates * dt))
+
     def __matmul__(self, other: Any) -> Any:
         """The strict matrix-order composition ``x @ y`` (``T_b_a @ T_a_c == T_b_c``) of the
         kinds with the ``matmul`` operation (Pose, Orientation)."""
@@ -260,22 +312,7 @@ def _batch_shape(operation: str, x: Relation, y: Relation) -> None:
         ) from None
 
 
-# --------------------------------------------------------------------------- operation methods
-# The methods a relation gets from its kind's ``operations`` (``"vector"``/``"group"``: what
-# every relation with vector/group coordinates has; ``@`` is ``Relation.__matmul__``, which
-# reads the table too, so that static type checkers see it).
-
-
-def _as_array(self: Relation, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
-    """``np.asarray(x)``: the coordinates (the semantics stay behind)."""
-    return np.asarray(self._coordinates, dtype=dtype)
-
-
-def _refuse_array(self: Relation, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
-    raise TypeError(
-        f"np.asarray of a {type(self).__name__} is ambiguous: take "
-        f"x.coordinates.as_matrix() or x.coordinates.parameters()"
-    )
+# --------------------------------------------------------------------------- coordinate rules
 
 
 def _rotate(rotation: SO3, vectors: Any, size: int) -> Any:
@@ -287,17 +324,6 @@ def _rotate(rotation: SO3, vectors: Any, size: int) -> Any:
     for start in range(0, size, 3):
         rotated = rotated + quat_rotate(q, parts[start : start + 3])
     return ops.vector(rotated)
-
-
-def _change_coordinate_frame(self: Relation, orientation: Relation) -> Any:
-    """Express in a new frame; ``orientation`` is Orientation(current frame w.r.t. new one)."""
-    if not isinstance(orientation, Orientation):
-        raise TypeError(
-            f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
-        )
-    semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
-    rotated = _rotate(orientation.coordinates, self._coordinates, self.spec.size)
-    return self._make(semantics, rotated)
 
 
 def _twist_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -320,31 +346,6 @@ _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any,
 }
 """The coordinates of a screw at a new point, from its components and the offset ``p``."""
 
-
-def _change_point(self: Relation, position: Relation) -> Any:
-    """Refer to a new point; ``position`` is Position(new point w.r.t. old point)."""
-    if not isinstance(position, Position):
-        raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
-    semantics = _rules.change_point_semantics(self._semantics, position.semantics)
-    ops = backend_for(self._coordinates, position.coordinates)
-    c = ops.unstack(self._coordinates, self.spec.size)
-    p = ops.unstack(position.coordinates, 3)
-    return self._make(semantics, ops.vector(_AT_NEW_POINT[self.kind](c, p)))
-
-
-def _integrate(self: Relation, dt: Any) -> "Pose":
-    """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)``."""
-    semantics = _rules.integrate_semantics(self._semantics)
-    return Pose._make(semantics, SE3.exp(self._coordinates * dt))
-
-
-_METHODS: dict[str, dict[str, Callable[..., Any]]] = {
-    "vector": {"__array__": _as_array},
-    "group": {"__array__": _refuse_array},
-    "change_coordinate_frame": {"change_coordinate_frame": _change_coordinate_frame},
-    "change_point": {"change_point": _change_point},
-    "integrate": {"integrate": _integrate},
-}
 
 _RELATION_OF: dict[type, type[Relation]] = {}
 

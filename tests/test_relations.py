@@ -503,3 +503,16 @@ def test_cond_refuses_branches_whose_semantics_differ() -> None:
     # Same semantics, different numbers: one branch is taken, labels intact.
     chosen = jax.jit(lambda p: jax.lax.cond(p, lambda: a_b, lambda: a_b.inverse().inverse()))(False)
     assert chosen.semantics == a_b.semantics
+
+
+def test_operations_outside_a_kinds_table_entry_are_refused() -> None:
+    pose = _pose(A_B, 0)
+    position = gs.Position(gs.PositionCoordinatesSemantics("f", "A", "a", "A", "a"), jnp.ones(3))
+    with pytest.raises(TypeError, match=r"change_point is not defined for Pose \(defined for: "):
+        pose.change_point(position)
+    with pytest.raises(TypeError, match=r"integrate is not defined for Wrench \(defined for: Tw"):
+        gs.Wrench(gs.WrenchCoordinatesSemantics("e", "C", "D", "e"), jnp.ones(6)).integrate(1.0)
+    with pytest.raises(TypeError, match="change_coordinate_frame is not defined for Orientation"):
+        pose.orientation().change_coordinate_frame(pose.orientation())
+    with pytest.raises(TypeError, match="unsupported operand"):
+        position @ position
