@@ -15,7 +15,10 @@ adds a hint line after the paper's message naming the first labels that differ.
 The check mode is held in a :class:`contextvars.ContextVar` and mirrored into a JAX
 configuration state that is part of the jit cache key: a function traced under one mode is
 traced again under another, so the compilation cache never hides a semantic error, whether
-the relations are arguments of the jitted function or closed over by it.
+the relations are arguments of the jitted function or closed over by it. The JAX state is
+thread-local (as JAX's own context managers); :func:`get_checks` re-aligns it with the
+context variable when a mode was set in another context of the same thread (an asyncio
+task), and relations passed as arguments also carry the mode in their aux data.
 """
 
 import contextlib
