@@ -61,5 +61,7 @@ from geosem_jax._semantics import WrenchCoordinatesSemantics as WrenchCoordinate
 from geosem_jax._semantics import WrenchSemantics as WrenchSemantics
 from geosem_jax._so3 import SO3 as SO3
 from geosem_jax._so3 import RollPitchYaw as RollPitchYaw
+from geosem_jax._validation import checkify as checkify
+from geosem_jax._validation import value_checks as value_checks
 
 __version__ = "0.1.0"

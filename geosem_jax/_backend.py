@@ -39,9 +39,9 @@ class Backend:
     is_jax: bool
 
 
-# Packing idiom (measured, benchmarks/lie.py): stacking components on a *new leading* axis and
-# moving it last compiles on XLA:CPU to one contiguous loop plus one transpose, about twice as
-# fast as ``jnp.stack(..., axis=-1)`` (a concatenate on the minor axis).
+# Packing idiom: stacking components on a *new leading* axis and moving it last compiles on
+# XLA:CPU to one contiguous loop plus one transpose instead of a concatenate on the minor axis
+# (why, and the measurements: the README's "Storage" convention and benchmarks/README.md).
 
 
 def _jax_vector(components: Sequence[Any]) -> jax.Array:
@@ -67,13 +67,13 @@ def computed_once(x: jax.Array) -> jax.Array:
 
     XLA:CPU counts elementwise arithmetic, ``sin``/``cos`` and ``atan2`` as cheap and
     re-evaluates a shared value inside *every* fused consumer that needs it: each of the 7
-    outputs of a 6-joint pose would recompute all 12 joint sines and cosines (measured with
-    ``jnp.sin``: 42 ``sine`` ops in the optimised HLO, 3-4x slower), each of the 6 outputs of
-    ``SE3.log`` its ``atan2``. ``optimization_barrier`` does not help on CPU (it is expanded
-    before fusion), but a division is never duplicated, and ``x / 1`` is exact: so dividing by
-    a ``1`` that XLA does not fold (``0 * x + 1``; floating ``0 * x`` is not simplified without
-    fast-math) materialises ``x`` once. Values are unchanged, and so are derivatives (the
-    custom JVP passes the tangent through). Should XLA ever fold it, only the speed changes.
+    outputs of a 6-joint pose would recompute all 12 joint sines and cosines (with ``jnp.sin``:
+    42 ``sine`` ops in the optimised HLO), each of the 6 outputs of ``SE3.log`` its ``atan2``.
+    ``optimization_barrier`` does not help on CPU (it is expanded before fusion), but a
+    division is never duplicated, and ``x / 1`` is exact: so dividing by a ``1`` that XLA does
+    not fold (``0 * x + 1``; floating ``0 * x`` is not simplified without fast-math)
+    materialises ``x`` once. Values are unchanged, and so are derivatives (the custom JVP
+    passes the tangent through). Should XLA ever fold it, only the speed changes.
     """
     return x / (0.0 * x + 1.0)
 

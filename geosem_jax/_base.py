@@ -1,15 +1,13 @@
-"""Shared machinery of the matrix Lie groups: storage, pytree protocol, batching, ``@``.
+"""The matrix Lie group interface (:class:`LieGroup`) and the machinery SO3 and SE3 share.
 
-Storage (measured, ``benchmarks/lie.py``): a batch of group elements is ONE interleaved array
-of parameters, shape ``(*batch_axes, storage_dim)`` — ``wxyz`` for SO3 (4), ``wxyz_xyz``
-and one zero for SE3 (8) — the pytree's single leaf. The kernels read it as components
-(``moveaxis(p, -1, 0)``) and write it back by stacking on a new leading axis and moving it
-last; XLA:CPU compiles a whole operation to one fused loop. The zero pads SE3's row to a
-power-of-two stride: de-interleaving rows of 7 floats costs the vectorised loops many
-two-source permutes, rows of 8 a few (SE3 compose ~1.5x faster, for one more float of
-memory). Separate component leaves cost one kernel per output component, each re-reading
-the inputs (~2x slower compose and inverse). ``parameters()`` drops the padding. CasADi
-elements keep their parameters as a tuple of scalar expressions.
+:class:`LieGroup` declares the whole interface both groups implement (as jaxlie's
+``MatrixLieGroup``): dimensions declared once (``matrix_dim``, ``parameters_dim``,
+``tangent_dim``, ``storage_dim``), constructors, accessors, group operations, tangent-space
+maps and Jacobians; what can be written once for both groups is written here (identity,
+composition dispatch, the four Jacobians from one ``_jacobian``, batching, indexing, pytree,
+pickling). A batch of elements is one parameter array ``(*batch_axes, storage_dim)``, the
+pytree's single leaf (why: the README's "Storage" convention); CasADi elements hold a tuple
+of scalar expressions.
 """
 
 import abc
@@ -22,6 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from geosem_jax._backend import Backend, backend_for
+from geosem_jax._validation import check_index, real_array
 
 _Constructor = TypeVar("_Constructor", bound=Callable[..., Any])
 
@@ -156,6 +155,7 @@ class LieGroup(abc.ABC):
     def __getitem__(self, index: Any) -> Self:
         if not self.batch_axes:
             raise IndexError(f"cannot index an unbatched {type(self).__name__}")
+        check_index(self.batch_axes, index, type(self).__name__)
         return type(self)._from_stored(self._p[batch_index(index)])
 
     def __len__(self) -> int:
@@ -169,13 +169,135 @@ class LieGroup(abc.ABC):
 
         ``gs.check(fn, gs.Pose(semantics, gs.SE3.abstract((1000,))))`` traces ``fn`` only.
         """
-        return jax.eval_shape(lambda: cls.identity(batch_axes, dtype))  # type: ignore[attr-defined]
+        return jax.eval_shape(lambda: cls.identity(batch_axes, dtype))
 
     def broadcast_to(self, batch_axes: tuple[int, ...]) -> Self:
         """This element repeated over ``batch_axes`` (numpy broadcasting rules)."""
         return type(self)._from_stored(jnp.broadcast_to(self._p, (*batch_axes, self.storage_dim)))
 
-    # -- group operations ---------------------------------------------------------------------
+    # -- pickling, copying, conversion --------------------------------------------------------
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # __setattr__ is disabled, so rebuild from the stored leaf (pickle, copy, deepcopy).
+        return (_rebuild, (type(self), self._p))
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
+        """``np.asarray(x)``: the parameters ``(*batch, parameters_dim)``."""
+        array = self._parameters_numpy()
+        return array.astype(dtype) if dtype is not None else array
+
+    def __jax_array__(self) -> Any:
+        raise TypeError(
+            f"a {type(self).__name__} is a pytree of group parameters, not an array; use "
+            f".parameters() (shape (*batch, {self.parameters_dim})) or .as_matrix() "
+            f"(shape (*batch, {self.matrix_dim}, {self.matrix_dim}))"
+        )
+
+    # -- the interface ------------------------------------------------------------------------
+    @classmethod
+    def identity(cls, batch_axes: tuple[int, ...] = (), dtype: Any = None) -> Self:
+        """The identity element, repeated over ``batch_axes``."""
+        one = jnp.ones(batch_axes, dtype=dtype)
+        zero = jnp.zeros(batch_axes, dtype=dtype)
+        return cls._from_components((one,) + (zero,) * (cls.parameters_dim - 1))
+
+    @classmethod
+    @abc.abstractmethod
+    def from_matrix(cls, matrix: Any) -> Self:
+        """From matrices ``(*batch, matrix_dim, matrix_dim)``; others raise ``ValueError``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_quaternion_wxyz(cls, wxyz: Any, *args: Any, **kwargs: Any) -> Self:
+        """From (rounded) unit quaternions ``wxyz`` ``(*batch, 4)``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_quaternion_xyzw(cls, xyzw: Any, *args: Any, **kwargs: Any) -> Self:
+        """From (rounded) unit quaternions in the ROS/scipy order ``xyzw`` ``(*batch, 4)``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_rpy(cls, roll: Any, pitch: Any, yaw: Any, *args: Any, **kwargs: Any) -> Self:
+        """KDL's ``Rotation::RPY(roll, pitch, yaw)``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_euler_zyx(cls, z: Any, y: Any, x: Any, *args: Any, **kwargs: Any) -> Self:
+        """KDL's ``Rotation::EulerZYX(z, y, x)``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def from_axis_angle(cls, axis: Any, angle: Any, *args: Any, **kwargs: Any) -> Self:
+        """Rotation by ``angle`` about ``axis``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def exp(cls, tangent: Any) -> Self:
+        """``exp(hat(tangent))`` for tangents ``(*batch, tangent_dim)``."""
+
+    @classmethod
+    @abc.abstractmethod
+    def sample_uniform(
+        cls, key: jax.Array, batch_axes: tuple[int, ...] = (), dtype: Any = None
+    ) -> Self:
+        """Random elements (uniform rotations)."""
+
+    def parameters(self) -> Any:
+        """The parameters ``(*batch, parameters_dim)`` (the storage without its padding)."""
+        if isinstance(self._p, tuple):
+            return self.ops.vector(self._p)
+        return self._p[..., : self.parameters_dim]
+
+    @property
+    @abc.abstractmethod
+    def wxyz_components(self) -> tuple[Any, Any, Any, Any]:
+        """The rotation's quaternion components ``(w, x, y, z)``."""
+
+    @abc.abstractmethod
+    def rotation(self) -> Any:
+        """The rotation part, an ``SO3``."""
+
+    @abc.abstractmethod
+    def translation(self) -> Any:
+        """The translation part ``(*batch, 3)``."""
+
+    def as_quaternion_wxyz(self) -> Any:
+        """The rotation as unit quaternions ``wxyz``, shape ``(*batch, 4)``."""
+        return self.rotation().parameters()
+
+    def as_quaternion_xyzw(self) -> Any:
+        """The rotation as unit quaternions ``xyzw`` (ROS/scipy order), shape ``(*batch, 4)``."""
+        w, x, y, z = self.wxyz_components
+        return self.ops.vector((x, y, z, w))
+
+    @abc.abstractmethod
+    def as_rpy(self) -> Any:
+        """The rotation's roll, pitch, yaw (KDL ``GetRPY``)."""
+
+    @abc.abstractmethod
+    def as_matrix(self) -> Any:
+        """The matrix representation, shape ``(*batch, matrix_dim, matrix_dim)``."""
+
+    @abc.abstractmethod
+    def log(self) -> Any:
+        """Tangents ``(*batch, tangent_dim)`` with ``exp(x.log()) == x``."""
+
+    @abc.abstractmethod
+    def adjoint(self) -> Any:
+        """``Ad_x`` ``(*batch, tangent_dim, tangent_dim)``: ``x @ exp(t) == exp(Ad_x t) @ x``."""
+
+    @abc.abstractmethod
+    def inverse(self) -> Self:
+        """The group inverse: ``x @ x.inverse() == identity``."""
+
+    @abc.abstractmethod
+    def apply(self, points: Any) -> Any:
+        """The group action on points of shape ``(*batch, 3)``."""
+
+    @abc.abstractmethod
+    def normalize(self) -> Self:
+        """The same element with its quaternion renormalised."""
+
     def __matmul__(self, other: Any) -> Any:
         if isinstance(other, LieGroup):
             return self.compose(other)
@@ -195,13 +317,56 @@ class LieGroup(abc.ABC):
     def _compose_components(a: tuple[Any, ...], b: tuple[Any, ...]) -> tuple[Any, ...]:
         """The group product on stored components."""
 
-    @abc.abstractmethod
-    def apply(self, points: Any) -> Any:
-        """The group action on points of shape ``(*batch, 3)``."""
+    def _points(self, points: Any) -> tuple[Backend, tuple[Any, Any, Any]]:
+        """The backend and the components of points ``(*batch, 3)`` this element acts on."""
+        ops = backend_for(points, *self._c)
+        if ops.is_jax:
+            points = real_array("points", points, (3,), finite=False)
+        return ops, ops.unstack(points, 3)
 
+    # -- tangent space ------------------------------------------------------------------------
+    @staticmethod
     @abc.abstractmethod
-    def as_matrix(self) -> Any:
-        """The matrix representation, shape ``(*batch, n, n)``."""
+    def hat(tangent: Any) -> Any:
+        """The Lie-algebra matrix ``(*batch, matrix_dim, matrix_dim)`` of a tangent."""
+
+    @staticmethod
+    @abc.abstractmethod
+    def vee(matrix: Any) -> Any:
+        """Inverse of :meth:`hat`: ``vee(hat(t)) == t``."""
+
+    @staticmethod
+    def _matrix_entries(matrix: Any, entries: tuple[tuple[int, int], ...]) -> Any:
+        """The vector ``(matrix[i, j] for i, j in entries)``, batched over leading axes."""
+        ops = backend_for(matrix)
+        if ops.is_jax:
+            return jnp.stack([matrix[..., i, j] for i, j in entries], axis=-1)
+        return ops.vector(tuple(matrix[i, j] for i, j in entries))
+
+    @classmethod
+    @abc.abstractmethod
+    def _jacobian(cls, tangent: Any, sign: float, inverse: bool) -> Any:
+        """``J_l(sign * tangent)``, or its inverse."""
+
+    @classmethod
+    def left_jacobian(cls, tangent: Any) -> Any:
+        """``J_l(t)``: ``exp(t + d) ≈ exp(J_l d) @ exp(t)``, shape ``(*batch, n, n)``."""
+        return cls._jacobian(tangent, 1.0, False)
+
+    @classmethod
+    def right_jacobian(cls, tangent: Any) -> Any:
+        """``J_r(t) = J_l(-t)``: ``exp(t + d) ≈ exp(t) @ exp(J_r d)``."""
+        return cls._jacobian(tangent, -1.0, False)
+
+    @classmethod
+    def left_jacobian_inverse(cls, tangent: Any) -> Any:
+        """``J_l(t)^-1``."""
+        return cls._jacobian(tangent, 1.0, True)
+
+    @classmethod
+    def right_jacobian_inverse(cls, tangent: Any) -> Any:
+        """``J_r(t)^-1 = J_l(-t)^-1``."""
+        return cls._jacobian(tangent, -1.0, True)
 
     def __repr__(self) -> str:
         ops = self.ops
@@ -216,3 +381,8 @@ class LieGroup(abc.ABC):
             except TypeError:
                 pass
         return f"{type(self).__name__}(parameters={self._p})"
+
+
+def _rebuild(cls: type[LieGroup], stored: Any) -> LieGroup:
+    """Unpickle: the element of ``cls`` with this stored leaf."""
+    return cls._from_stored(stored)

@@ -31,6 +31,13 @@ def _eps(array: np.ndarray) -> float:
 
 def format_kdl(coordinates: Any, row_separator: str = ";") -> str:
     """KDL-style text of one (unbatched, concrete) SE3, SO3 or vector."""
+    if isinstance(coordinates, (SE3, SO3)) and coordinates.batch_axes:
+        name = type(coordinates).__name__
+        raise ValueError(
+            f"format_kdl prints one {name}, got a batch of shape {coordinates.batch_axes}; "
+            f"index one element, e.g. format_kdl(x[0]), or format each: [format_kdl(e) for e "
+            f"in x]"
+        )
     if isinstance(coordinates, SE3):
         matrix = np.asarray(coordinates.as_matrix())
         eps = _eps(matrix)

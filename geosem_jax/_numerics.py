@@ -1,4 +1,4 @@
-"""Small-angle series, constant-aware arithmetic and input validation for the kernels.
+"""Small-angle series and constant-aware arithmetic for the kernels.
 
 Coefficient functions of the exponential map (``(1 - cos t)/t**2``, ``(t - sin t)/t**3``, …)
 lose all their digits to cancellation near ``t = 0``. Each is evaluated by its exact formula
@@ -10,10 +10,15 @@ produces a NaN value or a NaN gradient (the ``jnp.where`` double-where trick).
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import Backend, is_concrete
+from geosem_jax._backend import Backend
+from geosem_jax._validation import check_finite as check_finite  # noqa: F401 (importers)
+from geosem_jax._validation import (
+    check_trailing_shape as check_trailing_shape,  # noqa: F401 (importers)
+)
 
 # Below this t**2 a coefficient is taken from its series. The series keep 7 terms, so the
 # truncation error at the threshold is < 1e-10 relative; above it, the exact formulas lose
@@ -30,6 +35,24 @@ def threshold_sq(ops: Backend, theta_sq: Any) -> float:
     if not ops.is_jax:
         return _CASADI_THRESHOLD_SQ
     return SERIES_THRESHOLD_SQ.get(jnp.result_type(theta_sq), 0.05)
+
+
+def safe_norm(ops: Backend, v: Sequence[Any], v_sq: Any, small: Any) -> Any:
+    """``|v|`` from ``v_sq = v · v``; ``1`` where ``small`` (a safe value whose gradient is
+    finite, for the exact branch of a series); exact where ``v_sq`` overflows to infinity
+    (there ``v`` is divided by its largest entry first)."""
+    safe_sq = ops.where(small, 1.0, v_sq)
+    if not ops.is_jax:
+        return ops.sqrt(safe_sq)
+    huge = v_sq > jnp.finfo(jnp.result_type(v_sq)).max
+    largest = jnp.maximum(jnp.maximum(ops.abs(v[0]), ops.abs(v[1])), ops.abs(v[2]))
+    # A data-dependent scale (XLA folds (c x)(c x) into (x x)(c c) for a constant c); |v| does
+    # not depend on it, so no gradient flows through it (which would overflow).
+    scale = jax.lax.stop_gradient(ops.where(huge, largest, 1.0))
+    inv = 1.0 / scale
+    x, y, z = (c * inv for c in v)
+    # One square root: of the rescaled square where v_sq overflows, scaled back there.
+    return ops.sqrt(ops.where(huge, x * x + y * y + z * z, safe_sq)) * scale
 
 
 def horner(x: Any, coefficients: Sequence[float]) -> Any:
@@ -100,19 +123,3 @@ def sum_of_products(*terms: tuple[Any, ...]) -> Any:
     if result is None:
         return constant
     return result if constant == 0.0 else result + constant
-
-
-def check_finite(name: str, value: Any) -> None:
-    """Raise ``ValueError`` if a concrete ``value`` holds NaN or infinity (tracers pass)."""
-    if is_concrete(value):
-        array = np.asarray(value)
-        if not np.all(np.isfinite(array)):
-            raise ValueError(f"{name} must be finite, got non-finite values in {array!r}")
-
-
-def check_trailing_shape(name: str, value: Any, trailing: tuple[int, ...]) -> None:
-    """Raise ``ValueError`` unless ``value.shape`` ends with ``trailing``."""
-    shape = tuple(np.shape(value))
-    if len(shape) < len(trailing) or shape[len(shape) - len(trailing) :] != trailing:
-        expected = "(*batch, " + ", ".join(map(str, trailing)) + ")"
-        raise ValueError(f"{name} must have shape {expected}, got shape {shape}")

@@ -14,39 +14,30 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
-from geosem_jax._backend import Backend, backend_for, is_concrete
+from geosem_jax._backend import Backend, backend_for
 from geosem_jax._base import LieGroup, accepts_shape_structs
-from geosem_jax._numerics import (
-    ROTATION_TOLERANCE,
-    alternating_series,
-    check_finite,
-    check_trailing_shape,
-    series_or_exact,
-)
+from geosem_jax._numerics import ROTATION_TOLERANCE, alternating_series, series_or_exact
 from geosem_jax._numerics import sum_of_products as _sp
-from geosem_jax._so3 import (
-    SO3,
+from geosem_jax._quaternion import (
     Quat,
-    RollPitchYaw,
-    Vec3,
-    _as_float,
-    add,
-    apply_identity_plus,
-    coefficient_a,
-    coefficient_b,
-    coefficient_c,
-    dot,
     quat_conjugate,
     quat_multiply,
     quat_rotate,
     quat_to_matrix_rows,
+)
+from geosem_jax._so3 import (
+    SO3,
+    RollPitchYaw,
+    apply_identity_plus,
+    coefficient_a,
+    coefficient_b,
+    coefficient_c,
     rows_identity_plus,
-    scale,
     so3_exp,
     so3_log_parts,
 )
-
-Rows3 = tuple[Vec3, Vec3, Vec3]
+from geosem_jax._validation import real_array, require
+from geosem_jax._vector import Rows3, Vec3, add, dot, hat_rows, mat_lin, mat_mul, scale
 
 # ---------------------------------------------------------------------------------------------
 # Component kernels
@@ -85,25 +76,6 @@ def se3_log(ops: Backend, c: tuple[Any, ...]) -> tuple[Vec3, Vec3]:
     return v, omega
 
 
-def _mat_mul(a: Rows3, b: Rows3) -> Rows3:
-    return tuple(  # type: ignore[return-value]
-        tuple(a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3))
-        for i in range(3)
-    )
-
-
-def _mat_lin(*terms: tuple[Any, Rows3]) -> Rows3:
-    """``sum(coefficient * matrix)``."""
-    return tuple(  # type: ignore[return-value]
-        tuple(sum(c * m[i][j] for c, m in terms) for j in range(3)) for i in range(3)
-    )
-
-
-def _hat_rows(w: Vec3) -> Rows3:
-    zero = 0.0 * w[0]
-    return ((zero, -w[2], w[1]), (w[2], zero, -w[0]), (-w[1], w[0], zero))
-
-
 _C2_SERIES = alternating_series(4)  # (t² + 2 cos t - 2) / (2 t⁴)
 _C3_SERIES = [(-1) ** k * (k + 1) / float(np.prod(np.arange(1.0, 2 * k + 6))) for k in range(7)]
 # (2t - 3 sin t + t cos t) / (2 t⁵)
@@ -123,12 +95,12 @@ def _q_block(ops: Backend, v: Vec3, omega: Vec3) -> Rows3:
 
     c2 = series_or_exact(ops, theta_sq, c2_exact, _C2_SERIES)
     c3 = series_or_exact(ops, theta_sq, c3_exact, _C3_SERIES)
-    V, W = _hat_rows(v), _hat_rows(omega)
-    WV, VW = _mat_mul(W, V), _mat_mul(V, W)
-    WVW = _mat_mul(WV, W)
-    WWV, VWW = _mat_mul(W, WV), _mat_mul(VW, W)
-    WVWW, WWVW = _mat_mul(WVW, W), _mat_mul(W, WVW)
-    return _mat_lin(
+    V, W = hat_rows(v), hat_rows(omega)
+    WV, VW = mat_mul(W, V), mat_mul(V, W)
+    WVW = mat_mul(WV, W)
+    WWV, VWW = mat_mul(W, WV), mat_mul(VW, W)
+    WVWW, WWVW = mat_mul(WVW, W), mat_mul(W, WVW)
+    return mat_lin(
         (0.5, V),
         (c1, WV),
         (c1, VW),
@@ -151,8 +123,7 @@ def _block_matrix(ops: Backend, top_left: Rows3, top_right: Rows3, bottom_right:
 def _se3_jacobian(xi: Any, sign: float, inverse: bool) -> Any:
     ops = backend_for(xi)
     if ops.is_jax:
-        xi = _as_float(xi)
-        check_trailing_shape("se3 tangent xi", xi, (6,))
+        xi = real_array("se3 tangent xi", xi, (6,), finite=False)
     c = ops.unstack(xi, 6)
     v = scale(sign, c[:3])
     omega = scale(sign, c[3:])
@@ -164,7 +135,7 @@ def _se3_jacobian(xi: Any, sign: float, inverse: bool) -> Any:
         )
         return _block_matrix(ops, J, Q, J)
     J_inv = rows_identity_plus(ops, -0.5, coefficient_c(ops, theta_sq), omega)
-    off = _mat_lin((-1.0, _mat_mul(_mat_mul(J_inv, Q), J_inv)))
+    off = mat_lin((-1.0, mat_mul(mat_mul(J_inv, Q), J_inv)))
     return _block_matrix(ops, J_inv, off, J_inv)
 
 
@@ -188,12 +159,6 @@ class SE3(LieGroup):
     tangent_dim = 6
 
     # -- constructors -------------------------------------------------------------------------
-    @classmethod
-    def identity(cls, batch_axes: tuple[int, ...] = (), dtype: Any = None) -> Self:
-        """The identity motion, repeated over ``batch_axes``."""
-        one = jnp.ones(batch_axes, dtype=dtype)
-        zero = jnp.zeros(batch_axes, dtype=dtype)
-        return cls._from_components((one, zero, zero, zero, zero, zero, zero))
 
     @classmethod
     @accepts_shape_structs
@@ -205,9 +170,7 @@ class SE3(LieGroup):
             raise TypeError(f"rotation must be an SO3, got {type(rotation).__name__}")
         ops = backend_for(translation, *rotation.wxyz_components)
         if ops.is_jax:
-            translation = _as_float(translation)
-            check_trailing_shape("translation", translation, (3,))
-            check_finite("translation", translation)
+            translation = real_array("translation", translation, (3,))
         return cls._from_broadcast_components(
             rotation.wxyz_components + tuple(ops.unstack(translation, 3))
         )
@@ -221,24 +184,24 @@ class SE3(LieGroup):
             return cls.from_rotation_translation(
                 SO3._from_components((1.0, 0.0, 0.0, 0.0)), translation
             )
-        translation = _as_float(translation)
+        translation = real_array("translation", translation, (3,))
         shape = np.shape(translation)[:-1]
         return cls.from_rotation_translation(SO3.identity(shape, translation.dtype), translation)
 
     @classmethod
     @accepts_shape_structs
-    def from_parameters(cls, wxyz_xyz: Float[Array, "*batch 7"]) -> Self:
-        """From the interleaved layout ``wxyz_xyz``, shape ``(*batch, 7)``."""
+    def from_parameters(cls, wxyz_xyz: Float[Array, "*batch 7"], normalize: bool = False) -> Self:
+        """From the interleaved layout ``wxyz_xyz``, shape ``(*batch, 7)`` (the quaternion as
+        in :meth:`SO3.from_quaternion_wxyz`)."""
         ops = backend_for(wxyz_xyz)
         if ops.is_jax:
-            wxyz_xyz = _as_float(wxyz_xyz)
-            check_trailing_shape("wxyz_xyz parameters", wxyz_xyz, (7,))
+            wxyz_xyz = real_array("wxyz_xyz parameters", wxyz_xyz, (7,), finite=False)
             return cls.from_rotation_translation(
-                SO3.from_quaternion_wxyz(wxyz_xyz[..., :4]), wxyz_xyz[..., 4:]
+                SO3.from_quaternion_wxyz(wxyz_xyz[..., :4], normalize), wxyz_xyz[..., 4:]
             )
         c = ops.unstack(wxyz_xyz, 7)
         return cls.from_rotation_translation(
-            SO3.from_quaternion_wxyz(ops.vector(c[:4])), ops.vector(c[4:])
+            SO3.from_quaternion_wxyz(ops.vector(c[:4]), normalize), ops.vector(c[4:])
         )
 
     @classmethod
@@ -248,32 +211,34 @@ class SE3(LieGroup):
         ops = backend_for(matrix)
         if not ops.is_jax:
             return cls.from_rotation_translation(SO3.from_matrix(matrix[:3, :3]), matrix[:3, 3])
-        matrix = _as_float(matrix)
-        check_trailing_shape("homogeneous matrix", matrix, (4, 4))
-        check_finite("homogeneous matrix", matrix)
-        if is_concrete(matrix):
-            bottom = np.asarray(matrix)[..., 3, :]
-            tol = ROTATION_TOLERANCE.get(bottom.dtype, 1e-6)
-            if np.any(np.abs(bottom - np.array([0.0, 0.0, 0.0, 1.0])) > tol):
-                raise ValueError(
-                    "homogeneous matrix must have the bottom row [0, 0, 0, 1], got "
-                    f"{bottom.reshape(-1, 4)[0]}"
-                )
+        matrix = real_array("homogeneous matrix", matrix, (4, 4))
+        tol = ROTATION_TOLERANCE.get(np.dtype(matrix.dtype), 1e-6)
+        require(
+            matrix[..., 3, :],
+            lambda xp, row: xp.any(xp.abs(row - xp.asarray([0.0, 0.0, 0.0, 1.0])) > tol, axis=-1),
+            f"homogeneous matrix must have the bottom row [0, 0, 0, 1] (within {tol:g})",
+            lambda row: f"got {row.reshape(-1, 4)[0]}",
+        )
         return cls.from_rotation_translation(
             SO3.from_matrix(matrix[..., :3, :3]), matrix[..., :3, 3]
         )
 
     @classmethod
     @accepts_shape_structs
-    def from_quaternion_wxyz(cls, wxyz: Any, translation: Any = None) -> Self:
-        """From unit quaternions ``wxyz`` ``(*batch, 4)`` and optional translations."""
-        return cls._with_translation(SO3.from_quaternion_wxyz(wxyz), translation)
+    def from_quaternion_wxyz(
+        cls, wxyz: Any, translation: Any = None, normalize: bool = False
+    ) -> Self:
+        """From unit quaternions ``wxyz`` ``(*batch, 4)`` (as :meth:`SO3.from_quaternion_wxyz`)
+        and optional translations."""
+        return cls._with_translation(SO3.from_quaternion_wxyz(wxyz, normalize), translation)
 
     @classmethod
     @accepts_shape_structs
-    def from_quaternion_xyzw(cls, xyzw: Any, translation: Any = None) -> Self:
+    def from_quaternion_xyzw(
+        cls, xyzw: Any, translation: Any = None, normalize: bool = False
+    ) -> Self:
         """From unit quaternions ``xyzw`` (ROS/scipy order) and optional translations."""
-        return cls._with_translation(SO3.from_quaternion_xyzw(xyzw), translation)
+        return cls._with_translation(SO3.from_quaternion_xyzw(xyzw, normalize), translation)
 
     @classmethod
     @accepts_shape_structs
@@ -307,11 +272,18 @@ class SE3(LieGroup):
         """``exp(hat(xi))`` for twists ``xi = (v, omega)``, shape ``(*batch, 6)``."""
         ops = backend_for(xi)
         if ops.is_jax:
-            xi = _as_float(xi)
-            check_trailing_shape("se3 tangent xi", xi, (6,))
-            check_finite("se3 tangent xi", xi)
+            xi = real_array("se3 tangent xi", xi, (6,))
         c = ops.unstack(xi, 6)
-        return cls._from_broadcast_components(se3_exp(ops, c[:3], c[3:]))
+        result = cls._from_broadcast_components(se3_exp(ops, c[:3], c[3:]))
+        if ops.is_jax:
+            # V v = v + a ω×v + b ω×(ω×v) overflows where |ω|²|v| does: say so, eagerly.
+            require(
+                result._p,
+                lambda xp, p: ~xp.isfinite(p),
+                "se3 tangent xi: exp overflows the float range (|omega|**2 |v| too large); "
+                "reduce the rotation angle modulo 2 pi or the translation",
+            )
+        return result
 
     @classmethod
     def sample_uniform(
@@ -349,17 +321,7 @@ class SE3(LieGroup):
 
     def parameters(self) -> Float[Array, "*batch 7"]:
         """The parameters interleaved as ``wxyz_xyz``, shape ``(*batch, 7)``."""
-        if isinstance(self._p, tuple):
-            return self.ops.vector(self._p)
-        return self._p[..., :7]
-
-    def as_quaternion_wxyz(self) -> Float[Array, "*batch 4"]:
-        """The rotation as unit quaternions ``wxyz``."""
-        return self.rotation().as_quaternion_wxyz()
-
-    def as_quaternion_xyzw(self) -> Float[Array, "*batch 4"]:
-        """The rotation as unit quaternions ``xyzw`` (ROS/scipy order)."""
-        return self.rotation().as_quaternion_xyzw()
+        return super().parameters()
 
     def as_rpy(self) -> RollPitchYaw:
         """The rotation's roll, pitch, yaw (KDL ``GetRPY``)."""
@@ -381,7 +343,7 @@ class SE3(LieGroup):
     def adjoint(self) -> Float[Array, "*batch 6 6"]:
         """``Ad_T = [[R, hat(t) R], [0, R]]``: ``T @ exp(xi) == exp(Ad_T @ xi) @ T``."""
         r = quat_to_matrix_rows(self.wxyz_components)
-        return _block_matrix(self.ops, r, _mat_mul(_hat_rows(self.xyz_components), r), r)
+        return _block_matrix(self.ops, r, mat_mul(hat_rows(self.xyz_components), r), r)
 
     # -- group operations ---------------------------------------------------------------------
     @staticmethod
@@ -394,10 +356,7 @@ class SE3(LieGroup):
 
     def apply(self, points: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3"]:
         """``R @ p + t`` for points of shape ``(*batch, 3)``."""
-        ops = backend_for(points, *self._c)
-        if ops.is_jax:
-            check_trailing_shape("points", points, (3,))
-        p = ops.unstack(points, 3)
+        ops, p = self._points(points)
         return ops.vector(add(quat_rotate(self.wxyz_components, p), self.xyz_components))
 
     def normalize(self) -> Self:
@@ -412,7 +371,7 @@ class SE3(LieGroup):
         """``hat((v, omega)) = [[hat(omega), v], [0, 0]]``."""
         ops = backend_for(xi)
         c = ops.unstack(xi, 6)
-        w = _hat_rows(c[3:])
+        w = hat_rows(c[3:])
         zero = 0.0 * c[0]
         rows = [w[i] + (c[i],) for i in range(3)] + [(zero, zero, zero, zero)]
         return ops.matrix(rows)
@@ -420,42 +379,9 @@ class SE3(LieGroup):
     @staticmethod
     def vee(matrix: Float[Array, "*batch 4 4"]) -> Float[Array, "*batch 6"]:
         """Inverse of :meth:`hat`: ``vee(hat(xi)) == xi``."""
-        ops = backend_for(matrix)
-        if ops.is_jax:
-            m = matrix
-            return jnp.stack(
-                [
-                    m[..., 0, 3],
-                    m[..., 1, 3],
-                    m[..., 2, 3],
-                    m[..., 2, 1],
-                    m[..., 0, 2],
-                    m[..., 1, 0],
-                ],
-                axis=-1,
-            )
-        m = matrix
-        return ops.vector((m[0, 3], m[1, 3], m[2, 3], m[2, 1], m[0, 2], m[1, 0]))
+        return LieGroup._matrix_entries(matrix, ((0, 3), (1, 3), (2, 3), (2, 1), (0, 2), (1, 0)))
 
-    @staticmethod
-    def left_jacobian(xi: Float[Array, "*batch 6"]) -> Float[Array, "*batch 6 6"]:
-        """``J_l(xi) = [[J_l(w), Q(v, w)], [0, J_l(w)]]``.
-
-        Defining identity: ``exp(xi + d) ≈ exp(J_l d) @ exp(xi)``.
-        """
-        return _se3_jacobian(xi, sign=1.0, inverse=False)
-
-    @staticmethod
-    def right_jacobian(xi: Float[Array, "*batch 6"]) -> Float[Array, "*batch 6 6"]:
-        """``J_r(xi) = J_l(-xi)``: ``exp(xi + d) ≈ exp(xi) @ exp(J_r d)``."""
-        return _se3_jacobian(xi, sign=-1.0, inverse=False)
-
-    @staticmethod
-    def left_jacobian_inverse(xi: Float[Array, "*batch 6"]) -> Float[Array, "*batch 6 6"]:
-        """``J_l(xi)^-1``."""
-        return _se3_jacobian(xi, sign=1.0, inverse=True)
-
-    @staticmethod
-    def right_jacobian_inverse(xi: Float[Array, "*batch 6"]) -> Float[Array, "*batch 6 6"]:
-        """``J_r(xi)^-1 = J_l(-xi)^-1``."""
-        return _se3_jacobian(xi, sign=-1.0, inverse=True)
+    @classmethod
+    def _jacobian(cls, xi: Any, sign: float, inverse: bool) -> Any:
+        # ``J_l(xi) = [[J_l(w), Q(v, w)], [0, J_l(w)]]`` (Barfoot 2017, eq. 7.86).
+        return _se3_jacobian(xi, sign, inverse)

@@ -1,8 +1,9 @@
 """SO(3), the rotations, stored as a unit quaternion ``wxyz`` (Hamilton product).
 
-The kernels are module functions on component tuples so that SE3 and the CasADi backend use
-the very same formulas. Tangent vectors are ``omega`` 3-vectors (axis * angle). Jacobians use
-the right perturbation ``R ⊕ tau = R @ exp(tau)`` (Solà et al. 2018, "A micro Lie theory").
+The kernels are module functions on component tuples (the quaternion ones in
+``_quaternion.py``) so that SE3, the kinematics and the CasADi backend use the very same
+formulas. Tangent vectors are ``omega`` 3-vectors (axis * angle). Jacobians use the right
+perturbation ``R ⊕ tau = R @ exp(tau)`` (Solà et al. 2018, "A micro Lie theory").
 """
 
 from typing import Any, NamedTuple, Self
@@ -12,119 +13,48 @@ import jax.numpy as jnp
 import numpy as np
 from jaxtyping import Array, Float
 
-from geosem_jax._backend import Backend, backend_for, is_concrete
+from geosem_jax._backend import Backend, backend_for
 from geosem_jax._base import LieGroup, accepts_shape_structs
 from geosem_jax._numerics import (
     ROTATION_TOLERANCE,
     alternating_series,
-    check_finite,
-    check_trailing_shape,
+    horner,
+    safe_norm,
     series_or_exact,
+    threshold_sq,
 )
-from geosem_jax._numerics import sum_of_products as _sp
+from geosem_jax._quaternion import (
+    Quat,
+    quat_conjugate,
+    quat_from_matrix_rows,
+    quat_from_zyx,
+    quat_multiply,
+    quat_normalize,
+    quat_rotate,
+    quat_to_matrix_rows,
+)
+from geosem_jax._validation import real_array, require
+from geosem_jax._vector import Rows3, Vec3, add, cross, dot, hat_rows, scale
 
-Quat = tuple[Any, Any, Any, Any]
-Vec3 = tuple[Any, Any, Any]
+__all__ = [  # the component kernels other modules import from here
+    "SO3",
+    "RollPitchYaw",
+    "Quat",
+    "Vec3",
+    "add",
+    "cross",
+    "dot",
+    "scale",
+    "quat_conjugate",
+    "quat_multiply",
+    "quat_rotate",
+    "quat_to_matrix_rows",
+    "so3_exp",
+    "so3_log",
+    "so3_log_parts",
+]
 
-# ---------------------------------------------------------------------------------------------
-# Component kernels. Components are arrays, CasADi expressions or Python floats; Python floats
-# are exact constants that the constant-aware sums fold away (kinematics feeds them).
-# ---------------------------------------------------------------------------------------------
-
-
-def cross(a: Vec3, b: Vec3) -> Vec3:
-    """``a × b`` on components."""
-    return (
-        _sp((a[1], b[2]), (-1.0, a[2], b[1])),
-        _sp((a[2], b[0]), (-1.0, a[0], b[2])),
-        _sp((a[0], b[1]), (-1.0, a[1], b[0])),
-    )
-
-
-def dot(a: Vec3, b: Vec3) -> Any:
-    """``a · b`` on components."""
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def add(a: Vec3, b: Vec3) -> Vec3:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-def scale(s: Any, a: Vec3) -> Vec3:
-    return (s * a[0], s * a[1], s * a[2])
-
-
-def quat_multiply(a: Quat, b: Quat) -> Quat:
-    """Hamilton product ``a ⊗ b`` of ``wxyz`` quaternions."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (
-        _sp((aw, bw), (-1.0, ax, bx), (-1.0, ay, by), (-1.0, az, bz)),
-        _sp((aw, bx), (ax, bw), (ay, bz), (-1.0, az, by)),
-        _sp((aw, by), (-1.0, ax, bz), (ay, bw), (az, bx)),
-        _sp((aw, bz), (ax, by), (-1.0, ay, bx), (az, bw)),
-    )
-
-
-def quat_conjugate(q: Quat) -> Quat:
-    return (q[0], -q[1], -q[2], -q[3])
-
-
-def quat_rotate(q: Quat, v: Vec3) -> Vec3:
-    """``R(q) @ v`` as ``v + w t + u × t`` with ``u = xyz(q)``, ``t = 2 u × v``."""
-    w, x, y, z = q
-    c = cross((x, y, z), v)
-    t = (c[0] + c[0], c[1] + c[1], c[2] + c[2])  # an add, not two multiplications by 2
-    return (
-        _sp((v[0],), (w, t[0]), (y, t[2]), (-1.0, z, t[1])),
-        _sp((v[1],), (w, t[1]), (z, t[0]), (-1.0, x, t[2])),
-        _sp((v[2],), (w, t[2]), (x, t[1]), (-1.0, y, t[0])),
-    )
-
-
-def quat_to_matrix_rows(q: Quat) -> tuple[Vec3, Vec3, Vec3]:
-    """Rows of the rotation matrix of a unit quaternion."""
-    w, x, y, z = q
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz = x * y, x * z, y * z
-    wx, wy, wz = w * x, w * y, w * z
-    return (
-        (1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
-        (2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
-        (2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)),
-    )
-
-
-def quat_from_matrix_rows(ops: Backend, m: tuple[Vec3, Vec3, Vec3]) -> Quat:
-    """Unit quaternion of a rotation matrix (Shepperd's method, branch-free and NaN-free)."""
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
-    trace = m00 + m11 + m22
-    # Four candidate solutions, each accurate where its pivot (4 * component**2) is largest.
-    pivots = (1 + trace, 1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22)
-    candidates = (
-        (pivots[0], m21 - m12, m02 - m20, m10 - m01),
-        (m21 - m12, pivots[1], m01 + m10, m02 + m20),
-        (m02 - m20, m01 + m10, pivots[2], m12 + m21),
-        (m10 - m01, m02 + m20, m12 + m21, pivots[3]),
-    )
-    best = candidates[3]
-    best_pivot = pivots[3]
-    for pivot, candidate in zip(pivots[2::-1], candidates[2::-1], strict=True):
-        take = pivot >= best_pivot
-        best = tuple(ops.where(take, a, b) for a, b in zip(candidate, best, strict=True))
-        best_pivot = ops.where(take, pivot, best_pivot)
-    # The chosen pivot is >= 1 for any rotation, so the sqrt and division are safe.
-    inv = 0.5 / ops.sqrt(ops.where(best_pivot > 0.25, best_pivot, 1.0))
-    q = tuple(c * inv for c in best)
-    # Canonical sign: w >= 0.
-    sign = ops.where(q[0] < 0, -1.0, 1.0)
-    return (sign * q[0], sign * q[1], sign * q[2], sign * q[3])
-
-
-def quat_normalize(ops: Backend, q: Quat) -> Quat:
-    inv = 1.0 / ops.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    return (q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv)
-
+_quat_zyx = quat_from_zyx  # the name the kinematics import
 
 _HALF_SINC_HALF = [0.5 * c * 4.0**-k for k, c in enumerate(alternating_series(1))]
 """``sin(t/2)/t`` as a series in ``t**2``."""
@@ -133,13 +63,12 @@ _HALF_SINC_HALF = [0.5 * c * 4.0**-k for k, c in enumerate(alternating_series(1)
 def so3_exp(ops: Backend, omega: Vec3) -> Quat:
     """Quaternion ``exp(omega)``: ``(cos(t/2), sin(t/2)/t * omega)`` with ``t = |omega|``."""
     theta_sq = dot(omega, omega)
-
-    def exact(t_sq: Any) -> Any:
-        t = ops.sqrt(t_sq)
-        return ops.sin(0.5 * t) / t
-
-    s = ops.once(series_or_exact(ops, theta_sq, exact, _HALF_SINC_HALF))
-    c = series_or_exact(ops, theta_sq, lambda t_sq: ops.cos(0.5 * ops.sqrt(t_sq)), _COS_HALF)
+    small = theta_sq < threshold_sq(ops, theta_sq)
+    t = safe_norm(ops, omega, theta_sq, small)
+    # Safe value: the series never sees an overflowed t**2, so its gradient stays finite.
+    series_sq = ops.where(small, theta_sq, 0.0)
+    s = ops.once(ops.where(small, horner(series_sq, _HALF_SINC_HALF), ops.sin(0.5 * t) / t))
+    c = ops.where(small, horner(series_sq, _COS_HALF), ops.cos(0.5 * t))
     return (c, s * omega[0], s * omega[1], s * omega[2])
 
 
@@ -194,7 +123,7 @@ def coefficient_a(ops: Backend, theta_sq: Any) -> Any:
 
 def coefficient_b(ops: Backend, theta_sq: Any) -> Any:
     """``(t - sin t) / t**3``, with ``sin t = 2 sin(t/2) cos(t/2)``: the half-angle sine and
-    cosine that ``exp`` evaluates anyway, which XLA shares (SE3 exp 49 -> 57 M/s, paired)."""
+    cosine that ``exp`` evaluates anyway, so that XLA shares them."""
 
     def exact(t_sq: Any) -> Any:
         t = ops.sqrt(t_sq)
@@ -222,7 +151,7 @@ def coefficient_c(ops: Backend, theta_sq: Any, cot_half: Any = None) -> Any:
     return series_or_exact(ops, theta_sq, exact, _C_SERIES)
 
 
-def rows_identity_plus(ops: Backend, a: Any, b: Any, omega: Vec3) -> tuple[Vec3, Vec3, Vec3]:
+def rows_identity_plus(ops: Backend, a: Any, b: Any, omega: Vec3) -> Rows3:
     """Rows of ``I + a K + b K @ K`` with ``K = hat(omega)``."""
     x, y, z = omega
     xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
@@ -253,11 +182,64 @@ class RollPitchYaw(NamedTuple):
     yaw: Any
 
 
-def _as_float(value: Any) -> jax.Array:
-    array = jnp.asarray(value)
-    if not jnp.issubdtype(array.dtype, jnp.floating):
-        array = array.astype(jnp.result_type(float))
-    return array
+QUATERNION_ROUNDING = 1e-3
+"""A quaternion whose norm is off by less than this is taken as a rounded unit quaternion
+and normalised (``[0, 0, 0.383, 0.924]`` is off by 2.3e-4); worse ones need
+``normalize=True``."""
+
+
+def check_quaternion(wxyz: Any, normalize: bool) -> None:
+    """Refuse zero quaternions, and without ``normalize`` those that are not rounded unit
+    quaternions (see :data:`QUATERNION_ROUNDING`)."""
+    require(
+        wxyz,
+        lambda xp, q: xp.sum(q * q, axis=-1) == 0,
+        "quaternion must be non-zero (unit norm expected)",
+        lambda q: "got a zero quaternion",
+    )
+    if not normalize:
+        require(
+            wxyz,
+            lambda xp, q: xp.abs(xp.sqrt(xp.sum(q * q, axis=-1)) - 1.0) > QUATERNION_ROUNDING,
+            f"quaternion must have unit norm (within {QUATERNION_ROUNDING:g}); pass "
+            "normalize=True to accept any non-zero quaternion and normalise it",
+            lambda q: (
+                "got norms off by up to "
+                f"{float(np.max(np.abs(np.linalg.norm(q, axis=-1) - 1.0))):.3g}"
+            ),
+        )
+
+
+def check_rotation_matrix(matrix: Any) -> None:
+    """Refuse matrices that are not rotations: ``max|RᵀR − I|`` above the dtype's tolerance
+    (``_numerics.ROTATION_TOLERANCE``), or ``det R <= 0``."""
+    tol = ROTATION_TOLERANCE.get(np.dtype(matrix.dtype), 1e-6)
+
+    def orthonormality_error(xp: Any, m: Any) -> Any:
+        gram = xp.swapaxes(m, -1, -2) @ m
+        return xp.max(xp.abs(gram - xp.eye(3, dtype=m.dtype)), axis=(-1, -2))
+
+    require(
+        matrix,
+        lambda xp, m: (orthonormality_error(xp, m) > tol) | (xp.linalg.det(m) <= 0),
+        f"matrix is not a rotation: expected R^T R == I within {tol:g} and det R > 0",
+        lambda m: (
+            f"got max |R^T R - I| = {float(np.max(orthonormality_error(np, m))):.3g}, "
+            f"min det = {float(np.min(np.linalg.det(m))):.3g}"
+        ),
+    )
+
+
+def check_representable_angle(omega: Any) -> None:
+    """Refuse rotation vectors whose ``sin(t/2)/t`` underflows the dtype (``t`` above
+    ``1 / finfo.tiny``, 8.5e37 in float32): their quaternion cannot be formed."""
+    limit = 1.0 / float(np.finfo(np.dtype(omega.dtype)).tiny)
+    require(
+        omega,
+        lambda xp, w: xp.max(xp.abs(w), axis=-1) > limit,
+        f"so3 tangent omega: the angle must be below {limit:.3g} (sin(t/2)/t underflows "
+        "beyond); reduce it modulo 2 pi",
+    )
 
 
 class SO3(LieGroup):
@@ -276,34 +258,28 @@ class SO3(LieGroup):
 
     # -- constructors -------------------------------------------------------------------------
     @classmethod
-    def identity(cls, batch_axes: tuple[int, ...] = (), dtype: Any = None) -> Self:
-        """The identity rotation, repeated over ``batch_axes``."""
-        one = jnp.ones(batch_axes, dtype=dtype)
-        zero = jnp.zeros(batch_axes, dtype=dtype)
-        return cls._from_components((one, zero, zero, zero))
-
-    @classmethod
     @accepts_shape_structs
-    def from_quaternion_wxyz(cls, wxyz: Float[Array, "*batch 4"]) -> Self:
-        """From unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)`` (normalised here)."""
+    def from_quaternion_wxyz(cls, wxyz: Float[Array, "*batch 4"], normalize: bool = False) -> Self:
+        """From unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)``, normalised here.
+
+        Norms off by less than :data:`QUATERNION_ROUNDING` (rounded, hand-typed quaternions)
+        are accepted; ``normalize=True`` accepts any non-zero quaternion.
+        """
         ops = backend_for(wxyz)
         if ops.is_jax:
-            wxyz = _as_float(wxyz)
-            check_trailing_shape("quaternion wxyz", wxyz, (4,))
-            check_finite("quaternion wxyz", wxyz)
-            _check_unit_norm(wxyz)
+            wxyz = real_array("quaternion wxyz", wxyz, (4,))
+            check_quaternion(wxyz, normalize)
         return cls._from_components(quat_normalize(ops, ops.unstack(wxyz, 4)))
 
     @classmethod
     @accepts_shape_structs
-    def from_quaternion_xyzw(cls, xyzw: Float[Array, "*batch 4"]) -> Self:
+    def from_quaternion_xyzw(cls, xyzw: Float[Array, "*batch 4"], normalize: bool = False) -> Self:
         """From unit quaternions in the ROS/scipy order ``(x, y, z, w)``, shape ``(*batch, 4)``."""
         ops = backend_for(xyzw)
         if ops.is_jax:
-            xyzw = _as_float(xyzw)
-            check_trailing_shape("quaternion xyzw", xyzw, (4,))
+            xyzw = real_array("quaternion xyzw", xyzw, (4,), finite=False)
         x, y, z, w = ops.unstack(xyzw, 4)
-        return cls.from_quaternion_wxyz(ops.vector((w, x, y, z)))
+        return cls.from_quaternion_wxyz(ops.vector((w, x, y, z)), normalize)
 
     @classmethod
     @accepts_shape_structs
@@ -311,10 +287,8 @@ class SO3(LieGroup):
         """From rotation matrices, shape ``(*batch, 3, 3)``; non-rotations raise ``ValueError``."""
         ops = backend_for(matrix)
         if ops.is_jax:
-            matrix = _as_float(matrix)
-            check_trailing_shape("rotation matrix", matrix, (3, 3))
-            check_finite("rotation matrix", matrix)
-            _check_rotation_matrix(matrix)
+            matrix = real_array("rotation matrix", matrix, (3, 3))
+            check_rotation_matrix(matrix)
             rows = tuple(tuple(matrix[..., i, j] for j in range(3)) for i in range(3))
         else:
             rows = tuple(tuple(matrix[i, j] for j in range(3)) for i in range(3))
@@ -328,11 +302,9 @@ class SO3(LieGroup):
         ops = backend_for(roll, pitch, yaw)
         if ops.is_jax:
             roll, pitch, yaw = jnp.broadcast_arrays(
-                _as_float(roll), _as_float(pitch), _as_float(yaw)
+                real_array("roll", roll), real_array("pitch", pitch), real_array("yaw", yaw)
             )
-            for name, angle in (("roll", roll), ("pitch", pitch), ("yaw", yaw)):
-                check_finite(name, angle)
-        return cls._from_broadcast_components(_quat_zyx(ops, yaw, pitch, roll))
+        return cls._from_broadcast_components(quat_from_zyx(ops, yaw, pitch, roll))
 
     @classmethod
     @accepts_shape_structs
@@ -349,13 +321,14 @@ class SO3(LieGroup):
         """Rotation by ``angle`` (radians) about the unit ``axis`` (normalised here)."""
         ops = backend_for(axis, angle)
         if ops.is_jax:
-            axis = _as_float(axis)
-            angle = _as_float(angle)
-            check_trailing_shape("axis", axis, (3,))
-            check_finite("axis", axis)
-            check_finite("angle", angle)
-            if is_concrete(axis) and np.any(np.linalg.norm(np.asarray(axis), axis=-1) == 0):
-                raise ValueError("axis must be a non-zero 3-vector, got a zero axis")
+            axis = real_array("axis", axis, (3,))
+            angle = real_array("angle", angle)
+            require(
+                axis,
+                lambda xp, a: xp.sum(a * a, axis=-1) == 0,
+                "axis must be a non-zero 3-vector",
+                lambda a: "got a zero axis",
+            )
         a = ops.unstack(axis, 3)
         inv = 1.0 / ops.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
         omega = (a[0] * inv * angle, a[1] * inv * angle, a[2] * inv * angle)
@@ -367,9 +340,8 @@ class SO3(LieGroup):
         """``exp(hat(omega))`` for rotation vectors ``omega`` (axis·angle), ``(*batch, 3)``."""
         ops = backend_for(omega)
         if ops.is_jax:
-            omega = _as_float(omega)
-            check_trailing_shape("so3 tangent omega", omega, (3,))
-            check_finite("so3 tangent omega", omega)
+            omega = real_array("so3 tangent omega", omega, (3,))
+            check_representable_angle(omega)
         return cls._from_broadcast_components(so3_exp(ops, ops.unstack(omega, 3)))
 
     @classmethod
@@ -400,34 +372,41 @@ class SO3(LieGroup):
 
     def as_quaternion_wxyz(self) -> Float[Array, "*batch 4"]:
         """Unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)``."""
-        if isinstance(self._p, tuple):
-            return self.ops.vector(self._p)
-        return self._p
-
-    def as_quaternion_xyzw(self) -> Float[Array, "*batch 4"]:
-        """Unit quaternions in the ROS/scipy order ``(x, y, z, w)``, shape ``(*batch, 4)``."""
-        w, x, y, z = self._c
-        return self.ops.vector((x, y, z, w))
-
-    def parameters(self) -> Float[Array, "*batch 4"]:
-        """The stored parameters as one array ``wxyz``, shape ``(*batch, 4)``."""
-        return self.as_quaternion_wxyz()
+        return self.parameters()
 
     def as_matrix(self) -> Float[Array, "*batch 3 3"]:
         """Rotation matrices, shape ``(*batch, 3, 3)``."""
         return self.ops.matrix(quat_to_matrix_rows(self.wxyz_components))
 
     def as_rpy(self) -> RollPitchYaw:
-        """Roll, pitch, yaw as KDL's ``GetRPY`` (roll = 0 at gimbal lock)."""
+        """Roll, pitch, yaw as KDL's ``GetRPY`` (roll = 0 at gimbal lock).
+
+        Values and gradients are finite everywhere: each ``atan2`` of the branch not taken
+        is fed safe arguments (the ``jnp.where`` double-where trick).
+        """
         ops = self.ops
         m = quat_to_matrix_rows(self.wxyz_components)
-        pitch = ops.atan2(-m[2][0], ops.sqrt(m[0][0] * m[0][0] + m[1][0] * m[1][0]))
+        cos_pitch_sq = m[0][0] * m[0][0] + m[1][0] * m[1][0]
+        # sqrt has an infinite derivative at 0: there cos(pitch) is 0 with a zero derivative.
+        positive = cos_pitch_sq > 0
+        cos_pitch = ops.where(positive, ops.sqrt(ops.where(positive, cos_pitch_sq, 1.0)), 0.0)
+        pitch = ops.atan2(-m[2][0], cos_pitch)
         # KDL's lock margin is 1e-12 (double); in float32 the matrix entries carry ~1e-7 of
         # noise, so the margin is sqrt(eps) ≈ 3e-4 (the roll/yaw split is ill-posed inside it).
         margin = 1e-12 if ops.is_jax and self.dtype == jnp.float64 else 3e-4
         locked = ops.abs(pitch) > np.pi / 2 - margin
-        roll = ops.where(locked, 0.0 * m[2][1], ops.atan2(m[2][1], m[2][2]))
-        yaw = ops.where(locked, ops.atan2(-m[0][1], m[1][1]), ops.atan2(m[1][0], m[0][0]))
+
+        # atan2(0, 0) has a NaN derivative: the branch not taken sees atan2(0, 1) instead.
+        roll = ops.where(
+            locked,
+            0.0 * m[2][1],
+            ops.atan2(ops.where(locked, 0.0, m[2][1]), ops.where(locked, 1.0, m[2][2])),
+        )
+        yaw = ops.where(
+            locked,
+            ops.atan2(ops.where(locked, -m[0][1], 0.0), ops.where(locked, m[1][1], 1.0)),
+            ops.atan2(ops.where(locked, 0.0, m[1][0]), ops.where(locked, 1.0, m[0][0])),
+        )
         return RollPitchYaw(roll, pitch, yaw)
 
     def log(self) -> Float[Array, "*batch 3"]:
@@ -449,10 +428,8 @@ class SO3(LieGroup):
 
     def apply(self, points: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3"]:
         """``R @ p`` for points/vectors of shape ``(*batch, 3)``."""
-        ops = backend_for(points, *self._c)
-        if ops.is_jax:
-            check_trailing_shape("points", points, (3,))
-        return ops.vector(quat_rotate(self.wxyz_components, ops.unstack(points, 3)))
+        ops, p = self._points(points)
+        return ops.vector(quat_rotate(self.wxyz_components, p))
 
     def normalize(self) -> Self:
         """The nearest unit quaternion (projects accumulated round-off back onto SO3)."""
@@ -463,87 +440,22 @@ class SO3(LieGroup):
     def hat(omega: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3 3"]:
         """The skew matrix ``hat(omega)`` with ``hat(omega) @ v == cross(omega, v)``."""
         ops = backend_for(omega)
-        x, y, z = ops.unstack(omega, 3)
-        zero = 0.0 * x
-        return ops.matrix(((zero, -z, y), (z, zero, -x), (-y, x, zero)))
+        return ops.matrix(hat_rows(ops.unstack(omega, 3)))
 
     @staticmethod
     def vee(matrix: Float[Array, "*batch 3 3"]) -> Float[Array, "*batch 3"]:
         """Inverse of :meth:`hat`: ``vee(hat(omega)) == omega``."""
-        ops = backend_for(matrix)
+        return LieGroup._matrix_entries(matrix, ((2, 1), (0, 2), (1, 0)))
+
+    @classmethod
+    def _jacobian(cls, omega: Any, sign: float, inverse: bool) -> Any:
+        ops = backend_for(omega)
         if ops.is_jax:
-            return jnp.stack([matrix[..., 2, 1], matrix[..., 0, 2], matrix[..., 1, 0]], axis=-1)
-        return ops.vector((matrix[2, 1], matrix[0, 2], matrix[1, 0]))
-
-    @staticmethod
-    def left_jacobian(omega: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3 3"]:
-        """``J_l(omega)``: ``exp(omega + d) ≈ exp(J_l d) @ exp(omega)``; ``I + aK + bK²``."""
-        return _jacobian(omega, sign=1.0, inverse=False)
-
-    @staticmethod
-    def right_jacobian(omega: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3 3"]:
-        """``J_r(omega) = J_l(-omega)``: ``exp(omega + d) ≈ exp(omega) @ exp(J_r d)``."""
-        return _jacobian(omega, sign=-1.0, inverse=False)
-
-    @staticmethod
-    def left_jacobian_inverse(omega: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3 3"]:
-        """``J_l(omega)^-1 = I - K/2 + c K²``."""
-        return _jacobian(omega, sign=1.0, inverse=True)
-
-    @staticmethod
-    def right_jacobian_inverse(omega: Float[Array, "*batch 3"]) -> Float[Array, "*batch 3 3"]:
-        """``J_r(omega)^-1 = I + K/2 + c K²``."""
-        return _jacobian(omega, sign=-1.0, inverse=True)
-
-
-def _jacobian(omega: Any, sign: float, inverse: bool) -> Any:
-    ops = backend_for(omega)
-    if ops.is_jax:
-        omega = _as_float(omega)
-        check_trailing_shape("so3 tangent omega", omega, (3,))
-    w = ops.unstack(omega, 3)
-    theta_sq = dot(w, w)
-    if inverse:
-        a, b = -0.5, coefficient_c(ops, theta_sq)
-    else:
-        a, b = coefficient_a(ops, theta_sq), coefficient_b(ops, theta_sq)
-    return ops.matrix(rows_identity_plus(ops, sign * a, b, w))
-
-
-def _quat_zyx(ops: Backend, z: Any, y: Any, x: Any) -> Quat:
-    """Quaternion of ``Rz(z) @ Ry(y) @ Rx(x)``."""
-    cz, sz = ops.cos(0.5 * z), ops.sin(0.5 * z)
-    cy, sy = ops.cos(0.5 * y), ops.sin(0.5 * y)
-    cx, sx = ops.cos(0.5 * x), ops.sin(0.5 * x)
-    return (
-        cz * cy * cx + sz * sy * sx,
-        cz * cy * sx - sz * sy * cx,
-        cz * sy * cx + sz * cy * sx,
-        sz * cy * cx - cz * sy * sx,
-    )
-
-
-def _check_unit_norm(wxyz: Any) -> None:
-    if is_concrete(wxyz):
-        q = np.asarray(wxyz)
-        tol = ROTATION_TOLERANCE.get(q.dtype, 1e-6)
-        err = np.abs(np.linalg.norm(q, axis=-1) - 1.0)
-        if np.any(err > tol):
-            raise ValueError(
-                f"quaternion must have unit norm (tolerance {tol:g}), got norms off by up to "
-                f"{float(np.max(err)):.3g}"
-            )
-
-
-def _check_rotation_matrix(matrix: Any) -> None:
-    if is_concrete(matrix):
-        m = np.asarray(matrix)
-        tol = ROTATION_TOLERANCE.get(m.dtype, 1e-6)
-        err = np.max(np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3)), axis=(-1, -2), initial=0.0)
-        det = np.linalg.det(m) if m.size else np.ones(())
-        if np.any(err > tol) or np.any(det <= 0):
-            raise ValueError(
-                "matrix is not a rotation: expected R^T R == I within "
-                f"{tol:g} and det R > 0, got max |R^T R - I| = {float(np.max(err)):.3g}, "
-                f"min det = {float(np.min(det)):.3g}"
-            )
+            omega = real_array("so3 tangent omega", omega, (3,), finite=False)
+        w = ops.unstack(omega, 3)
+        theta_sq = dot(w, w)
+        if inverse:
+            a, b = -0.5, coefficient_c(ops, theta_sq)
+        else:
+            a, b = coefficient_a(ops, theta_sq), coefficient_b(ops, theta_sq)
+        return ops.matrix(rows_identity_plus(ops, sign * a, b, w))

@@ -1,0 +1,403 @@
+"""Hardening of the coordinates layer (issue 13): saving, value checks, dtypes, edge values.
+
+Each test pins a defect of the earlier code: groups that could not be pickled or copied,
+``np.asarray`` giving a 0-d object array, value checks that vanished under ``jit``, complex
+and half-precision input cast silently, NaN from ``SO3.exp`` of a huge angle and from the
+gradient of ``as_rpy``, out-of-range indices clamped, and rounded quaternions refused.
+"""
+
+import copy
+import io
+import pickle
+import re
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from _tolerances import Tolerance, tolerance
+from jax.experimental import checkify
+from scipy.spatial.transform import Rotation
+
+import geosem_jax as gs
+
+GROUPS = (gs.SO3, gs.SE3)
+
+
+@pytest.fixture(params=GROUPS, ids=lambda g: g.__name__)
+def group(request: pytest.FixtureRequest) -> Any:
+    return request.param
+
+
+def _element(group: Any, key: jax.Array, batch: tuple[int, ...]) -> Any:
+    return group.sample_uniform(key, batch)
+
+
+# ---------------------------------------------------------------------------------------------
+# Saving and copying (item 2)
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("batch", [(), (3, 2)], ids=["single", "batch(3,2)"])
+def test_pickle_copy_and_deepcopy_round_trip(
+    group: Any, batch: tuple[int, ...], dtype: np.dtype, key: jax.Array
+) -> None:
+    x = _element(group, key, batch)
+    for restored in (
+        pickle.loads(pickle.dumps(x)),
+        copy.copy(x),
+        copy.deepcopy(x),
+    ):
+        assert type(restored) is group
+        assert restored.batch_axes == batch
+        assert restored.dtype == dtype
+        np.testing.assert_array_equal(np.asarray(restored.parameters()), x.parameters())
+        # The restored element is a working group element (pytree, operations).
+        np.testing.assert_array_equal(
+            np.asarray((restored @ x.inverse()).parameters()),
+            np.asarray((x @ x.inverse()).parameters()),
+        )
+
+
+def test_np_save_and_load_round_trip(group: Any, key: jax.Array, tol: Tolerance) -> None:
+    x = _element(group, key, (4,))
+    # np.save of an element saves its parameters ...
+    buffer = io.BytesIO()
+    np.save(buffer, x)
+    buffer.seek(0)
+    parameters = np.load(buffer)
+    assert parameters.dtype == x.dtype and parameters.shape == (4, group.parameters_dim)
+    rebuilt = (
+        gs.SO3.from_quaternion_wxyz(parameters)
+        if group is gs.SO3
+        else gs.SE3.from_parameters(parameters)
+    )
+    np.testing.assert_allclose(rebuilt.as_matrix(), x.as_matrix(), atol=tol.value)
+    # ... and an object array holding elements round-trips them whole (pickle).
+    holder = np.empty(2, dtype=object)
+    holder[0], holder[1] = x, x[1]
+    buffer = io.BytesIO()
+    np.save(buffer, holder, allow_pickle=True)
+    buffer.seek(0)
+    loaded = np.load(buffer, allow_pickle=True)
+    assert type(loaded[0]) is group and loaded[0].batch_axes == (4,)
+    np.testing.assert_array_equal(np.asarray(loaded[1].parameters()), x[1].parameters())
+
+
+def test_np_asarray_gives_the_parameters_and_jnp_asarray_says_what_to_do(
+    group: Any, key: jax.Array
+) -> None:
+    x = _element(group, key, (2,))
+    array = np.asarray(x)
+    assert array.dtype != object and array.shape == (2, group.parameters_dim)
+    np.testing.assert_array_equal(array, np.asarray(x.parameters()))
+    assert np.asarray(x, dtype=np.float64).dtype == np.float64
+    with pytest.raises(TypeError, match=r"\.parameters\(\).*\.as_matrix\(\)"):
+        jnp.asarray(x)
+
+
+# ---------------------------------------------------------------------------------------------
+# Value checks inside jit (item 4)
+# ---------------------------------------------------------------------------------------------
+
+
+def _reflection() -> np.ndarray:
+    return np.diag([1.0, 1.0, -1.0])
+
+
+def _bottom_row_bad() -> np.ndarray:
+    m = np.eye(4)
+    m[3, 0] = 0.5
+    return m
+
+
+BAD_UNDER_JIT = {
+    "SO3.from_matrix reflection": (gs.SO3.from_matrix, _reflection, "not a rotation"),
+    "SO3.from_matrix 2I": (gs.SO3.from_matrix, lambda: 2.0 * np.eye(3), "not a rotation"),
+    "SO3.from_matrix zeros": (gs.SO3.from_matrix, lambda: np.zeros((3, 3)), "not a rotation"),
+    "SE3.from_matrix bottom row": (gs.SE3.from_matrix, _bottom_row_bad, "bottom row"),
+    "SO3.from_quaternion_wxyz zero": (
+        gs.SO3.from_quaternion_wxyz,
+        lambda: np.zeros(4),
+        "non-zero",
+    ),
+    "SO3.from_quaternion_wxyz not unit": (
+        gs.SO3.from_quaternion_wxyz,
+        lambda: np.array([2.0, 0.0, 0.0, 0.0]),
+        "unit norm",
+    ),
+    "SE3.exp NaN": (gs.SE3.exp, lambda: np.array([0.0, np.nan, 0, 0, 0, 0]), "finite"),
+    "SO3.from_axis_angle zero axis": (
+        lambda a: gs.SO3.from_axis_angle(a, 1.0),
+        lambda: np.zeros(3),
+        "non-zero",
+    ),
+}
+GOOD_UNDER_JIT = {
+    "SO3.from_matrix reflection": np.eye(3),
+    "SO3.from_matrix 2I": np.eye(3),
+    "SO3.from_matrix zeros": np.eye(3),
+    "SE3.from_matrix bottom row": np.eye(4),
+    "SO3.from_quaternion_wxyz zero": np.array([1.0, 0.0, 0.0, 0.0]),
+    "SO3.from_quaternion_wxyz not unit": np.array([1.0, 0.0, 0.0, 0.0]),
+    "SE3.exp NaN": np.full(6, 0.1),
+    "SO3.from_axis_angle zero axis": np.array([0.0, 0.0, 1.0]),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_UNDER_JIT))
+def test_value_checks_are_eager_by_default_and_opt_in_under_jit(name: str) -> None:
+    make, bad, message = BAD_UNDER_JIT[name]
+    # Eagerly the value is checked.
+    with pytest.raises(ValueError, match=re.escape(message)):
+        make(bad())
+    # Under jit it is not, by default (documented): the kernel carries no check.
+    jax.jit(make)(bad())
+    # Opt in: gs.checkify (value checks staged as checkify checks).
+    err, _ = jax.jit(gs.checkify(make))(bad())
+    with pytest.raises(checkify.JaxRuntimeError, match=re.escape(message)):
+        err.throw()
+    err, _ = jax.jit(gs.checkify(make))(GOOD_UNDER_JIT[name])
+    assert err.get() is None
+    # Opt in: gs.value_checks(True) around jax's own checkify, and under vmap.
+    with gs.value_checks(True):
+        err, _ = checkify.checkify(jax.jit(jax.vmap(make)), errors=checkify.user_checks)(
+            np.stack([GOOD_UNDER_JIT[name], bad()])
+        )
+    with pytest.raises(checkify.JaxRuntimeError, match=re.escape(message)):
+        err.throw()
+
+
+def test_value_checks_enter_the_jit_cache_key() -> None:
+    f = jax.jit(gs.SO3.from_matrix)
+    f(np.eye(3))  # traced (and cached) without value checks
+    with gs.value_checks(True):
+        err, _ = checkify.checkify(f, errors=checkify.user_checks)(_reflection())
+    with pytest.raises(checkify.JaxRuntimeError, match="not a rotation"):
+        err.throw()
+    f(_reflection())  # and without them again: no check, no error
+
+
+def test_value_checks_off_leave_the_compiled_kernel_unchanged() -> None:
+    def compiled(fn: Any, *args: Any) -> str:
+        text = jax.jit(fn).lower(*args).compile().as_text()
+        return text[text.index("ENTRY") :]
+
+    cases = {
+        "SO3.from_matrix": (gs.SO3.from_matrix, np.eye(3)),
+        "SE3.from_matrix": (gs.SE3.from_matrix, np.eye(4)),
+        "SO3.from_quaternion_wxyz": (gs.SO3.from_quaternion_wxyz, np.array([1.0, 0, 0, 0])),
+        "SE3.exp": (gs.SE3.exp, np.zeros(6)),
+    }
+    for name, (fn, arg) in cases.items():
+        default = compiled(fn, arg)
+        with gs.value_checks(False):
+            off = compiled(fn, arg)
+        with gs.value_checks(True):
+            on = compiled(lambda a, fn=fn: checkify.checkify(fn)(a)[1], arg)
+        assert default == off, name
+        assert default != on, f"{name}: checked kernel should differ"
+
+
+def test_value_checks_takes_a_bool() -> None:
+    with pytest.raises(TypeError, match="True or False"):
+        with gs.value_checks("yes"):  # type: ignore[arg-type]
+            pass
+
+
+# ---------------------------------------------------------------------------------------------
+# Dtypes (item 5)
+# ---------------------------------------------------------------------------------------------
+
+
+def _complex_cases() -> dict[str, Any]:
+    i3 = np.eye(3)
+    return {
+        "SO3.from_matrix": lambda: gs.SO3.from_matrix(i3 + 1j * i3),
+        "SE3.from_matrix": lambda: gs.SE3.from_matrix(np.eye(4) + 0j),
+        "SO3.from_quaternion_wxyz": lambda: gs.SO3.from_quaternion_wxyz([1 + 1j, 0, 0, 0]),
+        "SO3.from_quaternion_xyzw": lambda: gs.SO3.from_quaternion_xyzw([0, 0, 0, 1 + 0j]),
+        "SE3.from_parameters": lambda: gs.SE3.from_parameters(np.array([1, 0, 0, 0, 0, 0, 0j])),
+        "SO3.exp": lambda: gs.SO3.exp(np.array([0.1j, 0, 0])),
+        "SE3.exp": lambda: gs.SE3.exp(np.zeros(6, complex)),
+        "SO3.from_rpy": lambda: gs.SO3.from_rpy(0.1 + 1j, 0.0, 0.0),
+        "SO3.from_axis_angle": lambda: gs.SO3.from_axis_angle([0, 0, 1], 1j),
+        "SE3.from_rotation_translation": lambda: gs.SE3.from_rotation_translation(
+            gs.SO3.identity(), np.array([1 + 5j, 0, 0])
+        ),
+        "SE3.apply": lambda: gs.SE3.identity() @ np.array([1j, 0, 0]),
+        "SO3.left_jacobian": lambda: gs.SO3.left_jacobian(np.array([1j, 0, 0])),
+    }
+
+
+@pytest.mark.parametrize("name", list(_complex_cases()))
+def test_complex_input_is_refused(name: str) -> None:
+    with pytest.raises(TypeError, match="complex"):
+        _complex_cases()[name]()
+
+
+@pytest.mark.parametrize("half", [jnp.float16, jnp.bfloat16], ids=["float16", "bfloat16"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda h: gs.SO3.from_matrix(jnp.eye(3, dtype=h)),
+        lambda h: gs.SO3.from_quaternion_wxyz(jnp.array([1, 0, 0, 0], h)),
+        lambda h: gs.SE3.exp(jnp.zeros(6, h)),
+        lambda h: gs.SE3.from_translation(jnp.zeros(3, h)),
+        lambda h: gs.SO3.from_rpy(jnp.zeros((), h), 0.0, 0.0),
+    ],
+    ids=["from_matrix", "from_quaternion_wxyz", "exp", "from_translation", "from_rpy"],
+)
+def test_half_precision_is_refused_naming_the_supported_dtypes(half: Any, make: Any) -> None:
+    with pytest.raises(TypeError, match="float32 or float64"):
+        make(half)
+
+
+def test_strings_and_objects_are_type_errors() -> None:
+    with pytest.raises(TypeError, match="real floating-point"):
+        gs.SO3.exp("abc")
+    with pytest.raises(TypeError, match="real floating-point"):
+        gs.SE3.from_translation([object(), 0.0, 0.0])
+
+
+# ---------------------------------------------------------------------------------------------
+# Finite answers at extreme values (item 6)
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "omega",
+    [[1e20, 0.0, 0.0], [0.0, -1e37, 0.0], [0.0, 0.0, 1.9e19]],
+    ids=["x 1e20", "y -1e37", "z 1.9e19"],
+)
+def test_so3_exp_of_a_huge_angle_is_finite_and_correct(omega: list[float]) -> None:
+    # About a coordinate axis the float32 angle is exact (|omega| of one non-zero entry), so
+    # scipy's float64 rotation of the same number is the right answer.
+    omega = np.asarray(omega, np.float32)
+    for x in (gs.SO3.exp(omega), jax.jit(gs.SO3.exp)(omega)):
+        q = np.asarray(x.as_quaternion_xyzw(), np.float64)
+        assert np.all(np.isfinite(q))
+        expected = Rotation.from_rotvec(omega.astype(np.float64)).as_matrix()
+        np.testing.assert_allclose(
+            np.asarray(x.as_matrix(), np.float64), expected, atol=tolerance(np.float32).oracle
+        )
+
+
+def test_so3_exp_gradient_stays_finite_at_a_huge_angle() -> None:
+    def f(w: jax.Array) -> jax.Array:
+        return gs.SO3.exp(w).as_matrix().sum()
+
+    for omega in ([1e20, 0.0, 0.0], [1e20, -2e20, 3e19]):
+        grad = jax.grad(f)(jnp.array(omega, jnp.float32))
+        assert np.all(np.isfinite(np.asarray(grad))), (omega, grad)
+
+
+def test_so3_exp_of_an_angle_beyond_the_float_range_is_refused_eagerly() -> None:
+    with pytest.raises(ValueError, match="reduce it modulo 2 pi"):
+        gs.SO3.exp(np.array([0.0, 3e38, 0.0], np.float32))
+
+
+def test_se3_exp_of_an_overflowing_angle_is_refused_eagerly() -> None:
+    with pytest.raises(ValueError, match="overflows"):
+        gs.SE3.exp(np.array([0.0, 0.0, 0.0, 1e20, 0.0, 0.0], np.float32))
+
+
+def _rpy_vector(q: jax.Array) -> jax.Array:
+    rpy = gs.SO3.from_quaternion_wxyz(q).as_rpy()
+    return jnp.stack([rpy.roll, rpy.pitch, rpy.yaw])
+
+
+RPY_EDGE_QUATERNIONS = {
+    # pitch = +pi/2 and -pi/2 exactly (gimbal lock) ...
+    "lock+": [np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0],
+    "lock-": [np.sqrt(0.5), 0.0, -np.sqrt(0.5), 0.0],
+    # ... and rotations far from it whose *locked* branch (not taken) meets atan2(0, 0).
+    "free, atan2(0,0) not taken": [0.5, 0.5, 0.5, 0.5],
+    "free, other sign": [0.5, -0.5, 0.5, -0.5],
+}
+
+
+@pytest.mark.parametrize("name", list(RPY_EDGE_QUATERNIONS))
+def test_as_rpy_values_and_gradients_are_finite_and_right(name: str, dtype: np.dtype) -> None:
+    q = jnp.asarray(RPY_EDGE_QUATERNIONS[name], dtype)
+    tol = tolerance(dtype)
+    rpy = np.asarray(_rpy_vector(q), np.float64)
+    # Values: the angles rebuild the rotation (scipy's matrix of the quaternion).
+    expected = Rotation.from_quat(np.roll(np.asarray(q, np.float64), -1)).as_matrix()
+    rebuilt = Rotation.from_euler("xyz", rpy).as_matrix()  # extrinsic x, y, z = KDL RPY
+    np.testing.assert_allclose(rebuilt, expected, atol=tol.oracle)
+    # Gradients: finite, in float32 too, forward and reverse mode.
+    for jac in (jax.jacfwd(_rpy_vector)(q), jax.jacrev(_rpy_vector)(q)):
+        assert np.all(np.isfinite(np.asarray(jac))), f"{name}: {jac}"
+
+
+def test_as_rpy_float32_gradient_matches_float64_away_from_the_lock() -> None:
+    q = np.array(RPY_EDGE_QUATERNIONS["free, atan2(0,0) not taken"])
+    with jax.enable_x64(True):
+        reference = np.asarray(jax.jacrev(_rpy_vector)(jnp.asarray(q, jnp.float64)))
+    with jax.enable_x64(False):
+        jac32 = np.asarray(jax.jacrev(_rpy_vector)(jnp.asarray(q, jnp.float32)))
+    np.testing.assert_allclose(jac32, reference, atol=tolerance(np.float32).jacobian)
+
+
+# ---------------------------------------------------------------------------------------------
+# Indexing (item 9), printing, rounded quaternions
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("index", [3, 10, -4, (0, 5), np.array([0, 3])], ids=str)
+def test_out_of_range_index_raises(group: Any, key: jax.Array, index: Any) -> None:
+    x = _element(group, key, (3, 2))
+    with pytest.raises(IndexError, match="out of range"):
+        x[index]
+
+
+def test_in_range_indices_iteration_and_traced_indices_work(group: Any, key: jax.Array) -> None:
+    x = _element(group, key, (3,))
+    for index in (2, -3, slice(1, 10), np.array([0, 2]), jnp.array([2])):
+        np.testing.assert_array_equal(
+            np.asarray(x[index].parameters()), np.asarray(x.parameters())[index]
+        )
+    assert len(list(x)) == 3  # iteration stops at the end (it used to run on for ever)
+    jax.jit(lambda x, i: x[i].parameters())(x, 1)  # traced index: no eager check
+
+
+def test_format_kdl_of_a_batch_says_to_index_one_element(group: Any, key: jax.Array) -> None:
+    x = _element(group, key, (2,))
+    with pytest.raises(ValueError, match=r"index one element, e\.g\. format_kdl\(x\[0\]\)"):
+        gs.format_kdl(x)
+    assert gs.format_kdl(x[0]).startswith("[")
+
+
+@pytest.mark.parametrize("order", ["wxyz", "xyzw"])
+def test_rounded_hand_typed_quaternions_are_accepted_and_normalised(
+    order: str, dtype: np.dtype
+) -> None:
+    typed = np.array([0.0, 0.0, 0.383, 0.924], dtype)  # norm off by 2.3e-4
+    wxyz = typed if order == "wxyz" else np.roll(typed, 1)
+    make = gs.SO3.from_quaternion_wxyz if order == "wxyz" else gs.SO3.from_quaternion_xyzw
+    x = make(typed)
+    expected = wxyz / np.linalg.norm(wxyz.astype(np.float64))
+    np.testing.assert_allclose(np.asarray(x.parameters()), expected, atol=tolerance(dtype).value)
+    se3 = gs.SE3.from_quaternion_wxyz(wxyz, [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(
+        np.asarray(se3.parameters())[:4], expected, atol=tolerance(dtype).value
+    )
+
+
+def test_worse_quaternions_suggest_normalize_and_normalize_accepts_them(dtype: np.dtype) -> None:
+    q = np.array([0.0, 0.0, 0.38, 0.9], dtype)  # norm off by 2.3e-2
+    for make in (
+        gs.SO3.from_quaternion_wxyz,
+        gs.SE3.from_quaternion_wxyz,
+        lambda q, **k: gs.SE3.from_parameters(np.concatenate([q, np.zeros(3, q.dtype)]), **k),
+    ):
+        with pytest.raises(ValueError, match=r"normalize=True"):
+            make(q)
+        x = make(q, normalize=True)
+        np.testing.assert_allclose(
+            np.asarray(x.as_quaternion_wxyz()), q / np.linalg.norm(q), atol=tolerance(dtype).value
+        )
+    with pytest.raises(ValueError, match="non-zero"):
+        gs.SO3.from_quaternion_wxyz(np.zeros(4, dtype), normalize=True)
