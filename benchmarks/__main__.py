@@ -65,7 +65,7 @@ def _parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument(
         "--no-malloc-tuning",
         action="store_true",
-        help="leave glibc malloc at its defaults (see _harness.tune_malloc)",
+        help="leave glibc malloc at its defaults (see _machine.tune_malloc)",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     return p.parse_args(argv)
@@ -95,9 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
 
-    from benchmarks import _harness as h
+    from benchmarks import _machine, _report, _timing
 
-    malloc_tuned = False if args.no_malloc_tuning else h.tune_malloc()
+    malloc_tuned = False if args.no_malloc_tuning else _machine.tune_malloc()
     modules = _load_modules()
     groups = {name: (m, fn) for m in modules for name, fn in getattr(m, "GROUPS", {}).items()}
     if args.list:
@@ -107,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
     sizes = tuple(int(float(s)) for s in args.sizes.split(",")) if args.sizes else None
-    config = h.Config.make(
+    config = _timing.Config.make(
         args.quick,
         dtype=args.dtype,
         only=only,
@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"no group matches {only}; groups: {', '.join(groups)}", file=sys.stderr)
         return 2
 
-    meta = h.device_info()
+    meta = _machine.device_info()
     meta.update(
         malloc_tuned=malloc_tuned,
         quick=args.quick,
@@ -129,10 +129,10 @@ def main(argv: list[str] | None = None) -> int:
         argv=sys.argv[1:] if argv is None else argv,
         started=datetime.now(timezone.utc).isoformat(timespec="seconds"),  # noqa: UP017
     )
-    print(h.format_device(meta), flush=True)
+    print(_report.format_device(meta), flush=True)
 
     start = time.perf_counter()
-    rows: list[h.Row] = []
+    rows: list[_report.Row] = []
     meta["group_wall_s"] = {}
     for name, (_, fn) in groups.items():
         if config.wants_group(name):
@@ -151,13 +151,13 @@ def main(argv: list[str] | None = None) -> int:
     base_meta: dict = {}
     if args.compare:
         if os.path.exists(args.baseline):
-            base_meta, base = h.read_json(args.baseline)
-            baseline_rows = {h.row_key(r): r for r in base}
+            base_meta, base = _report.read_json(args.baseline)
+            baseline_rows = {_report.row_key(r): r for r in base}
         else:
             print(f"(no baseline at {args.baseline})", file=sys.stderr)
 
     print()
-    print(h.format_table(rows, baseline_rows))
+    print(_report.format_table(rows, baseline_rows))
     ran = {row["group"] for row in rows}
     for m in modules:
         if hasattr(m, "summarize") and ran & set(getattr(m, "GROUPS", {})):
@@ -176,11 +176,11 @@ def main(argv: list[str] | None = None) -> int:
     if failed:
         print(f"FAILED groups (no rows): {', '.join(failed)}")
 
-    h.write_json(args.json, meta, rows)
+    _report.write_json(args.json, meta, rows)
     print(f"wrote {os.path.relpath(args.json)}")
     if args.update_baseline:
-        old = h.read_json(args.baseline)[1] if os.path.exists(args.baseline) else []
-        h.write_json(args.baseline, meta, h.merge_rows(old, rows))
+        old = _report.read_json(args.baseline)[1] if os.path.exists(args.baseline) else []
+        _report.write_json(args.baseline, meta, _report.merge_rows(old, rows))
         print(f"updated {os.path.relpath(args.baseline)}")
     return 1 if failed else 0
 

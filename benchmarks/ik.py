@@ -71,7 +71,8 @@ import pinocchio as pin
 
 import geosem_jax as gs
 import solvers
-from benchmarks._harness import Case, Config, Row, Timing, make_row, time_cases
+from benchmarks._report import Row, make_row
+from benchmarks._timing import Case, Config, Timing, time_cases
 from solvers._ik_casadi import ik_nlp_expressions, nlpsol_options
 
 GROUP = "ik"

@@ -31,7 +31,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from benchmarks._harness import Case, Config, Row, largest_n, make_row, max_abs_error, time_cases
+from benchmarks._report import Row, largest_n, make_row, max_abs_error
+from benchmarks._timing import Case, Config, time_cases
 from geosem_jax._scene import spray_robot_chain, spray_robot_urdf_path
 from geosem_jax._urdf import chain_joints, parse_urdf
 

@@ -61,16 +61,30 @@ import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
-from benchmarks._harness import (
-    Case,
-    Config,
-    Row,
-    derive_best,
-    largest_n,
-    make_row,
-    max_abs_error,
-    paired_ratio,
-    time_cases,
+from benchmarks._report import Row, derive_best, largest_n, make_row, max_abs_error, paired_ratio
+from benchmarks._timing import Case, Config, time_cases
+from benchmarks.hand_kernels import (
+    SE3_KINDS,
+    VECTOR_KINDS,
+    Comps,
+    aos,
+    copy_flat,
+    copy_soa,
+    k_se3_apply,
+    k_se3_compose,
+    k_se3_exp,
+    k_se3_inverse,
+    k_se3_log,
+    k_so3_compose,
+    mixed,
+    pack,
+    pack_rows,
+    pack_t,
+    pad8,
+    soa,
+    split,
+    unpack,
+    unpack_t,
 )
 
 try:  # jaxlie is optional (the "bench" extra)
@@ -83,222 +97,6 @@ FULL_SIZES = (1, 1_000, 100_000, 1_000_000)
 QUICK_SIZES = (1, 1_000, 100_000)
 CHECK_N = 1_000
 BAR_OPS = ("se3_compose", "se3_apply")
-
-Comps = tuple[Any, ...]
-
-# ------------------------------------------------------------------------------------------
-# Hand-written kernels on components (one formula, three layouts)
-# ------------------------------------------------------------------------------------------
-
-
-def _cross(a: Comps, b: Comps) -> Comps:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def k_quat_mul(a: Comps, b: Comps) -> Comps:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    )
-
-
-def k_quat_rotate(q: Comps, v: Comps) -> Comps:
-    """``R(q) v = v + w t + u × t``, ``t = 2 u × v`` (15 mul, 15 add)."""
-    w, u = q[0], q[1:4]
-    c = _cross(u, v)
-    t = (c[0] + c[0], c[1] + c[1], c[2] + c[2])
-    d = _cross(u, t)
-    return (v[0] + w * t[0] + d[0], v[1] + w * t[1] + d[1], v[2] + w * t[2] + d[2])
-
-
-def k_so3_compose(a: Comps, b: Comps) -> Comps:
-    return k_quat_mul(a, b)
-
-
-def k_se3_compose(a: Comps, b: Comps) -> Comps:
-    r = k_quat_rotate(a[:4], b[4:])
-    return k_quat_mul(a[:4], b[:4]) + (r[0] + a[4], r[1] + a[5], r[2] + a[6])
-
-
-def k_se3_inverse(a: Comps) -> Comps:
-    q = (a[0], -a[1], -a[2], -a[3])
-    r = k_quat_rotate(q, a[4:])
-    return q + (-r[0], -r[1], -r[2])
-
-
-def k_se3_apply(a: Comps, p: Comps) -> Comps:
-    r = k_quat_rotate(a[:4], p)
-    return (r[0] + a[4], r[1] + a[5], r[2] + a[6])
-
-
-_EXP_SMALL = 0.3
-"""``theta**2`` below which exp uses its series (float32-accurate both sides)."""
-_LOG_SMALL = 0.1
-"""``theta**2`` below which log's ``V^-1`` coefficient uses its series."""
-
-
-def k_se3_exp(xi: Comps) -> Comps:
-    """``exp((v, omega))``: one ``sin`` and one ``cos`` of the half angle.
-
-    ``q = (cos h, sin h / t * omega)``, ``h = t / 2``; ``V v = v + a ω×v + b ω×(ω×v)`` with
-    ``a = (1 - cos t)/t² = 2 (sin h / t)²`` and ``b = (t - sin t)/t³``, ``sin t = 2 sin h cos h``.
-    """
-    v, w = xi[:3], xi[3:]
-    t2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    small = t2 < _EXP_SMALL
-    t2_safe = jnp.where(small, 1.0, t2)
-    t = jnp.sqrt(t2_safe)
-    sh, ch = jnp.sin(0.5 * t), jnp.cos(0.5 * t)
-    s = jnp.where(small, 0.5 + t2 * (-1 / 48 + t2 * (1 / 3840 - t2 / 645120)), sh / t)
-    qw = jnp.where(small, 1.0 + t2 * (-1 / 8 + t2 * (1 / 384 - t2 / 46080)), ch)
-    a = 2.0 * s * s
-    b = jnp.where(
-        small,
-        1 / 6 + t2 * (-1 / 120 + t2 * (1 / 5040 - t2 / 362880)),
-        (t - 2.0 * sh * ch) / (t2_safe * t),
-    )
-    wv = _cross(w, v)
-    wwv = _cross(w, wv)
-    return (qw, s * w[0], s * w[1], s * w[2]) + tuple(
-        v[i] + a * wv[i] + b * wwv[i] for i in range(3)
-    )
-
-
-def k_se3_log(a: Comps) -> Comps:
-    """``(v, omega)``: ``omega = 2 atan2(n, w)/n * xyz`` (``w >= 0``), ``v = V^-1 t``.
-
-    ``V^-1 t = t - ω×t/2 + c ω×(ω×t)`` with ``c = (1 - h cot h)/t²``, ``h = atan2(n, w)`` and
-    ``cot h = w / n`` -- no further trigonometry.
-    """
-    sign = jnp.where(a[0] < 0, -1.0, 1.0)
-    w, x, y, z = sign * a[0], sign * a[1], sign * a[2], sign * a[3]
-    n2 = x * x + y * y + z * z
-    tiny = n2 < 1e-8
-    n = jnp.sqrt(jnp.where(tiny, 1.0, n2))
-    h = jnp.arctan2(n, w)
-    k = jnp.where(tiny, 2.0 / w * (1.0 - n2 / (3.0 * w * w)), 2.0 * h / n)
-    om = (k * x, k * y, k * z)
-    t2 = 4.0 * h * h
-    small = t2 < _LOG_SMALL
-    c = jnp.where(
-        small,
-        1 / 12 + t2 * (1 / 720 + t2 / 30240),
-        (1.0 - h * w / n) / jnp.where(small, 1.0, t2),
-    )
-    tr = a[4:]
-    wt = _cross(om, tr)
-    wwt = _cross(om, wt)
-    return tuple(tr[i] - 0.5 * wt[i] + c * wwt[i] for i in range(3)) + om
-
-
-# Layout adapters --------------------------------------------------------------------------
-
-
-def _unpack(x: jax.Array) -> Comps:
-    return tuple(x[..., i] for i in range(x.shape[-1]))
-
-
-def _pack(c: Comps) -> jax.Array:
-    return jnp.stack(c, axis=-1)
-
-
-def _unpack_t(x: jax.Array) -> Comps:
-    return tuple(jnp.moveaxis(x, -1, 0))
-
-
-def _pack_t(c: Comps) -> jax.Array:
-    return jnp.moveaxis(jnp.stack(c, axis=0), 0, -1)
-
-
-def _pack_rows(c: Comps) -> jax.Array:
-    return jnp.stack(c, axis=0)
-
-
-def _aos(kernel: Callable[..., Comps], unpack: Callable, pack: Callable) -> Callable:
-    def fn(*arrays: jax.Array) -> jax.Array:
-        return pack(kernel(*(unpack(x) for x in arrays)))
-
-    return fn
-
-
-def _mixed(kernel: Callable[..., Comps], kinds: tuple[str, ...], vector_out: bool) -> Callable:
-    def fn(*args: Any) -> Any:
-        comps = [_unpack_t(a) if k in VECTOR_KINDS else a for k, a in zip(kinds, args, strict=True)]
-        out = kernel(*comps)
-        return _pack_t(out) if vector_out else out
-
-    return fn
-
-
-SE3_KINDS = ("se3", "se3_log")
-
-
-def _split(kernel: Callable[..., Comps], kinds: tuple[str, ...], group_out: bool) -> Callable:
-    """Transforms as ``(quaternions (N, 4), translations (N, 3))`` pairs, in and out."""
-
-    def fn(*args: Any) -> Any:
-        comps = [
-            _unpack_t(a[0]) + _unpack_t(a[1]) if k in SE3_KINDS else _unpack_t(a)
-            for k, a in zip(kinds, args, strict=True)
-        ]
-        out = kernel(*comps)
-        return (_pack_t(out[:4]), _pack_t(out[4:])) if group_out else _pack_t(out)
-
-    return fn
-
-
-def _pad8(kernel: Callable[..., Comps], kinds: tuple[str, ...], group_out: bool) -> Callable:
-    """Transforms as ``(N, 8)`` rows (``wxyz_xyz`` and a zero), in and out."""
-
-    def fn(*args: Any) -> Any:
-        comps = [
-            _unpack_t(a)[:7] if k in SE3_KINDS else _unpack_t(a)
-            for k, a in zip(kinds, args, strict=True)
-        ]
-        out = kernel(*comps)
-        return _pack_t(out + (jnp.zeros_like(out[0]),)) if group_out else _pack_t(out)
-
-    return fn
-
-
-def _soa(kernel: Callable[..., Comps]) -> Callable:
-    return lambda *tuples: kernel(*tuples)
-
-
-def _copy_soa(n_out: int) -> Callable:
-    """``n_in`` arrays ``(N,)`` -> ``n_out`` arrays: ``out_j = sum(in[j::n_out])``."""
-
-    def fn(*inputs: jax.Array) -> Comps:
-        outs = []
-        for j in range(n_out):
-            terms = inputs[j::n_out] or (inputs[j % len(inputs)],)
-            acc = terms[0] + 1.0 if len(terms) == 1 else terms[0]
-            for term in terms[1:]:
-                acc = acc + term
-            outs.append(acc)
-        return tuple(outs)
-
-    return fn
-
-
-def _copy_flat(n: int, n_out: int) -> Callable:
-    """One array of ``n_in * n`` floats -> one of ``n_out * n``: the sum of its chunks."""
-    m = n_out * n
-
-    def fn(x: jax.Array) -> jax.Array:
-        acc = None
-        for start in range(0, x.shape[0], m):
-            chunk = x[start : start + m]
-            if chunk.shape[0] < m:
-                chunk = jnp.pad(chunk, (0, m - chunk.shape[0]))
-            acc = chunk + 1.0 if acc is None else acc + chunk
-        return acc
-
-    return fn
 
 
 # ------------------------------------------------------------------------------------------
@@ -319,8 +117,6 @@ class Op:
     jaxlie_out: Callable[[Any], Any] | None
 
 
-VECTOR_KINDS = ("points", "tangent")
-"""Input kinds that geosem takes as interleaved ``(N, k)`` arrays (groups: components)."""
 VECTOR_OUT = ("se3_apply", "se3_log")
 """Ops whose geosem result is an ``(N, k)`` array (the others return a group)."""
 
@@ -469,10 +265,10 @@ def _cases(op: Op, xs: list[np.ndarray]) -> tuple[list[Case], dict[str, Callable
     ]
     to_canon["geosem"] = op.geosem_out
     aos_args = tuple(jnp.asarray(x) for x in xs)
-    cases.append(Case("hand_aos", _aos(op.kernel, _unpack, _pack), aos_args))
-    cases.append(Case("hand_aos_t", _aos(op.kernel, _unpack_t, _pack_t), aos_args))
+    cases.append(Case("hand_aos", aos(op.kernel, unpack, pack), aos_args))
+    cases.append(Case("hand_aos_t", aos(op.kernel, unpack_t, pack_t), aos_args))
     to_canon["hand_aos"] = to_canon["hand_aos_t"] = lambda y: y
-    cases.append(Case("hand_soa", _soa(op.kernel), tuple(_soa_input(x) for x in xs)))
+    cases.append(Case("hand_soa", soa(op.kernel), tuple(_soa_input(x) for x in xs)))
     to_canon["hand_soa"] = lambda c: jnp.stack(c, axis=-1)
     vector_out = op.name in VECTOR_OUT
     if vector_out or any(k in VECTOR_KINDS for k in op.inputs):
@@ -482,7 +278,7 @@ def _cases(op: Op, xs: list[np.ndarray]) -> tuple[list[Case], dict[str, Callable
             jnp.asarray(x) if k in VECTOR_KINDS else _soa_input(x)
             for k, x in zip(op.inputs, xs, strict=True)
         )
-        cases.append(Case("hand_mixed", _mixed(op.kernel, op.inputs, vector_out), mixed_args))
+        cases.append(Case("hand_mixed", mixed(op.kernel, op.inputs, vector_out), mixed_args))
         to_canon["hand_mixed"] = (lambda y: y) if vector_out else to_canon["hand_soa"]
     if any(k in SE3_KINDS for k in op.inputs):
         group_out = not vector_out and op.out_width == 7
@@ -495,7 +291,7 @@ def _cases(op: Op, xs: list[np.ndarray]) -> tuple[list[Case], dict[str, Callable
             else jnp.asarray(x)
             for k, x in zip(op.inputs, xs, strict=True)
         )
-        cases.append(Case("hand_split", _split(op.kernel, op.inputs, group_out), split_args))
+        cases.append(Case("hand_split", split(op.kernel, op.inputs, group_out), split_args))
         to_canon["hand_split"] = (lambda y: jnp.concatenate(y, -1)) if group_out else (lambda y: y)
         pad_args = tuple(
             jnp.asarray(np.concatenate([x, np.zeros_like(x[:, :1])], -1))
@@ -503,19 +299,19 @@ def _cases(op: Op, xs: list[np.ndarray]) -> tuple[list[Case], dict[str, Callable
             else jnp.asarray(x)
             for k, x in zip(op.inputs, xs, strict=True)
         )
-        cases.append(Case("hand_pad8", _pad8(op.kernel, op.inputs, group_out), pad_args))
+        cases.append(Case("hand_pad8", pad8(op.kernel, op.inputs, group_out), pad_args))
         to_canon["hand_pad8"] = (lambda y: y[:, :7]) if group_out else (lambda y: y)
     packed_args = tuple(jnp.asarray(np.ascontiguousarray(x.T)) for x in xs)
-    cases.append(Case("hand_packed", _aos(op.kernel, tuple, _pack_rows), packed_args))
+    cases.append(Case("hand_packed", aos(op.kernel, tuple, pack_rows), packed_args))
     to_canon["hand_packed"] = lambda y: y.T
     if jaxlie is not None and op.jaxlie is not None:
         args = tuple(_jaxlie_input(k, x) for k, x in zip(op.inputs, xs, strict=True))
         cases.append(Case("jaxlie", op.jaxlie, args))
         to_canon["jaxlie"] = op.jaxlie_out
     components = tuple(c for x in xs for c in _soa_input(x))
-    cases.append(Case("copy_soa", _copy_soa(op.out_width), components))
+    cases.append(Case("copy_soa", copy_soa(op.out_width), components))
     flat = jnp.asarray(np.concatenate([x.ravel() for x in xs]))
-    cases.append(Case("copy_flat", _copy_flat(xs[0].shape[0], op.out_width), (flat,)))
+    cases.append(Case("copy_flat", copy_flat(xs[0].shape[0], op.out_width), (flat,)))
     return cases, to_canon
 
 

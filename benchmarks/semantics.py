@@ -19,7 +19,8 @@ from typing import Any
 import jax
 
 import geosem_jax as gs
-from benchmarks._harness import Case, Config, Row, make_row, time_cases
+from benchmarks._report import Row, make_row
+from benchmarks._timing import Case, Config, time_cases
 
 GROUP = "sem"
 FULL_SIZES = (1, 1_000, 1_000_000)
