@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
 
+pytest_plugins = ("lie_cases",)  # the Lie-group suite's fixtures (group, regime, xi, ...)
+
 DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 
 

@@ -30,7 +30,7 @@ pytestmark = pytest.mark.usefixtures("x64")
 
 TOL = tolerance(np.float64)
 BATCH = (3, 1, 2)
-"""The largest batch shape of ``test_lie_groups.py``: its primitives are compiled already."""
+"""The group suite's largest batch shape (``lie_cases.FLAT_BATCH``): primitives compiled already."""
 ANGLES = {
     "uniform": (0.0, np.pi),
     "small": (1e-9, 1e-2),
@@ -119,7 +119,7 @@ def test_right_jacobians_match_pinocchio(regime: str, rng: np.random.Generator) 
 
     Not at small angles: there pinocchio's ``Jexp6`` loses digits to cancellation (1.1e-9 at
     an angle of 4e-3, where ours matches jacfwd to 1e-16 and central differences to 4e-13);
-    ``test_lie_groups.py`` checks small angles against jacfwd and finite differences."""
+    ``test_group_autodiff.py`` checks small angles against jacfwd and finite differences."""
     xi = twists(rng, regime)
     omega = xi[..., 3:]
     j3 = flat(gs.SO3.right_jacobian(jnp.asarray(omega)), 2)

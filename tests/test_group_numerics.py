@@ -1,0 +1,250 @@
+"""Numerics: NaN-free values and gradients at the identity and at the half turn, the exact
+small-angle series against float64, float32 kept float32 under x64.
+
+The grid, samplers and fixtures are shared through ``lie_cases.py`` (see its docstring).
+"""
+
+import functools
+import math
+from collections.abc import Callable
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from _tolerances import Tolerance, tolerance
+from lie_cases import (
+    FLAT_BATCH,
+    JAC_KINDS,
+    _assert_finite_tree,
+    assert_close,
+    eye_batch,
+    np64,
+)
+
+import geosem_jax as gs
+from geosem_jax._numerics import SERIES_THRESHOLD_SQ
+
+# ---------------------------------------------------------------------------------------------
+# Edge cases: NaN-free values and gradients, the small-angle series
+# ---------------------------------------------------------------------------------------------
+
+EDGE_AXES = np.array(
+    [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1], [1, 1, 0], [0.3, -0.2, 0.9]], float
+)
+EDGE_AXES /= np.linalg.norm(EDGE_AXES, axis=-1, keepdims=True)
+"""The coordinate axes, diagonals (ties between the pivots of ``from_matrix``), a generic one."""
+EDGE_ANGLES = {
+    "identity": np.zeros(6),
+    "near_identity": np.array([1e-12, 1e-9, 1e-7, 1e-6, 1e-4, 1e-3]),
+    "pi": np.full(6, np.pi),
+    "near_pi": np.pi - np.array([1e-9, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3]),
+}
+"""One angle per edge axis: each point is a batch of ``FLAT_BATCH`` rows."""
+EDGE_TRANSLATION = np.array([0.3, -0.5, 0.7])
+
+
+def edge_tangents(group: Any, point: str, dtype: Any) -> jax.Array:
+    """The tangents of an edge point, one row per edge axis, shape ``(*FLAT_BATCH, n)``."""
+    omega = EDGE_AXES * EDGE_ANGLES[point][:, None]
+    if group is gs.SE3:
+        omega = np.concatenate([np.tile(EDGE_TRANSLATION, (len(omega), 1)), omega], axis=-1)
+    return jnp.asarray(omega.reshape(*FLAT_BATCH, group.tangent_dim), dtype)
+
+
+def _weights(shape: tuple[int, ...], dtype: Any) -> jax.Array:
+    """Distinct weights in ``[0.5, 1.5]``, so that no symmetry cancels a gradient."""
+    return jnp.asarray(np.linspace(0.5, 1.5, math.prod(shape)).reshape(shape), dtype)
+
+
+@functools.partial(jax.jit, static_argnums=0)
+def _edge_gradients(group: Any, xi: jax.Array, x: Any, m: jax.Array) -> dict[str, Any]:
+    """``jax.grad`` of ``sum(weights * f(input))`` for exp, log, as_matrix and from_matrix.
+
+    Jitted: one compilation per group and dtype serves every edge point (eager reverse mode
+    would compile its many transposed primitives one by one).
+    """
+    dtype = xi.dtype
+    maps: dict[str, tuple[Callable[[Any], jax.Array], Any]] = {
+        "exp": (lambda t: group.exp(t).parameters(), xi),
+        "log": (lambda y: y.log(), x),
+        "as_matrix": (lambda y: y.as_matrix(), x),
+        "from_matrix": (lambda a: group.from_matrix(a).parameters(), m),
+        "from_matrix.log": (lambda a: group.from_matrix(a).log(), m),
+        "log(exp)": (lambda t: group.exp(t).log(), xi),
+    }
+    out = {}
+    for name, (f, arg) in maps.items():
+        w = _weights(jax.eval_shape(f, arg).shape, dtype)
+        out[name] = jax.grad(lambda a, f=f, w=w: jnp.sum(w * f(a)))(arg)
+    return out
+
+
+@pytest.mark.parametrize("point", list(EDGE_ANGLES))
+def test_nan_free_values_and_gradients(group: Any, point: str, dtype: Any, tol: Tolerance) -> None:
+    xi = edge_tangents(group, point, dtype)
+    x = group.exp(xi)
+    m = x.as_matrix()
+    if point == "pi":
+        # The exact half-turn matrices 2 a a^T - I, not the rounded exp(pi a).
+        half_turns = 2.0 * EDGE_AXES[:, :, None] * EDGE_AXES[:, None, :] - np.eye(3)
+        m = np64(m)
+        m[..., :3, :3] = half_turns.reshape(*FLAT_BATCH, 3, 3)
+        m = jnp.asarray(m, dtype)
+    from_m = group.from_matrix(m)
+    values = {
+        "exp": x.parameters(),
+        "log": x.log(),
+        "as_matrix": m,
+        "from_matrix": from_m.parameters(),
+        "from_matrix.log": from_m.log(),
+        "adjoint": x.adjoint(),
+        **{kind: getattr(group, kind)(xi) for kind in JAC_KINDS},
+    }
+    for name, value in values.items():
+        _assert_finite_tree(value, f"{group.__name__}.{name} at {point}")
+    gradients = _edge_gradients(group, xi, x, m)
+    for name, gradient in gradients.items():
+        _assert_finite_tree(gradient, f"gradient of {group.__name__}.{name} at {point}")
+    if point in ("identity", "near_identity"):
+        # d log(exp(xi)) / d xi = I, so the gradient of w . log(exp(xi)) is w.
+        assert_close(gradients["log(exp)"], _weights(xi.shape, dtype), tol.jacobian)
+    if point == "identity":
+        assert_close(np64(x.as_matrix())[..., :3, :3], eye_batch(3, FLAT_BATCH), 0.0)
+        assert_close(values["log"], xi, 0.0)
+    if point == "pi":
+        # The half turn about a is the quaternion +-(0, a); its log has angle pi along +-a.
+        q = np64(values["from_matrix"]).reshape(-1, group.parameters_dim)[:, :4]
+        q *= np.where((q[:, 1:] * EDGE_AXES).sum(-1, keepdims=True) < 0, -1.0, 1.0)
+        assert_close(q, np.concatenate([np.zeros((len(q), 1)), EDGE_AXES], axis=-1), tol.value)
+        omega = np64(values["from_matrix.log"]).reshape(-1, group.tangent_dim)[:, -3:]
+        assert_close(np.abs((omega * EDGE_AXES).sum(-1)), np.full(len(omega), np.pi), tol.value)
+
+
+def _closed_form_translation(theta: float, direction: np.ndarray) -> np.ndarray:
+    """``V(omega) @ (1, 0, 0)`` for ``omega = theta * direction``, cancellation-free, float64.
+
+    ``V = I + (1 - cos t)/t² K + (t - sin t)/t³ K²`` with ``K = hat(omega)``, through
+    ``(1 - cos t)/t² = sinc(t/2)²/2`` and the series of ``(t - sin t)/t³`` below ``t = 1e-2``.
+    """
+    v = np.array([1.0, 0.0, 0.0])
+    k = theta * np.cross(direction, v)
+    kk = theta * np.cross(direction, k)
+    a = 0.5 * np.sinc(theta / (2.0 * np.pi)) ** 2  # np.sinc(x) is sin(pi x) / (pi x)
+    t2 = theta * theta
+    b = 1 / 6 - t2 / 120 + t2 * t2 / 5040 if theta < 1e-2 else (theta - np.sin(theta)) / theta**3
+    return v + a * k + b * kk
+
+
+_THRESHOLDS = {
+    np.dtype(dt).name: float(np.sqrt(SERIES_THRESHOLD_SQ[np.dtype(dt)]))
+    for dt in (np.float32, np.float64)
+}
+SMALL_ANGLES = {
+    **{f"{t:g}": t for t in (1e-9, 1e-6, 1e-4, 1e-3, 1e-2)},
+    **{
+        f"{name}-threshold{f - 1:+g}": t * f
+        for name, t in _THRESHOLDS.items()
+        for f in (1 - 1e-3, 1 - 1e-6, 1 + 1e-6, 1 + 1e-3)
+    },
+}
+"""Tiny angles, and angles just below/above each dtype's series threshold (from the library)."""
+
+
+@pytest.mark.parametrize("theta", list(SMALL_ANGLES.values()), ids=list(SMALL_ANGLES))
+@pytest.mark.parametrize("direction", ["z", "oblique"])
+def test_se3_exp_small_angle_translation(theta: float, direction: str, x64: None) -> None:
+    """Regression: SE3.exp((v=(1,0,0), omega)) translates by V v, not R v nor v, in float32
+    as in float64, on both sides of the series threshold of either dtype."""
+    d = np.array([0.0, 0.0, 1.0]) if direction == "z" else np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+    xi = np.concatenate([[1.0, 0.0, 0.0], theta * d])
+    t64 = np64(gs.SE3.exp(jnp.asarray(xi, jnp.float64)).translation())
+    x32 = gs.SE3.exp(jnp.asarray(xi, jnp.float32))
+    assert x32.dtype == jnp.float32
+    t32 = np64(x32.translation())
+    expected = _closed_form_translation(theta, d)
+    tiny = np.finfo(np.float32).tiny  # Zero components must come out zero.
+    err64 = np.abs(t64 - expected) / np.maximum(np.abs(expected), tiny)
+    err32 = np.abs(t32 - t64) / np.maximum(np.abs(t64), tiny)
+    assert err64.max() <= tolerance(np.float64).series, (t64, expected)
+    assert err32.max() <= tolerance(np.float32).series, (t32, t64)
+    if direction == "z":
+        # The tell-tale of a V = R shortcut: here t_y = (1 - cos t)/t ~ t/2, where R v has sin t.
+        y = 2.0 * np.sin(theta / 2) ** 2 / theta
+        assert abs(t32[1] - y) <= tolerance(np.float32).series * y, (t32, y, np.sin(theta))
+
+
+@pytest.mark.parametrize("theta", list(SMALL_ANGLES.values()), ids=list(SMALL_ANGLES))
+def test_small_angle_float32_matches_float64(group: Any, theta: float, x64: None) -> None:
+    """exp, log and the four Jacobians agree across dtypes around the series thresholds."""
+    direction = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+    xi = (
+        theta * direction
+        if group is gs.SO3
+        else np.concatenate([[0.4, -0.3, 0.8], theta * direction])
+    )
+    f32, f64 = tolerance(np.float32), tolerance(np.float64)
+    for kind in ("exp", *JAC_KINDS):
+        if kind == "exp":
+            r32, r64 = (
+                group.exp(jnp.asarray(xi, dt)).parameters() for dt in (jnp.float32, jnp.float64)
+            )
+            tol = f32.series
+        else:
+            r32, r64 = (
+                getattr(group, kind)(jnp.asarray(xi, dt)) for dt in (jnp.float32, jnp.float64)
+            )
+            tol = f32.value  # A dozen float32 products and sums.
+        assert r32.dtype == jnp.float32
+        try:
+            assert_close(np64(r32), r64, tol)
+        except AssertionError as error:
+            raise AssertionError(
+                f"{group.__name__}.{kind} float32 != float64 at {theta}"
+            ) from error
+    log32 = np64(group.exp(jnp.asarray(xi, jnp.float32)).log())
+    log64 = np64(group.exp(jnp.asarray(xi, jnp.float64)).log())
+    assert_close(log64, xi, f64.series)
+    assert np.abs(log32 - xi).max() <= f32.series * np.abs(xi).max(), log32 - xi
+
+
+# ---------------------------------------------------------------------------------------------
+# dtypes under x64
+# ---------------------------------------------------------------------------------------------
+
+
+def _float32_constructions() -> dict[str, Callable[[], Any]]:
+    f = np.float32
+    q = np.array([1.0, 0.0, 0.0, 0.0], f)
+    t = np.array([0.1, 0.2, 0.3], f)
+    w = np.array([0.3, -0.2, 0.1], f)
+    angle = np.float32(0.4)
+    return {
+        "SO3.identity": lambda: gs.SO3.identity((2,), dtype=f),
+        "SE3.identity": lambda: gs.SE3.identity((2,), dtype=f),
+        "SO3.exp": lambda: gs.SO3.exp(w),
+        "SE3.exp": lambda: gs.SE3.exp(np.concatenate([t, w])),
+        "SO3.from_matrix": lambda: gs.SO3.from_matrix(np.eye(3, dtype=f)),
+        "SE3.from_matrix": lambda: gs.SE3.from_matrix(np.eye(4, dtype=f)),
+        "SO3.from_quaternion_wxyz": lambda: gs.SO3.from_quaternion_wxyz(q),
+        "SO3.from_quaternion_xyzw": lambda: gs.SO3.from_quaternion_xyzw(q),
+        "SE3.from_quaternion_wxyz": lambda: gs.SE3.from_quaternion_wxyz(q, t),
+        "SO3.from_rpy": lambda: gs.SO3.from_rpy(angle, angle, angle),
+        "SE3.from_euler_zyx": lambda: gs.SE3.from_euler_zyx(angle, angle, angle, t),
+        "SO3.from_axis_angle": lambda: gs.SO3.from_axis_angle(w, angle),
+        "SE3.from_rotation_translation": lambda: gs.SE3.from_rotation_translation(gs.SO3.exp(w), t),
+        "SE3.from_parameters": lambda: gs.SE3.from_parameters(np.concatenate([q, t])),
+        "SE3.from_translation": lambda: gs.SE3.from_translation(t),
+        "SO3.sample_uniform": lambda: gs.SO3.sample_uniform(jax.random.key(0), (), f),
+        "SE3.sample_uniform": lambda: gs.SE3.sample_uniform(jax.random.key(0), (), f),
+    }
+
+
+@pytest.mark.parametrize("name", list(_float32_constructions()))
+def test_float32_stays_float32_under_x64(name: str, x64: None) -> None:
+    """With x64 on, float32 inputs give float32 elements, every component of them."""
+    x = _float32_constructions()[name]()
+    dtypes = sorted({str(jnp.result_type(c)) for c in jax.tree_util.tree_leaves(x)})
+    assert dtypes == ["float32"], f"{name} of float32 inputs has components of dtypes {dtypes}"
+    assert x.as_matrix().dtype == jnp.float32
