@@ -20,6 +20,7 @@ group and dtype.
 """
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import chex
@@ -182,3 +183,53 @@ def matvec(matrix: Any, vector: Any) -> np.ndarray:
 
 def eye_batch(n: int, batch_shape: tuple[int, ...]) -> np.ndarray:
     return np.broadcast_to(np.eye(n), (*batch_shape, n, n))
+
+
+# ---------------------------------------------------------------------------------------------
+# Backends: the same formulas on JAX arrays and on CasADi values (numeric DM, symbolic SX)
+# ---------------------------------------------------------------------------------------------
+
+BACKENDS = ("jax", "casadi_dm", "casadi_sx")
+"""``casadi_sx`` builds the expression graph on symbols and evaluates it as a ``Function``."""
+
+
+@pytest.fixture(params=BACKENDS)
+def backend(request: pytest.FixtureRequest) -> str:
+    return request.param
+
+
+def sample_tangent64(
+    rng: np.random.Generator, group: Any, regime: str, batch_shape: tuple[int, ...]
+) -> np.ndarray:
+    """:func:`sample_tangent` in float64, as NumPy (the CasADi backends compute in float64)."""
+    with jax.enable_x64(True):
+        return np64(sample_tangent(rng, group, regime, batch_shape, np.float64))
+
+
+def _casadi_to_numpy(value: Any) -> np.ndarray:
+    import casadi
+
+    array = np.array(casadi.DM(value), dtype=np.float64)
+    return array[:, 0] if array.ndim == 2 and array.shape[1] == 1 else array
+
+
+def on_backend(
+    backend: str, fn: Callable[..., dict[str, Any]], *inputs: np.ndarray
+) -> dict[str, np.ndarray]:
+    """``fn(*inputs)`` computed on ``backend`` from float64 vectors; outputs as float64 NumPy
+    arrays (CasADi columns flattened), keyed as ``fn`` keys them."""
+    if backend == "jax":
+        with jax.enable_x64(True):
+            out = fn(*(jnp.asarray(x, jnp.float64) for x in inputs))
+            return {k: np64(v) for k, v in out.items()}
+    import casadi
+
+    if backend == "casadi_dm":
+        out = fn(*(casadi.DM(x) for x in inputs))
+        return {k: _casadi_to_numpy(v) for k, v in out.items()}
+    symbols = [casadi.SX.sym(f"x{i}", len(x)) for i, x in enumerate(inputs)]
+    out = fn(*symbols)
+    function = casadi.Function("f", symbols, [casadi.SX(v) for v in out.values()])
+    values = function(*(casadi.DM(x) for x in inputs))
+    values = values if isinstance(values, (list, tuple)) else [values]
+    return {k: _casadi_to_numpy(v) for k, v in zip(out, values, strict=True)}

@@ -16,14 +16,17 @@ from _tolerances import Tolerance, tolerance
 from lie_cases import (
     FLAT_BATCH,
     JAC_KINDS,
+    REGIMES,
     _assert_finite_tree,
     assert_close,
     assert_same_element,
     eye_batch,
     matvec,
     np64,
+    on_backend,
     sample_small_tangent,
     sample_tangent,
+    sample_tangent64,
 )
 
 # ---------------------------------------------------------------------------------------------
@@ -147,3 +150,29 @@ def test_jacobians_match_finite_differences(
             assert_close(analytic, numeric, tol.finite_difference)
         except AssertionError as error:
             raise AssertionError(f"{group.__name__}.{kind} != finite differences") from error
+
+
+# ---------------------------------------------------------------------------------------------
+# Both backends: the Jacobians on JAX arrays and on CasADi DM / SX values
+# ---------------------------------------------------------------------------------------------
+
+
+def test_jacobians_on_every_backend(group: Any, backend: str, rng: np.random.Generator) -> None:
+    tol = tolerance(np.float64).jacobian
+    for regime in REGIMES:
+        xi = sample_tangent64(rng, group, regime, ())
+
+        def jacobians(t: Any) -> dict[str, Any]:
+            return {kind: getattr(group, kind)(t) for kind in JAC_KINDS}
+
+        out = on_backend(backend, jacobians, xi)
+        reference = on_backend("jax", jacobians, xi)
+        n = group.tangent_dim
+        for kind in JAC_KINDS:
+            np.testing.assert_allclose(out[kind], reference[kind], atol=tol, err_msg=kind)
+        # J_r(xi) J_r(xi)^-1 = I and J_l(xi) = J_r(-xi) hold on this backend too.
+        np.testing.assert_allclose(
+            out["right_jacobian"] @ out["right_jacobian_inverse"], np.eye(n), atol=tol
+        )
+        minus = on_backend(backend, jacobians, -xi)
+        np.testing.assert_allclose(out["left_jacobian"], minus["right_jacobian"], atol=tol)

@@ -9,16 +9,19 @@ from typing import Any
 import chex
 import jax
 import numpy as np
-from _tolerances import Tolerance
+from _tolerances import Tolerance, tolerance
 from lie_cases import (
+    REGIMES,
     assert_close,
     assert_log_of_exp,
     assert_same_element,
     eye_batch,
     matvec,
     np64,
+    on_backend,
     sample_points,
     sample_tangent,
+    sample_tangent64,
 )
 
 import geosem_jax as gs
@@ -176,3 +179,48 @@ def test_hat_vee(group: Any, xi: jax.Array, tol: Tolerance) -> None:
     if group is gs.SE3:
         assert_close(h[..., :3, 3], x[..., :3], 0.0)
         assert_close(h[..., 3, :], np.zeros((*xi.shape[:-1], 4)), 0.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Both backends: the group laws on JAX arrays and on CasADi DM / SX values
+# ---------------------------------------------------------------------------------------------
+
+
+def _group_laws(group: Any, xi: Any, eta: Any, p: Any) -> dict[str, Any]:
+    x, y = group.exp(xi), group.exp(eta)
+    identity = group.exp(0.0 * xi)
+    return {
+        "X": x.as_matrix(),
+        "Y": y.as_matrix(),
+        "XY": (x @ y).as_matrix(),
+        "IX": (identity @ x).as_matrix(),
+        "X Xinv": (x @ x.inverse()).as_matrix(),
+        "exp(log X)": group.exp(x.log()).as_matrix(),
+        "X p": x @ p,
+        "X exp(eta)": (x @ group.exp(eta)).as_matrix(),
+        "exp(Ad eta) X": (group.exp(x.adjoint() @ eta) @ x).as_matrix(),
+        "vee(hat(xi))": group.vee(group.hat(xi)),
+        "log X": x.log(),
+    }
+
+
+def test_group_laws_on_every_backend(group: Any, backend: str, rng: np.random.Generator) -> None:
+    tol = tolerance(np.float64).value
+    for regime in REGIMES:
+        xi, eta = sample_tangent64(rng, group, regime, (2,))
+        p = rng.normal(size=3)
+        out = on_backend(backend, lambda a, b, q: _group_laws(group, a, b, q), xi, eta, p)
+        n = group.matrix_dim
+        np.testing.assert_allclose(out["XY"], out["X"] @ out["Y"], atol=tol)
+        np.testing.assert_allclose(out["IX"], out["X"], atol=tol)
+        np.testing.assert_allclose(out["X Xinv"], np.eye(n), atol=tol)
+        np.testing.assert_allclose(out["exp(log X)"], out["X"], atol=tol)
+        np.testing.assert_allclose(
+            out["X p"], out["X"][:3, :3] @ p + out["X"][:3, n - 1] * (n == 4), atol=tol
+        )
+        np.testing.assert_allclose(out["X exp(eta)"], out["exp(Ad eta) X"], atol=tol)
+        np.testing.assert_allclose(out["vee(hat(xi))"], xi, atol=tol)
+        # The backends agree with each other (CasADi against the JAX reference).
+        reference = on_backend("jax", lambda a, b, q: _group_laws(group, a, b, q), xi, eta, p)
+        for key, value in out.items():
+            np.testing.assert_allclose(value, reference[key], atol=tol, err_msg=key)
