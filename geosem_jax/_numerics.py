@@ -44,15 +44,16 @@ def safe_norm(ops: Backend, v: Sequence[Any], v_sq: Any, small: Any) -> Any:
     safe_sq = ops.where(small, 1.0, v_sq)
     if not ops.is_jax:
         return ops.sqrt(safe_sq)
-    huge = v_sq > jnp.finfo(jnp.result_type(v_sq)).max
-    largest = jnp.maximum(jnp.maximum(ops.abs(v[0]), ops.abs(v[1])), ops.abs(v[2]))
-    # A data-dependent scale (XLA folds (c x)(c x) into (x x)(c c) for a constant c); |v| does
-    # not depend on it, so no gradient flows through it (which would overflow).
-    scale = jax.lax.stop_gradient(ops.where(huge, largest, 1.0))
-    inv = 1.0 / scale
-    x, y, z = (c * inv for c in v)
-    # One square root: of the rescaled square where v_sq overflows, scaled back there.
-    return ops.sqrt(ops.where(huge, x * x + y * y + z * z, safe_sq)) * scale
+    finfo = jnp.finfo(jnp.result_type(v_sq))
+    huge = v_sq > finfo.max
+    # Rescale by a power of two (exact) where v_sq overflows. The factors are selected per
+    # element, not constants: XLA would fold (c x)(c x) into (x x)(c c), which overflows again.
+    # |v| does not depend on them, so no gradient flows through them.
+    exponent = finfo.maxexp // 2 + 4
+    down = jax.lax.stop_gradient(ops.where(huge, 2.0**-exponent, 1.0))
+    up = jax.lax.stop_gradient(ops.where(huge, 2.0**exponent, 1.0))
+    x, y, z = (c * down for c in v)
+    return ops.sqrt(ops.where(huge, x * x + y * y + z * z, safe_sq)) * up
 
 
 def horner(x: Any, coefficients: Sequence[float]) -> Any:

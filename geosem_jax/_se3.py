@@ -33,6 +33,7 @@ from geosem_jax._so3 import (
     coefficient_b,
     coefficient_c,
     rows_identity_plus,
+    so3_angle,
     so3_exp,
     so3_log_parts,
 )
@@ -64,8 +65,9 @@ def se3_exp(ops: Backend, v: Vec3, omega: Vec3) -> tuple[Any, ...]:
     ``V = I + a K + b K²`` with ``K = hat(omega)``, ``a = (1-cos t)/t²``, ``b = (t-sin t)/t³``:
     exact series near ``t = 0`` (``V`` is *not* replaced by ``I`` or ``R`` there).
     """
-    theta_sq = dot(omega, omega)
-    a, b = ops.once(coefficient_a(ops, theta_sq)), ops.once(coefficient_b(ops, theta_sq))
+    theta_sq, theta = so3_angle(ops, omega)
+    a = ops.once(coefficient_a(ops, theta_sq, theta))
+    b = ops.once(coefficient_b(ops, theta_sq, theta))
     return so3_exp(ops, omega) + apply_identity_plus(a, b, omega, v)
 
 

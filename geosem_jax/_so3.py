@@ -62,14 +62,20 @@ _HALF_SINC_HALF = [0.5 * c * 4.0**-k for k, c in enumerate(alternating_series(1)
 
 def so3_exp(ops: Backend, omega: Vec3) -> Quat:
     """Quaternion ``exp(omega)``: ``(cos(t/2), sin(t/2)/t * omega)`` with ``t = |omega|``."""
-    theta_sq = dot(omega, omega)
+    theta_sq, t = so3_angle(ops, omega)
     small = theta_sq < threshold_sq(ops, theta_sq)
-    t = safe_norm(ops, omega, theta_sq, small)
     # Safe value: the series never sees an overflowed t**2, so its gradient stays finite.
     series_sq = ops.where(small, theta_sq, 0.0)
     s = ops.once(ops.where(small, horner(series_sq, _HALF_SINC_HALF), ops.sin(0.5 * t) / t))
     c = ops.where(small, horner(series_sq, _COS_HALF), ops.cos(0.5 * t))
     return (c, s * omega[0], s * omega[1], s * omega[2])
+
+
+def so3_angle(ops: Backend, omega: Vec3) -> tuple[Any, Any]:
+    """``(t**2, t)`` of a rotation vector: ``t`` safe (``1``) in the series region of
+    :func:`so3_exp` and exact where ``t**2`` overflows (the one shared by exp's kernels)."""
+    theta_sq = dot(omega, omega)
+    return theta_sq, safe_norm(ops, omega, theta_sq, theta_sq < threshold_sq(ops, theta_sq))
 
 
 _COS_HALF = [c * 4.0**-k for k, c in enumerate(alternating_series(0))]
@@ -110,23 +116,28 @@ _A_SERIES = alternating_series(2)  # (1 - cos t) / t^2
 _B_SERIES = alternating_series(3)  # (t - sin t) / t^3
 
 
-def coefficient_a(ops: Backend, theta_sq: Any) -> Any:
-    """``(1 - cos t) / t**2``, computed as ``0.5 * sinc(t/2)**2`` (no cancellation)."""
+def coefficient_a(ops: Backend, theta_sq: Any, theta: Any = None) -> Any:
+    """``(1 - cos t) / t**2``, computed as ``0.5 * sinc(t/2)**2`` (no cancellation).
+
+    ``theta``: the safe angle of :func:`~geosem_jax._numerics.safe_norm`, when the caller has
+    it (then the exact branch uses it instead of ``sqrt(t**2)``).
+    """
 
     def exact(t_sq: Any) -> Any:
-        t = ops.sqrt(t_sq)
+        t = ops.sqrt(t_sq) if theta is None else theta
         s = ops.sin(0.5 * t) / (0.5 * t)
         return 0.5 * s * s
 
     return series_or_exact(ops, theta_sq, exact, _A_SERIES)
 
 
-def coefficient_b(ops: Backend, theta_sq: Any) -> Any:
+def coefficient_b(ops: Backend, theta_sq: Any, theta: Any = None) -> Any:
     """``(t - sin t) / t**3``, with ``sin t = 2 sin(t/2) cos(t/2)``: the half-angle sine and
-    cosine that ``exp`` evaluates anyway, so that XLA shares them."""
+    cosine that ``exp`` evaluates anyway, so that XLA shares them; ``theta`` as in
+    :func:`coefficient_a`."""
 
     def exact(t_sq: Any) -> Any:
-        t = ops.sqrt(t_sq)
+        t = ops.sqrt(t_sq) if theta is None else theta
         half = 0.5 * t
         return (t - 2.0 * ops.sin(half) * ops.cos(half)) / (t_sq * t)
 

@@ -298,9 +298,17 @@ def test_so3_exp_of_an_angle_beyond_the_float_range_is_refused_eagerly() -> None
         gs.SO3.exp(np.array([0.0, 3e38, 0.0], np.float32))
 
 
-def test_se3_exp_of_an_overflowing_angle_is_refused_eagerly() -> None:
+def test_se3_exp_of_a_huge_angle_is_exact_or_refused_eagerly() -> None:
+    omega = np.array([1e20, 0.0, 0.0], np.float32)
+    # Without translation the motion is the rotation, exact.
+    x = gs.SE3.exp(np.concatenate([np.zeros(3, np.float32), omega]))
+    np.testing.assert_allclose(
+        np.asarray(x.as_matrix())[:3, :3], np.asarray(gs.SO3.exp(omega).as_matrix()), atol=0
+    )
+    np.testing.assert_array_equal(np.asarray(x.translation()), np.zeros(3))
+    # With one, V v = v + a w×v + b w×(w×v) overflows: refused, not NaN.
     with pytest.raises(ValueError, match="overflows"):
-        gs.SE3.exp(np.array([0.0, 0.0, 0.0, 1e20, 0.0, 0.0], np.float32))
+        gs.SE3.exp(np.concatenate([np.array([0.0, 1.0, 0.0], np.float32), omega]))
 
 
 def _rpy_vector(q: jax.Array) -> jax.Array:

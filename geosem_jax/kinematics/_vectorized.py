@@ -114,9 +114,7 @@ class VectorizedTree:
             return rows, list(self.moving)
         if m:
             with_root = tuple(
-                jnp.concatenate(
-                    [c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))]
-                )
+                jnp.concatenate([c, jnp.broadcast_to(jnp.asarray(e, c.dtype), (1, *c.shape[1:]))])
                 for c, e in zip(rows, root, strict=True)
             )
             anchors = tuple(c[self.fixed_anchor] for c in with_root)
