@@ -233,3 +233,12 @@ def on_backend(
     values = function(*(casadi.DM(x) for x in inputs))
     values = values if isinstance(values, (list, tuple)) else [values]
     return {k: _casadi_to_numpy(v) for k, v in zip(out, values, strict=True)}
+
+
+def square(flat: Any, n: int) -> Any:
+    """The ``n x n`` matrix whose rows are the consecutive entries of ``flat`` (any backend)."""
+    if isinstance(flat, jax.Array):
+        return flat.reshape(n, n)
+    import casadi
+
+    return casadi.reshape(flat, n, n).T  # CasADi reshapes column by column

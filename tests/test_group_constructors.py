@@ -12,14 +12,16 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from _tolerances import Tolerance
+from _tolerances import Tolerance, tolerance
 from lie_cases import (
     FLAT_BATCH,
     GIMBAL_MARGIN,
     assert_close,
     assert_same_element,
     np64,
+    on_backend,
     sample_points,
+    square,
 )
 from scipy.spatial.transform import Rotation
 
@@ -418,3 +420,48 @@ def test_so3_rotation_is_itself_and_its_translation_zero() -> None:
     np.testing.assert_array_equal(np.asarray(r.translation()), np.zeros((2, 3, 3)))
     t = gs.SE3.from_rotation_translation(r, r.translation())
     np.testing.assert_allclose(np.asarray(t.rotation().as_matrix()), np.asarray(r.as_matrix()))
+
+
+# ---------------------------------------------------------------------------------------------
+# Both backends: the constructors on JAX arrays and on CasADi DM / SX values
+# ---------------------------------------------------------------------------------------------
+
+
+def _constructions(group: Any, rpy: Any, matrix: Any, q: Any, axis: Any) -> dict[str, Any]:
+    out = {
+        "from_rpy": group.from_rpy(rpy[0], rpy[1], rpy[2]).as_matrix(),
+        "from_euler_zyx": group.from_euler_zyx(rpy[2], rpy[1], rpy[0]).as_matrix(),
+        "from_matrix": group.from_matrix(square(matrix, group.matrix_dim)).as_matrix(),
+        "from_quaternion_wxyz": group.from_quaternion_wxyz(q).as_matrix(),
+        "from_quaternion_xyzw": group.from_quaternion_xyzw(q).as_matrix(),
+        "from_axis_angle": group.from_axis_angle(axis, rpy[0]).as_matrix(),
+    }
+    if group is gs.SE3:
+        rotation = gs.SO3.from_quaternion_wxyz(q)
+        out["from_rotation_translation"] = gs.SE3.from_rotation_translation(
+            rotation, axis
+        ).as_matrix()
+    return out
+
+
+def test_constructors_on_every_backend(group: Any, backend: str, rng: np.random.Generator) -> None:
+    tol = tolerance(np.float64).value
+    rpy = rng.uniform(-np.pi, np.pi, 3)
+    matrix = np.eye(group.matrix_dim)
+    matrix[:3, :3] = Rotation.from_euler("xyz", rng.uniform(-3, 3, 3)).as_matrix()
+    if group is gs.SE3:
+        matrix[:3, 3] = rng.normal(size=3)
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    axis = rng.normal(size=3)
+    inputs = (rpy, matrix.ravel(), q, axis)
+    out = on_backend(backend, lambda *a: _constructions(group, *a), *inputs)
+    reference = on_backend("jax", lambda *a: _constructions(group, *a), *inputs)
+    for key, value in out.items():
+        np.testing.assert_allclose(value, reference[key], atol=tol, err_msg=key)
+    # And each is the right rotation (scipy), on this backend.
+    rotation = out["from_rpy"][:3, :3]
+    np.testing.assert_allclose(rotation, Rotation.from_euler("xyz", rpy).as_matrix(), atol=tol)
+    np.testing.assert_allclose(out["from_matrix"], matrix, atol=tol)
+    expected_q = Rotation.from_quat(np.roll(q, -1)).as_matrix()
+    np.testing.assert_allclose(out["from_quaternion_wxyz"][:3, :3], expected_q, atol=tol)
