@@ -10,6 +10,7 @@ import copy
 import io
 import pickle
 import re
+import threading
 from typing import Any
 
 import jax
@@ -198,6 +199,18 @@ def test_value_checks_off_leave_the_compiled_kernel_unchanged() -> None:
             on = compiled(lambda a, fn=fn: checkify.checkify(fn)(a)[1], arg)
         assert default == off, name
         assert default != on, f"{name}: checked kernel should differ"
+
+
+def test_value_checks_are_thread_local() -> None:
+    from geosem_jax._validation import value_checks_enabled
+
+    seen: list[bool] = []
+    with gs.value_checks(True):
+        worker = threading.Thread(target=lambda: seen.append(value_checks_enabled()))
+        worker.start()
+        worker.join()
+        assert value_checks_enabled()
+    assert seen == [False] and not value_checks_enabled()
 
 
 def test_value_checks_takes_a_bool() -> None:
