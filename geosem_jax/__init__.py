@@ -5,6 +5,7 @@ Conventions (see the README): quaternions ``wxyz`` (Hamilton); twists ``(v, omeg
 composition in matrix order; Jacobians for the right perturbation ``X @ exp(tau)``.
 """
 
+from geosem_jax import backend as backend
 from geosem_jax import examples_data as examples_data
 from geosem_jax import testing as testing
 from geosem_jax._chain import JointJacobian as JointJacobian

@@ -1,10 +1,12 @@
 """Inverse kinematics as a CasADi NLP solved by IPOPT, built from the semantic kinematics.
 
-The NLP is ``min_q |log(T_t^-1 @ FK(q))|²`` subject to ``lower <= q <= upper``, with the
-target ``T_t`` a parameter. Its expression graph is built *once per chain and options* by
-the library's own semantic operations on CasADi ``SX`` coordinates — ``chain.pose(q)``,
-``target.inverse() @ fk`` and ``SE3.log`` — so the semantics are checked while the graph is
-built and cost nothing per solve.
+The NLP is ``min_q Σ_k w_k² |r_k(FK_k(q))|² (+ rest_weight |q - rest|²)`` subject to
+``lower <= q <= upper`` (a locked joint has both bounds at its value), with the targets'
+parameters a parameter of the NLP. ``r_k`` is the residual of each target's kind from
+:mod:`solvers._targets` — the same formula the JAX solver uses — evaluated on CasADi ``SX``
+link poses built by the model's semantic kinematics, so the semantics are checked while the
+graph is built and cost nothing per solve. The graph is built once per model, targets' kinds
+and links, and solver options.
 """
 
 import dataclasses
@@ -12,21 +14,35 @@ import functools
 import math
 from typing import Any, cast
 
+import jax
 import numpy as np
 
 import geosem_jax as gs
+from solvers import _targets
+from solvers._ik_jax import padded_size, unpad
+from solvers._options import IKOptions, resolve
 from solvers._problem import (
     DEFAULT_KEY,
     IKSolution,
     JointLimits,
+    Problem,
+    build_solution,
     check_start,
-    check_target,
-    pose_errors,
+    check_target_values,
+    locked_values,
+    make_problem,
+    rest_values,
 )
+from solvers._targets import TargetSpec
+
+DEFAULT_MAX_ITERATIONS = 200
+"""IPOPT iterations per start when ``IKOptions.max_iterations`` is ``None``."""
 
 
 @dataclasses.dataclass(frozen=True)
 class _NLPKey:
+    specs: tuple[TargetSpec, ...]
+    has_rest: bool
     solver: str
     max_iterations: int
     tolerance: float
@@ -34,109 +50,177 @@ class _NLPKey:
 
 
 def solve_ik_casadi(
-    chain: gs.KinematicChain,
-    target: gs.Pose,
+    model: Any,
+    targets: Any,
     q0: Any = None,
     *,
-    solver: str = "ipopt",
-    max_iterations: int = 200,
-    tolerance: float = 1e-14,
-    options: dict[str, Any] | None = None,
-    num_seeds: int = 1,
-    key: Any = None,
-    position_tolerance: float = 1e-6,
-    rotation_tolerance: float = 1e-6,
+    options: IKOptions | dict[str, Any] | None = None,
+    **overrides: Any,
 ) -> IKSolution:
-    """Joint values that bring the chain's tip to ``target``, solved by a CasADi NLP solver.
+    """Joint values that bring the model's links to ``targets``, solved by a CasADi NLP solver.
 
-    Args:
-        chain, target: as :func:`solvers.solve_ik`; the target's semantics are checked
-            against the chain's tip pose before any numeric work.
-        q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default the middle of the
-            limits (0 for unbounded joints).
-        solver: a CasADi ``nlpsol`` plugin (``"ipopt"``).
-        max_iterations, tolerance: the solver's iteration cap and convergence tolerance.
-        options: extra ``nlpsol`` options (e.g. ``{"ipopt.linear_solver": "mumps"}``).
-        num_seeds: starts per target: ``q0`` and, while the FK check of the best solution so
-            far fails, up to ``num_seeds - 1`` random joint vectors within the limits (drawn
-            with ``key``, default ``PRNGKey(0)``, as :func:`solvers.solve_ik` draws them); the
-            solution closest to the target is kept.
-        position_tolerance, rotation_tolerance: ``converged`` is decided by forward
-            kinematics of the returned ``q`` against the target, never by the solver's status.
+    Takes the same ``model``, ``targets``, ``q0`` and :class:`solvers.IKOptions` as
+    :func:`solvers.solve_ik` (a ``dict`` for ``options`` is the earlier form: ``nlpsol``
+    options). Here ``max_iterations`` caps IPOPT's iterations per start (default 200),
+    ``solver``/``solver_tolerance``/``nlpsol_options`` configure ``casadi.nlpsol``. Starts:
+    ``q0``, then — while the FK check of the best solution so far fails — ``num_seeds - 1 +
+    sum(restart_seeds)`` random joint vectors within the limits, one after the other. With
+    ``rest``, each solve is followed by one from its result without the rest term, so the
+    targets are met exactly.
 
-    Batched targets are solved one after the other with the same compiled NLP; ``iterations``
-    holds each solve's iteration count.
+    ``converged`` is decided by the same forward-kinematics check as :func:`solve_ik` (one
+    path builds both results). A solve that fails (an exception or non-finite numbers from the
+    solver) keeps the start it was given and counts ``iterations = -1``: every field is finite
+    and defined. Non-finite targets or ``q0`` raise ``ValueError``; called inside ``jax.jit``
+    (traced targets) it raises ``TypeError`` saying what to do. Targets are solved one after
+    the other on the host with the same compiled NLP.
     """
-    target = check_target(chain, target)
-    coordinates = target.coordinates
-    batch, dtype = coordinates.batch_axes, coordinates.dtype
-    q0 = check_start(chain, q0, batch)
-    num_seeds = int(num_seeds)
-    if num_seeds < 1:
-        raise ValueError(f"num_seeds must be >= 1, got {num_seeds}")
+    if isinstance(options, dict):  # the earlier signature: options= were nlpsol options
+        overrides = {**overrides, "nlpsol_options": options}
+        options = None
+    options = resolve(options, overrides)
+    problem = make_problem(model, targets)
+    _refuse_tracers(problem, q0)
+    check_target_values(problem)
+    q0 = check_start(model, q0, problem.batch)
+    mask, locked = locked_values(model, options)
+    rest = rest_values(model, options)
+    tolerances = options.tolerances(problem.dtype)
     nlp_key = _NLPKey(
-        solver, int(max_iterations), float(tolerance), tuple(sorted((options or {}).items()))
+        problem.specs,
+        rest is not None,
+        options.solver,
+        options.max_iterations or DEFAULT_MAX_ITERATIONS,
+        options.solver_tolerance,
+        tuple(sorted(options.nlpsol_options.items())),
     )
-    solve = _build_solve(chain, nlp_key)
-    count = math.prod(batch)
-    starts = np.broadcast_to(np.asarray(q0, np.float64), (*batch, chain.dof)).reshape(-1, chain.dof)
-    parameters = coordinates._parameters_numpy().astype(np.float64).reshape(-1, 7)
+    limits = JointLimits.of(model)
+    lower = np.where(mask, locked, limits.lower)
+    upper = np.where(mask, locked, limits.upper)
+    solve = _build_solve(model, nlp_key)
+    n = math.prod(problem.batch)
+    dof = len(model.joint_names)
+    starts = np.broadcast_to(np.asarray(q0, np.float64), (*problem.batch, dof)).reshape(n, dof)
+    parameters = np.asarray(problem.parameters, np.float64).reshape(n, -1)
+    extra = [] if rest is None else [rest, np.array([options.rest_weight])]
+    random_count = options.num_seeds - 1 + sum(options.restart_seeds)
     random_starts = None
-    if num_seeds > 1:
-        random_starts = np.asarray(
-            JointLimits.of(chain).sample(
-                DEFAULT_KEY if key is None else key, (count, num_seeds - 1), np.float32
-            ),
-            np.float64,
-        )
-    tolerances = np.array([position_tolerance, rotation_tolerance])
-    results = np.empty((count, chain.dof + 9))
-    iterations = np.empty(count, np.int32)
-    for i in range(count):
+    if random_count:
+        key = DEFAULT_KEY if options.key is None else options.key
+        random_starts = np.asarray(limits.sample(key, (n, random_count), np.float32), np.float64)
+    scale = np.array(tolerances, np.float64)
+    n_errors = 2 * len(problem.specs)
+    q = np.empty((n, dof))
+    iterations = np.full(n, -1, np.int32)
+    for i in range(n):
         best = np.inf
-        for seed in range(num_seeds):
-            start = starts[i] if random_starts is None or seed == 0 else random_starts[i, seed - 1]
-            result = solve(start, parameters[i]).full().ravel()
+        for attempt in range(random_count + 1):
+            start = starts[i] if attempt == 0 else cast(np.ndarray, random_starts)[i, attempt - 1]
+            start = np.clip(np.where(mask, locked, start), lower, upper)
+            p = np.concatenate([parameters[i], *extra])
+            result, count = _run(solve, start, p, lower, upper, n_errors)
+            if rest is not None and count >= 0:  # the rest-free refinement
+                p_exact = np.concatenate([parameters[i], rest, [0.0]])
+                result, more = _run(solve, result[:dof], p_exact, lower, upper, n_errors)
+                count = count + more if more >= 0 else -1
             # Worst error relative to its tolerance: <= 1 means converged.
-            score = float(np.max(result[-2:] / tolerances))
-            if score < best:
-                best, results[i] = score, result
-                iterations[i] = solve.stats().get("iter_count", -1)
+            score = float(np.max(result[dof:].reshape(-1, 2) / scale))
+            if score < best or attempt == 0:
+                best, q[i], iterations[i] = score, result[:dof], count
             if best <= 1.0:
                 break
-    solutions, fk, errors = np.split(results, [chain.dof, chain.dof + 7], axis=1)
-    position_error = errors[:, 0].reshape(batch).astype(dtype)
-    rotation_error = errors[:, 1].reshape(batch).astype(dtype)
-    # The chain's own tip semantics, valid for SE3 coordinates by construction.
-    achieved = gs.Pose._make(
-        chain.pose_semantics(), gs.SE3._from_parameters_array(fk.reshape(*batch, 7).astype(dtype))
-    )
-    return IKSolution(
-        q=solutions.reshape(*batch, chain.dof).astype(dtype),
-        pose=achieved,
-        converged=(position_error <= position_tolerance) & (rotation_error <= rotation_tolerance),
-        position_error=position_error,
-        rotation_error=rotation_error,
-        iterations=iterations.reshape(batch),
-    )
+    return _verified(model, problem.specs, problem.batch)(problem, q, iterations, tolerances)
 
 
-def ik_nlp_expressions(chain: gs.KinematicChain) -> tuple[Any, Any, Any]:
-    """``(q, p, cost)``: SX symbols for the joints and the target ``wxyz_xyz``, and the cost.
+def _run(
+    solve: Any,
+    start: np.ndarray,
+    p: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    n_errors: int,
+) -> tuple[np.ndarray, int]:
+    """One solve: ``([q, errors...], iterations)``, or the start and ``-1`` if it failed."""
+    try:
+        result = np.asarray(solve(start, p, lower, upper).full()).ravel()
+        count = int(solve.stats().get("iter_count", -1))
+    except RuntimeError:
+        result, count = np.full(1, np.nan), -1
+    if not np.all(np.isfinite(result)):  # keep the start: finite, within the limits
+        result = np.concatenate([start, np.full(n_errors, np.inf)])
+        count = -1
+    return result, count
 
-    Built with the semantic operations, so a semantic mistake here raises ``SemanticError``
-    while the graph is built.
+
+def _refuse_tracers(problem: Problem, q0: Any) -> None:
+    if isinstance(problem.parameters, jax.core.Tracer) or isinstance(q0, jax.core.Tracer):
+        raise TypeError(
+            "solve_ik_casadi runs IPOPT on the host and cannot be traced by jax.jit, vmap or "
+            "grad: call it outside the jitted function (on concrete targets), or use "
+            "solvers.solve_ik, which is jittable and takes the same targets and options"
+        )
+
+
+@functools.lru_cache(maxsize=32)
+def _verified(model: Any, specs: tuple[TargetSpec, ...], batch: tuple[int, ...]) -> Any:
+    """``(problem, q, iterations, tolerances) -> IKSolution`` by :func:`build_solution`,
+    jitted on the padded batch bucket (as the JAX solver's kernel)."""
+    n = max(1, math.prod(batch))
+    size = padded_size(n)
+
+    @jax.jit
+    def verify(parameters: Any, q: Any, iterations: Any, tolerances: Any) -> IKSolution:
+        problem = Problem(model, specs, parameters, (size,), parameters.dtype)
+        return build_solution(problem, q, iterations, (tolerances[0], tolerances[1]))
+
+    def run(problem: Problem, q: np.ndarray, iterations: np.ndarray, tolerances: Any) -> Any:
+        parameters = np.asarray(problem.parameters).reshape(n, len(specs), 7)
+        pad = size - n
+        q = np.asarray(q, problem.dtype).reshape(n, -1)
+        if pad:
+            parameters = np.concatenate([parameters, np.repeat(parameters[-1:], pad, 0)])
+            q = np.concatenate([q, np.repeat(q[-1:], pad, 0)])
+            iterations = np.concatenate([iterations, np.repeat(iterations[-1:], pad, 0)])
+        solution = verify(parameters, q, iterations, np.asarray(tolerances, problem.dtype))
+        return unpad(solution, n, batch)
+
+    return run
+
+
+def default_specs(model: Any) -> tuple[TargetSpec, ...]:
+    """A full-pose target on the model's default link (a chain's tip)."""
+    semantics = model.pose_semantics()
+    link = next(link for link in model.links if model.pose_semantics(link) == semantics)
+    return (TargetSpec("pose", link, None, 1.0),)
+
+
+def ik_nlp_expressions(
+    model: Any, specs: tuple[TargetSpec, ...] | None = None, has_rest: bool = False
+) -> tuple[Any, Any, Any]:
+    """``(q, p, cost)``: SX symbols for the joints and the parameters, and the cost.
+
+    ``p`` is the targets' ``wxyz_xyz`` parameters, 7 per target (default: one full pose on the
+    tip), then with ``has_rest`` the rest joints and the rest weight. Built with the semantic
+    operations, so a semantic mistake here raises ``SemanticError`` while the graph is built.
     """
     import casadi
 
-    q = casadi.SX.sym("q", chain.dof)
-    p = casadi.SX.sym("p", 7)
-    # The target's quaternion was validated (unit) when its Pose was built: no renormalising
-    # inside the cost, which IPOPT evaluates at every iteration.
-    target = gs.Pose(chain.pose_semantics(), _se3_of_parameters(p))
-    achieved = chain.pose(q)
-    error = (target.inverse() @ achieved).coordinates.log()
-    return q, p, casadi.dot(error, error)
+    specs = default_specs(model) if specs is None else specs
+    dof = len(model.joint_names)
+    q = casadi.SX.sym("q", dof)
+    p = casadi.SX.sym("p", 7 * len(specs) + (dof + 1 if has_rest else 0))
+    cost: Any = 0
+    for k, spec in enumerate(specs):
+        # The target's quaternion was validated (unit) when its relation was built: no
+        # renormalising inside the cost, which IPOPT evaluates at every iteration.
+        target = gs.SE3.from_parameters(cast(Any, p[7 * k : 7 * k + 7]))
+        achieved = model.pose(q, spec.link).coordinates
+        r = _targets.residual(spec, achieved, target)
+        cost = cost + spec.weight**2 * casadi.dot(r, r)
+    if has_rest:
+        rest, weight = p[7 * len(specs) : 7 * len(specs) + dof], p[-1]
+        cost = cost + weight * casadi.dot(q - rest, q - rest)
+    return q, p, cost
 
 
 def nlpsol_options(solver: str, max_iterations: int, tolerance: float) -> dict[str, Any]:
@@ -155,39 +239,37 @@ def nlpsol_options(solver: str, max_iterations: int, tolerance: float) -> dict[s
     return options
 
 
-def _se3_of_parameters(p: Any) -> gs.SE3:
-    """An SE3 whose ``wxyz_xyz`` parameters are the entries of the CasADi 7-vector ``p``."""
-    return gs.SE3._from_components(tuple(p[i] for i in range(7)))
-
-
 @functools.lru_cache(maxsize=32)
-def _build_solve(chain: gs.KinematicChain, key: _NLPKey) -> Any:
-    """One CasADi Function ``(q0, p) -> [q, FK(q) wxyz_xyz, |dt|, angle]`` (a column).
+def _build_solve(model: Any, key: _NLPKey) -> Any:
+    """One CasADi Function ``(q0, p, lower, upper) -> [q, (position, rotation) error per
+    target]`` (a column).
 
-    It runs the NLP solver from ``q0`` for the target parameters ``p``, clips the solution to
-    the joint limits (IPOPT may end a hair outside a bound it relaxed; the limits are hard)
-    and verifies it by forward kinematics built from the same semantic operations as the
-    cost, all in one call: no per-solve conversions between the steps. Its ``stats()`` are
-    the solver's.
+    It runs the NLP solver from ``q0``, clips the solution to the bounds (IPOPT may end a hair
+    outside a bound it relaxed; the limits are hard) and evaluates each target's error measure
+    (:func:`solvers._targets.errors`, the formula of the final check) in the same call. Its
+    ``stats()`` are the solver's.
     """
     import casadi
 
-    q, p, cost = ik_nlp_expressions(chain)
-    achieved = chain.pose(cast(Any, q)).coordinates
-    position_error, rotation_error = pose_errors(_se3_of_parameters(p), achieved)
-    verify = casadi.Function(
-        "ik_verify", [q, p], [achieved.parameters(), position_error, rotation_error]
-    )
+    q, p, cost = ik_nlp_expressions(model, key.specs, key.has_rest)
+    errors: list[Any] = []
+    for k, spec in enumerate(key.specs):
+        target = gs.SE3.from_parameters(cast(Any, p[7 * k : 7 * k + 7]))
+        achieved = model.pose(cast(Any, q), spec.link).coordinates
+        errors.extend(_targets.errors(spec, achieved, target))
+    verify = casadi.Function("ik_verify", [q, p], [casadi.vertcat(*errors)])
     options = nlpsol_options(key.solver, key.max_iterations, key.tolerance)
     options.update(dict(key.extra))
     nlp = casadi.nlpsol("ik", key.solver, {"x": q, "p": p, "f": cost}, options)
-    limits = JointLimits.of(chain)
-    lower, upper = casadi.DM(limits.lower), casadi.DM(limits.upper)
-    start, target = casadi.MX.sym("q0", chain.dof), casadi.MX.sym("p", 7)
-    solution = nlp(x0=start, p=target, lbx=lower, ubx=upper)["x"]
+    dof = len(model.joint_names)
+    start, parameters = casadi.MX.sym("q0", dof), casadi.MX.sym("p", p.shape[0])
+    lower, upper = casadi.MX.sym("lower", dof), casadi.MX.sym("upper", dof)
+    solution = nlp(x0=start, p=parameters, lbx=lower, ubx=upper)["x"]
     solution = casadi.fmin(casadi.fmax(solution, lower), upper)
-    checked = verify(solution, target)
-    return casadi.Function("ik_solve", [start, target], [casadi.vertcat(solution, *checked)])
+    checked = verify(solution, parameters)
+    return casadi.Function(
+        "ik_solve", [start, parameters, lower, upper], [casadi.vertcat(solution, checked)]
+    )
 
 
 __all__ = ["IKSolution", "ik_nlp_expressions", "nlpsol_options", "solve_ik_casadi"]

@@ -1,16 +1,28 @@
-"""Batched gradient-based inverse kinematics in JAX: Levenberg–Marquardt on the SE3 log error.
+"""Batched gradient-based inverse kinematics in JAX: Levenberg–Marquardt with restarts.
 
-For a target ``T_t`` the residual is ``e(q) = log(T_t^-1 @ FK(q))`` (a twist ``(v, omega)``
-in the tip frame). With the body Jacobian ``J_b`` (``FK(q + dq) ≈ FK(q) @ exp(J_b dq)``),
-``de/dq = J_r(e)^-1 @ J_b``. Each iteration solves ``(J^T J + λ I) dq = -J^T e``, wraps and
-clips the step into the joint limits, accepts it if the squared error fell (λ shrinks) and
-rejects it otherwise (λ grows). Every target and every seed iterates independently inside
-one ``lax.while_loop`` that stops when all targets have a converged seed.
+Residual: the targets' residuals stacked (:mod:`solvers._targets`, one formula per kind).
+Its Jacobian: ``dr/dq = dr/dξ @ J`` with ``J`` the model's geometric Jacobian of the link
+(``(v, ω)`` of the link origin in the base frame) and ``dr/dξ`` the derivative of the same
+residual formula under that perturbation, ``T ↦ (exp(δω) R, t + δt)``, by forward-mode
+autodiff. Each iteration solves ``(JᵀJ + λc I) dq = -Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``,
+``dq = -Jᵀy``, when there are fewer residual rows than joints), wraps and clips the step into
+the joint limits and keeps it if the cost fell (λ shrinks) or rejects it (λ grows); ``c`` is the
+current cost.
+
+Starts ("slots"): a fixed number ``M`` of LM problems run side by side in one
+``lax.while_loop``. The first pass gives every target ``num_seeds`` starts (``q0``, then random
+joint vectors within the limits); each further pass gives every target that is still
+unconverged ``restart_seeds[p]`` random starts, in rounds of ``M // restart_seeds[p]`` targets.
+A target stops as soon as one of its starts converges; among the converged starts of a target
+the one nearest ``q0`` is kept. Random starts are drawn from a key folded with the target's
+own coordinates, so a target's result does not depend on the batch it is solved in (single,
+batched and chunked solves agree).
 """
 
 import dataclasses
 import functools
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import jax
@@ -18,211 +30,490 @@ import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
-from geosem_jax._so3 import cross, quat_conjugate, quat_rotate
-from solvers import _linalg
+from solvers import _linalg, _targets
+from solvers._options import IKOptions, resolve
 from solvers._problem import (
     DEFAULT_KEY,
     IKSolution,
     JointLimits,
+    Problem,
+    build_solution,
     check_start,
-    check_target,
-    error_twist,
-    solution_from,
+    check_target_values,
+    locked_values,
+    make_problem,
+    rest_values,
 )
+from solvers._targets import TargetSpec
 
-
-@dataclasses.dataclass(frozen=True)
-class LMOptions:
-    """Static options of the Levenberg–Marquardt kernel (part of the compilation key)."""
-
-    max_iterations: int = 50
-    num_seeds: int = 1
-    initial_damping: float = 1e-3
-    position_tolerance: float = 1e-6
-    rotation_tolerance: float = 1e-6
+DEFAULT_MAX_ITERATIONS = 30
+"""LM iterations per start when ``IKOptions.max_iterations`` is ``None``."""
+DONE_FRACTION = 0.5
+"""A start stops once its errors are within this fraction of the tolerances (the final
+``converged`` verdict is the FK check against the tolerances themselves)."""
 
 
 def solve_ik(
-    chain: gs.KinematicChain,
-    target: gs.Pose,
+    model: Any,
+    targets: Any,
     q0: Any = None,
     *,
-    max_iterations: int = 50,
-    num_seeds: int = 1,
-    key: jax.Array | np.ndarray | None = None,
-    position_tolerance: float = 1e-6,
-    rotation_tolerance: float = 1e-6,
-    initial_damping: float = 1e-3,
+    options: IKOptions | None = None,
+    **overrides: Any,
 ) -> IKSolution:
-    """Joint values that bring the chain's tip to ``target``, for every target of a batch.
+    """Joint values that bring the model's links to ``targets``, for every target of a batch.
 
     Args:
-        chain: the kinematic chain.
-        target: ``Pose((tip,[tip])|tip,(base,[base])|base,[base])`` with SE3 coordinates of
-            batch shape ``batch``; any other semantics raise ``SemanticError`` here, before
-            any numeric work.
-        q0: initial joint values, shape ``(dof,)`` or ``(*batch, dof)``; default: the middle
-            of the joint limits (0 for unbounded joints).
-        max_iterations: iteration cap.
-        num_seeds: independent starts per target — ``q0`` plus ``num_seeds - 1`` random
-            joint vectors within the limits (drawn with ``key``); the best is kept.
-        key: PRNG key for the random seeds (default ``PRNGKey(0)``).
-        position_tolerance, rotation_tolerance: a solution is ``converged`` when its FK pose
-            is this close to the target (metres, radians).
+        model: a ``gs.KinematicChain`` (or any model with ``links``, ``pose(q, link)``,
+            ``jacobian(q, link)``, ``pose_semantics(link)``, ``joint_names``, limits).
+        targets: one target or a sequence of targets on different links — ``gs.Pose``,
+            ``gs.Position``, ``gs.Orientation``, :class:`solvers.AxisTarget`,
+            :class:`solvers.Weighted` — each with the semantics of a link of the model w.r.t.
+            its base (``model.pose_semantics(link)``); batched over the leading axes of their
+            coordinates (broadcast against each other). Anything else raises
+            ``SemanticError``/``TypeError`` here, before any numeric work.
+        q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default: the middle of the
+            joint limits. Among converged starts, the solution nearest ``q0`` is returned.
+        options: :class:`solvers.IKOptions`; ``overrides`` change single fields
+            (``solve_ik(chain, target, num_seeds=4)``); ``initial_damping`` is ``damping``.
 
-    Jit-compiled once per chain, options and batch shape; never raises inside ``jit``.
-    Random reachable targets of the shipped 6-DOF robot: one start solves ~90 %;
-    ``num_seeds=16, max_iterations=15`` ~99.6 % and ``num_seeds=12, max_iterations=20``
-    ~99.8 % (``python -m benchmarks --only ik``).
+    Returns an :class:`IKSolution` batched like the targets. Non-finite targets or ``q0`` raise
+    ``ValueError`` eagerly; inside ``jit`` nothing raises (a NaN target ends unconverged).
+
+    Compiled once per model, targets' kinds and links, seeds schedule, locked-joint names,
+    ``rest`` given or not, chunk size, dtype and *batch bucket*: batches are padded to the
+    next of 1, 2, 3, 4, 6, 8, 12, 16, ... targets, so a new batch size within a bucket, new
+    tolerances, damping, iteration counts, locked values, rest values or a new key compile
+    nothing.
     """
-    target = check_target(chain, target)
-    options = LMOptions(
-        max_iterations=int(max_iterations),
-        num_seeds=int(num_seeds),
-        initial_damping=float(initial_damping),
-        position_tolerance=float(position_tolerance),
-        rotation_tolerance=float(rotation_tolerance),
+    options = resolve(options, overrides)
+    problem = make_problem(model, targets)
+    check_target_values(problem)
+    q0 = check_start(model, q0, problem.batch)
+    mask, locked = locked_values(model, options)
+    rest = rest_values(model, options)
+    tolerances = options.tolerances(problem.dtype)
+    iterations = options.max_iterations or DEFAULT_MAX_ITERATIONS
+    key = DEFAULT_KEY if options.key is None else options.key
+    n = max(1, math.prod(problem.batch))
+    chunk = options.chunk_size
+    size = padded_size(n) if chunk is None else chunk * padded_size(-(-n // chunk))
+    static = _Static(
+        model=model,
+        specs=problem.specs,
+        num_seeds=options.num_seeds,
+        restart_seeds=options.restart_seeds,
+        locked=mask,
+        has_rest=rest is not None,
+        chunk=chunk,
+        out_shape=problem.batch if size == n else None,
     )
-    if options.num_seeds < 1 or options.max_iterations < 1:
-        raise ValueError("num_seeds and max_iterations must be >= 1")
-    q0 = check_start(chain, q0, target.coordinates.batch_axes)
-    if key is None:
-        key = DEFAULT_KEY
-    return _kernel(chain, options)(target, q0, key)
+    dtype = problem.dtype
+    traced = any(isinstance(x, jax.core.Tracer) for x in (problem.parameters, q0, key))
+    xp: Any = jnp if traced else np
+    dof = len(model.joint_names)
+    parameters = xp.reshape(xp.asarray(problem.parameters), (n, len(problem.specs), 7))
+    starts = xp.reshape(xp.broadcast_to(xp.asarray(q0, dtype), (*problem.batch, dof)), (n, dof))
+    if size > n:  # pad with copies of the last target (never solved: see ``valid``)
+        parameters = xp.concatenate([parameters, xp.repeat(parameters[-1:], size - n, 0)])
+        starts = xp.concatenate([starts, xp.repeat(starts[-1:], size - n, 0)])
+    scalars = np.array([*tolerances, options.damping, options.rest_weight], np.float64)
+    solution = _kernel(static)(
+        parameters.astype(dtype),
+        starts.astype(dtype),
+        key,
+        scalars.astype(dtype),
+        np.int32(iterations),
+        np.int32(n),
+        locked.astype(dtype),
+        (rest if rest is not None else np.zeros(dof)).astype(dtype),
+    )
+    if static.out_shape is not None:
+        return solution
+    return unpad(solution, n, problem.batch)
+
+
+def padded_size(n: int) -> int:
+    """The bucket of ``n`` targets: the next of 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, ..."""
+    if n <= 2:
+        return max(n, 1)
+    power = 1 << (n - 1).bit_length()
+    return 3 * power // 4 if 3 * power // 4 >= n else power
+
+
+def unpad(solution: IKSolution, n: int, batch: tuple[int, ...]) -> IKSolution:
+    """The first ``n`` entries of a padded solution, reshaped to ``batch``."""
+
+    def cut(x: Any) -> Any:
+        if isinstance(x, jax.core.Tracer):
+            return jnp.reshape(x[:n], (*batch, *x.shape[1:]))
+        # Sliced on the host and put back: no XLA computation to compile per batch size.
+        return jnp.asarray(np.asarray(x)[:n].reshape(*batch, *x.shape[1:]))
+
+    return jax.tree_util.tree_map(cut, solution)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Static:
+    """Everything a kernel is compiled for (besides the shapes and dtypes of its inputs)."""
+
+    model: Any
+    specs: tuple[TargetSpec, ...]
+    num_seeds: int
+    restart_seeds: tuple[int, ...]
+    locked: tuple[bool, ...]
+    has_rest: bool
+    chunk: int | None
+    out_shape: tuple[int, ...] | None
 
 
 @functools.lru_cache(maxsize=64)
-def _kernel(chain: gs.KinematicChain, options: LMOptions) -> Any:
-    limits = JointLimits.of(chain)
+def _kernel(static: _Static) -> Any:
+    model = static.model
+    limits = JointLimits.of(model)
+    free = np.logical_not(np.array(static.locked, bool))
 
-    def solve(target: gs.Pose, q0: jax.Array, key: jax.Array) -> IKSolution:
-        batch = target.coordinates.batch_axes
-        q0 = jnp.broadcast_to(jnp.asarray(q0, target.coordinates.dtype), (*batch, chain.dof))
-        count = math.prod(batch)
-        seeds = options.num_seeds
-        dof = chain.dof
-        # Flatten targets to (count,), then repeat each over its seeds: (count * seeds,).
-        parameters = jnp.reshape(target.coordinates.parameters(), (count, 7))
-        flat_target = gs.SE3.from_parameters(jnp.repeat(parameters, seeds, axis=0))
-        starts = jnp.reshape(q0, (count, 1, dof))
-        if seeds > 1:
-            random = limits.sample(key, (count, seeds - 1), q0.dtype)
-            starts = jnp.concatenate([starts, random], axis=1)
-        q_best, cost, iterations = _levenberg_marquardt(
-            chain, limits, options, flat_target, jnp.reshape(starts, (count * seeds, dof)), seeds
-        )
-        # Keep the best seed of each target (by its squared log error).
-        best = jnp.argmin(jnp.reshape(cost, (count, seeds)), axis=1)
-        pick = jnp.arange(count) * seeds + best
-        q = jnp.reshape(q_best[pick], (*batch, dof))
-        iterations = jnp.reshape(iterations[pick], batch)
-        return solution_from(
-            chain, target, q, iterations, options.position_tolerance, options.rotation_tolerance
-        )
+    def solve_batch(
+        parameters: jax.Array,
+        q0: jax.Array,
+        valid: jax.Array,
+        key: jax.Array,
+        scalars: jax.Array,
+        max_iterations: jax.Array,
+        locked: jax.Array,
+        rest: jax.Array,
+    ) -> tuple[jax.Array, jax.Array]:
+        q0 = limits.apply(jnp.where(free, q0, locked))
+        return _restarts(static, limits, parameters, q0, valid, key, scalars, max_iterations, rest)
+
+    def solve(
+        parameters: jax.Array,
+        q0: jax.Array,
+        key: jax.Array,
+        scalars: jax.Array,
+        max_iterations: jax.Array,
+        n: jax.Array,
+        locked: jax.Array,
+        rest: jax.Array,
+    ) -> IKSolution:
+        size, dof = q0.shape
+        valid = jnp.arange(size) < n
+        common = (key, scalars, max_iterations, locked, rest)
+        if static.chunk is None:
+            q, iterations = solve_batch(parameters, q0, valid, *common)
+        else:
+            chunks = size // static.chunk
+
+            def one(xs: tuple[jax.Array, ...]) -> tuple[jax.Array, jax.Array]:
+                return solve_batch(xs[0], xs[1], xs[2], *common)
+
+            q, iterations = jax.lax.map(
+                one,
+                (
+                    parameters.reshape(chunks, static.chunk, *parameters.shape[1:]),
+                    q0.reshape(chunks, static.chunk, dof),
+                    valid.reshape(chunks, static.chunk),
+                ),
+            )
+            q, iterations = q.reshape(size, dof), iterations.reshape(size)
+        problem = Problem(model, static.specs, parameters, (size,), parameters.dtype)
+        solution = build_solution(problem, q, iterations, (scalars[0], scalars[1]))
+        if static.out_shape is None:
+            return solution
+        out = static.out_shape
+
+        def shaped(x: Any) -> Any:
+            return jnp.reshape(x, (*out, *x.shape[1:]))
+
+        return jax.tree_util.tree_map(shaped, solution)
 
     return jax.jit(solve)
 
 
-def _residual_and_jacobian(
-    chain: gs.KinematicChain, target: gs.SE3, q: jax.Array
-) -> tuple[list[Any], _linalg.Matrix]:
-    """``e(q)`` (6 components) and ``de/dq`` (6 x dof components).
+def _target_keys(key: jax.Array, parameters: jax.Array) -> jax.Array:
+    """One PRNG key per target, folded from ``key`` and the bits of its coordinates."""
+    bits = jax.lax.bitcast_convert_type(parameters.astype(jnp.float32), jnp.uint32)
+    bits = bits.reshape(bits.shape[0], -1)
+    weights = jnp.asarray(
+        [(2654435761 * (i + 1)) % 2**32 | 1 for i in range(bits.shape[1])], jnp.uint32
+    )
+    mixed = jnp.sum(bits * weights, axis=1, dtype=jnp.uint32)
+    return jax.vmap(jax.random.fold_in, (None, 0))(jnp.asarray(key, jnp.uint32), mixed)
 
-    ``de/dq = J_r(e)^-1 @ J_b`` with ``J_r(e)^-1 ≈ I + ad(e)/2`` (exact to first order in
-    ``e``, so the quadratic convergence of Gauss–Newton near the solution is kept).
-    """
-    pose_relation, jacobian_relation = chain.pose_and_jacobian(q)
-    pose = pose_relation.coordinates
-    jacobian = _linalg.unstack_matrix(jacobian_relation.matrix)  # base-aligned (v, omega)
-    error = error_twist(target, pose)
-    v_e, w_e = error[:3], error[3:]
-    q_inv = quat_conjugate(pose.wxyz_components)
-    columns = []
-    for j in range(chain.dof):
-        # Body Jacobian column (a, b): both halves rotated into the tip frame.
-        a = quat_rotate(q_inv, (jacobian[0][j], jacobian[1][j], jacobian[2][j]))
-        b = quat_rotate(q_inv, (jacobian[3][j], jacobian[4][j], jacobian[5][j]))
-        # (I + ad(e)/2) (a, b) = (a + (w_e × a + v_e × b)/2, b + (w_e × b)/2)
-        wa, vb, wb = cross(w_e, a), cross(v_e, b), cross(w_e, b)
-        columns.append(
-            tuple(a[i] + 0.5 * (wa[i] + vb[i]) for i in range(3))
-            + tuple(b[i] + 0.5 * wb[i] for i in range(3))
+
+def _restarts(
+    static: _Static,
+    limits: JointLimits,
+    parameters: jax.Array,
+    q0: jax.Array,
+    valid: jax.Array,
+    key: jax.Array,
+    scalars: jax.Array,
+    max_iterations: jax.Array,
+    rest: jax.Array,
+) -> tuple[jax.Array, jax.Array]:
+    """Best joints and their iteration counts for ``(B, n_targets, 7)`` target parameters."""
+    size, dof = q0.shape
+    dtype = q0.dtype
+    schedule = (static.num_seeds, *static.restart_seeds)
+    slots = max(size * static.num_seeds, *schedule)
+    schedule_array = jnp.asarray(schedule, jnp.int32)
+    target_keys = _target_keys(key, parameters)
+    slot_index = jnp.arange(slots)
+
+    def cond(state: tuple[Any, ...]) -> jax.Array:
+        pass_index, pending = state[0], state[1]
+        return (pass_index < len(schedule)) & jnp.any(pending)
+
+    def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
+        pass_index, pending, best_q, best_converged, best_metric, best_iterations = state
+        seeds = schedule_array[pass_index]
+        per_round = slots // seeds
+        rank = jnp.cumsum(pending) - 1
+        selected = pending & (rank < per_round)
+        order = jnp.nonzero(selected, size=size, fill_value=size)[0]
+        j, seed = slot_index // seeds, slot_index % seeds
+        group = jnp.where(j < per_round, order[jnp.minimum(j, size - 1)], size)
+        slot_valid = group < size
+        safe = jnp.minimum(group, size - 1)
+        slot_keys = jax.vmap(jax.random.fold_in)(target_keys[safe], pass_index * 4096 + seed)
+        random = jax.vmap(lambda k: limits.sample(k, (), dtype))(slot_keys)
+        use_q0 = (pass_index == 0) & (seed == 0)
+        start = jnp.where(use_q0[:, None], q0[safe], random)
+        start = jnp.where(jnp.asarray(static.locked), q0[safe], start)
+        q, done, cost, iterations = _levenberg_marquardt(
+            static,
+            limits,
+            parameters[safe],
+            start,
+            group,
+            slot_valid,
+            scalars,
+            max_iterations,
+            rest,
+            size + 1,
         )
-    return list(error), [[columns[j][i] for j in range(chain.dof)] for i in range(6)]
+        # Per target: the converged start nearest q0, else the one of least cost.
+        segments = size + 1
+        distance = jnp.sum((q - q0[safe]) ** 2, axis=1)
+        any_done = jax.ops.segment_max(done.astype(jnp.int32), group, segments) > 0
+        inf = jnp.asarray(jnp.inf, dtype)
+        metric = jnp.where(any_done[group], jnp.where(done, distance, inf), cost)
+        least = jax.ops.segment_min(jnp.where(slot_valid, metric, inf), group, segments)
+        wins = slot_valid & (metric == least[group])
+        winner = jax.ops.segment_min(jnp.where(wins, slot_index, slots), group, segments)[:size]
+        has_winner = selected & (winner < slots)
+        winner = jnp.minimum(winner, slots - 1)
+        new_converged, new_metric = any_done[:size], least[:size]
+        better = has_winner & (
+            (new_converged & ~best_converged)
+            | ((new_converged == best_converged) & (new_metric < best_metric))
+        )
+        best_q = jnp.where(better[:, None], q[winner], best_q)
+        best_iterations = jnp.where(better, iterations[winner], best_iterations)
+        best_metric = jnp.where(better, new_metric, best_metric)
+        best_converged = best_converged | (has_winner & new_converged)
+        pending = pending & ~selected
+        finished_pass = ~jnp.any(pending)
+        pass_index = jnp.where(finished_pass, pass_index + 1, pass_index)
+        pending = jnp.where(finished_pass, valid & ~best_converged, pending)
+        return pass_index, pending, best_q, best_converged, best_metric, best_iterations
+
+    state = (
+        jnp.int32(0),
+        valid,
+        q0,
+        jnp.zeros(size, bool),
+        jnp.full(size, jnp.inf, dtype),
+        jnp.full(size, -1, jnp.int32),
+    )
+    state = jax.lax.while_loop(cond, body, state)
+    return state[2], state[5]
+
+
+def _pose_and_jacobian(model: Any, q: jax.Array, link: str) -> tuple[gs.Pose, Any]:
+    if hasattr(model, "pose_and_jacobian"):
+        return model.pose_and_jacobian(q, link)
+    return model.pose(q, link), model.jacobian(q, link)
+
+
+def _cross(a: Sequence[Any], b: Sequence[Any]) -> list[Any]:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def task_jacobian(
+    spec: TargetSpec, achieved: gs.SE3, residual: Sequence[Any], jacobian: _linalg.Matrix
+) -> _linalg.Matrix:
+    """``dr/dq`` (``m x dof`` components) of ``spec``'s residual ``r`` at the link pose.
+
+    ``jacobian`` is the link's geometric Jacobian (``(v, ω)`` rows, base frame); ``dr/dq =
+    dr/dξ @ J`` for the perturbation ``T ↦ (exp(δω) R, t + δt)``: position ``[I 0]``; axis
+    ``[I 0; 0 -[R a]×]``; orientation ``J_r(e)⁻¹ Rᵀ`` on the ``ω`` rows; pose ``J_r(e)⁻¹
+    diag(Rᵀ, Rᵀ)``, with ``J_r(e)⁻¹ ≈ I + ad(e)/2`` (exact to first order in ``e``, which keeps
+    Gauss–Newton's quadratic convergence near the solution).
+    """
+    dof = len(jacobian[0])
+    linear, angular = jacobian[:3], jacobian[3:]
+    if spec.kind == "position":
+        return [list(row) for row in linear]
+    rotation = _linalg.unstack_matrix(achieved.rotation().as_matrix())
+
+    def columns(rows: _linalg.Matrix) -> list[list[Any]]:  # the dof columns of a 3-row block
+        return [[rows[i][c] for i in range(3)] for c in range(dof)]
+
+    def body(rows: _linalg.Matrix) -> list[list[Any]]:  # columns of R^T @ rows
+        return [
+            [sum(rotation[k][i] * rows[k][c] for k in range(3)) for i in range(3)]
+            for c in range(dof)
+        ]
+
+    if spec.kind == "axis":
+        assert spec.axis is not None
+        direction = [sum(rotation[i][k] * spec.axis[k] for k in range(3)) for i in range(3)]
+        turned = [_cross(w, direction) for w in columns(angular)]  # d(R a) = δω × (R a)
+        return [list(row) for row in linear] + [
+            [turned[c][i] for c in range(dof)] for i in range(3)
+        ]
+    if spec.kind == "orientation":
+        e = residual[:3]
+        out = [[b[i] + 0.5 * x for i, x in enumerate(_cross(e, b))] for b in body(angular)]
+        return [[out[c][i] for c in range(dof)] for i in range(3)]
+    v_e, w_e = residual[:3], residual[3:]
+    out = []
+    for a, b in zip(body(linear), body(angular), strict=True):
+        wa, vb, wb = _cross(w_e, a), _cross(v_e, b), _cross(w_e, b)
+        out.append(
+            [a[i] + 0.5 * (wa[i] + vb[i]) for i in range(3)]
+            + [b[i] + 0.5 * wb[i] for i in range(3)]
+        )
+    return [[out[c][i] for c in range(dof)] for i in range(6)]
+
+
+def residual_and_jacobian(
+    static: _Static, parameters: jax.Array, q: jax.Array
+) -> tuple[list[Any], _linalg.Matrix, jax.Array]:
+    """The stacked weighted residual components, their ``m x dof`` Jacobian components, and
+    each target's ``(position, rotation)`` errors, shape ``(n_targets, 2, M)``."""
+    residual: list[Any] = []
+    jacobian: _linalg.Matrix = []
+    errors = []
+    for k, spec in enumerate(static.specs):
+        pose, link_jacobian = _pose_and_jacobian(static.model, q, spec.link)
+        achieved = pose.coordinates
+        target = gs.SE3.from_parameters(parameters[:, k])
+        r = _targets.residual(spec, achieved, target)
+        r_components = [r[:, i] for i in range(r.shape[-1])]
+        rows = task_jacobian(
+            spec, achieved, r_components, _linalg.unstack_matrix(link_jacobian.matrix)
+        )
+        for r_i, row in zip(r_components, rows, strict=True):
+            residual.append(spec.weight * r_i)
+            jacobian.append(
+                [
+                    jnp.zeros_like(r_i) if static.locked[c] else spec.weight * entry
+                    for c, entry in enumerate(row)
+                ]
+            )
+        p_error, r_error = _targets.errors(spec, achieved, target)
+        errors.append(jnp.stack([p_error, r_error]))
+    return residual, jacobian, jnp.stack(errors)
 
 
 def _levenberg_marquardt(
-    chain: gs.KinematicChain,
+    static: _Static,
     limits: JointLimits,
-    options: LMOptions,
-    target: gs.SE3,
+    parameters: jax.Array,
     q_start: jax.Array,
-    seeds: int,
-) -> tuple[jax.Array, jax.Array, jax.Array]:
-    """Run LM on ``(M, dof)`` starts; return the best iterates, their costs and iterations."""
+    group: jax.Array,
+    slot_valid: jax.Array,
+    scalars: jax.Array,
+    max_iterations: jax.Array,
+    rest: jax.Array,
+    segments: int,
+) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
+    """LM on ``(M, dof)`` starts; the best iterates, done flags, task costs and iterations.
+
+    ``group`` maps each start to its target (``B`` for an unused slot): a start stops once any
+    start of its target is done.
+    """
     dtype = q_start.dtype
-    # Stop a problem once its residual is well inside the tolerances.
-    v_stop, w_stop = 0.25 * options.position_tolerance, 0.25 * options.rotation_tolerance
+    m_slots, dof = q_start.shape
+    free = np.logical_not(np.array(static.locked, bool))
+    position_stop = DONE_FRACTION * scalars[0]
+    rotation_stop = DONE_FRACTION * scalars[1]
+    initial_damping, rest_weight = scalars[2], scalars[3]
+    n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
+    primal = static.has_rest or dof <= n_rows
 
-    def evaluate(q: jax.Array) -> tuple[jax.Array, list[Any], _linalg.Matrix, jax.Array]:
-        error, jac = _residual_and_jacobian(chain, target, q)
-        cost = sum(e * e for e in error)
-        v_sq = error[0] ** 2 + error[1] ** 2 + error[2] ** 2
-        w_sq = error[3] ** 2 + error[4] ** 2 + error[5] ** 2
-        done = (v_sq <= v_stop**2) & (w_sq <= w_stop**2)
-        return cost, error, jac, done
+    def evaluate(q: jax.Array) -> tuple[Any, ...]:
+        residual, jacobian, errors = residual_and_jacobian(static, parameters, q)
+        cost = sum(e * e for e in residual)
+        done = jnp.all((errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop), axis=0)
+        return cost, residual, jacobian, done
 
-    def target_done(done: jax.Array) -> jax.Array:
-        return jnp.any(jnp.reshape(done, (-1, seeds)), axis=1)
+    def group_done(done: jax.Array) -> jax.Array:
+        per_target = jax.ops.segment_max(done.astype(jnp.int32), group, segments)
+        return per_target[group] > 0
 
-    # State: the best iterate so far (its cost, residual, Jacobian) and the next candidate.
-    # The candidate is evaluated at the top of each iteration, so the residual graph is
-    # traced once (it dominates the compile time).
     q0 = limits.apply(q_start)
-    m, dof = q0.shape
     state0 = (
-        0,
+        jnp.int32(0),
         q0,  # candidate
         q0,  # best
-        jnp.full((m,), jnp.inf, dtype),  # best cost
-        jnp.zeros((6 + 6 * dof, m), dtype),  # best residual and Jacobian, one row each
-        jnp.zeros((m,), bool),  # best is done
-        jnp.full((m,), options.initial_damping, dtype),
-        jnp.zeros((m,), jnp.int32),
+        jnp.full((m_slots,), jnp.inf, dtype),  # best task cost
+        jnp.zeros((m_slots,), dtype),  # best |q - rest|^2
+        jnp.zeros((n_rows + n_rows * dof, m_slots), dtype),  # best residual and Jacobian
+        jnp.zeros((m_slots,), bool),  # best is done
+        jnp.full((m_slots,), initial_damping, dtype),
+        jnp.zeros((m_slots,), jnp.int32),
     )
 
     def cond(state: tuple[Any, ...]) -> jax.Array:
-        it, done = state[0], state[5]
-        return (it <= options.max_iterations) & ~jnp.all(target_done(done))
+        it, done = state[0], state[6]
+        active = slot_valid & ~group_done(done)
+        return (it <= max_iterations) & jnp.any(active)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        it, candidate, q, cost, residual_and_jacobian, done, damping, iterations = state
-        active = ~jnp.repeat(target_done(done), seeds)
+        it, candidate, q, cost, rest_distance, packed, done, damping, iterations = state
+        active = slot_valid & ~group_done(done)
+        weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
         cost_new, error_new, jac_new, done_new = evaluate(candidate)
-        accept = active & (cost_new < cost)
+        distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
+        total_new = cost_new + weight * distance_new
+        accept = active & (total_new < cost + weight * rest_distance)
 
         def keep(new: Any, old: Any) -> Any:
             return jnp.where(accept, new, old)
 
         q = jnp.where(accept[:, None], candidate, q)
-        # Residual and Jacobian travel as one (6 + 6 dof, m) array: one select, not 42.
-        packed = jnp.stack([*error_new, *(x for row in jac_new for x in row)])
-        packed = jnp.where(accept, packed, residual_and_jacobian)
-        error = [packed[i] for i in range(6)]
-        jac = [[packed[6 + i * dof + j] for j in range(dof)] for i in range(6)]
+        new = jnp.stack([*error_new, *(x for row in jac_new for x in row)])
+        packed = jnp.where(accept, new, packed)
+        error = [packed[i] for i in range(n_rows)]
+        jac = [[packed[n_rows + i * dof + j] for j in range(dof)] for i in range(n_rows)]
         cost = keep(cost_new, cost)
+        if static.has_rest:
+            rest_distance = keep(distance_new, rest_distance)
         done = keep(done_new, done)
         grow = jnp.where(accept, jnp.maximum(damping * 0.3, 1e-9), jnp.minimum(damping * 4.0, 1e9))
         damping = jnp.where(active & (it > 0), grow, damping)
-        # The next candidate: a damped Gauss-Newton step from the best iterate.
-        normal = _linalg.gram(jac, damping * jnp.maximum(cost, 1e-12))
-        step = _linalg.cholesky_solve(normal, _linalg.transpose_matvec(jac, error))
+        lam = damping * jnp.maximum(cost, 1e-12)
+        if primal:
+            normal = _linalg.gram(jac, lam + weight)
+            gradient = _linalg.transpose_matvec(jac, error)
+            if static.has_rest:
+                gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
+            step = _linalg.cholesky_solve(normal, gradient)
+        else:
+            transposed = [list(column) for column in zip(*jac, strict=True)]
+            dual = _linalg.cholesky_solve(_linalg.gram(transposed, lam), error)
+            step = _linalg.transpose_matvec(jac, dual)
+        step = [s if free[c] else jnp.zeros_like(s) for c, s in enumerate(step)]
         candidate = limits.apply(q - jnp.stack(step, axis=-1))
         iterations = iterations + (active & (it > 0)).astype(jnp.int32)
-        return (it + 1, candidate, q, cost, packed, done, damping, iterations)
+        return (it + 1, candidate, q, cost, rest_distance, packed, done, damping, iterations)
 
     state = jax.lax.while_loop(cond, body, state0)
-    return state[2], state[3], state[7]
+    return state[2], state[6], state[3], state[8]
 
 
-__all__ = ["IKSolution", "LMOptions", "solve_ik"]
+__all__ = ["IKSolution", "solve_ik"]

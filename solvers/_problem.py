@@ -1,47 +1,18 @@
-"""What both IK solvers share: the target check, joint limits, pose errors and the result."""
+"""What both IK solvers share: the problem (targets, starts, limits) and the one result path."""
 
 import dataclasses
 import functools
-from typing import Any, cast
+import math
+from typing import Any
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
-from geosem_jax._se3 import se3_compose, se3_inverse, se3_log
-
-
-def check_target(chain: gs.KinematicChain, target: Any) -> gs.Pose:
-    """Raise ``SemanticError`` unless ``target`` has the semantics of the chain's tip pose.
-
-    The expected semantics are ``Pose((tip,[tip])|tip,(base,[base])|base,[base])`` in the
-    chain's labels; a wrong body, an inverted pose or a wrong coordinate frame is refused
-    before any numeric work.
-    """
-    if not isinstance(target, gs.Pose):
-        raise TypeError(
-            f"target must be a gs.Pose with semantics {chain.pose_semantics()}, got "
-            f"{type(target).__name__}"
-        )
-    # Always enforced: a solver fed the wrong pose would "converge" to a wrong robot motion.
-    if gs.get_checks() == "raise":
-        return cast(gs.Pose, gs.expect(target, chain.pose_semantics()))
-    with gs.checks("raise"):
-        return cast(gs.Pose, gs.expect(target, chain.pose_semantics()))
-
-
-def check_start(chain: gs.KinematicChain, q0: Any, batch: tuple[int, ...]) -> Any:
-    """``q0`` (default: :func:`default_start`) after checking its shape against the targets."""
-    if q0 is None:
-        return default_start(chain)
-    shape = np.shape(q0)
-    if shape[-1:] != (chain.dof,) or shape[:-1] not in ((), batch):
-        raise ValueError(
-            f"q0 must have shape ({chain.dof},) or (*batch, {chain.dof}) with batch {batch}, "
-            f"got {shape}"
-        )
-    return q0
+from solvers import _targets
+from solvers._options import IKOptions, _float_array
+from solvers._targets import TargetSpec
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,8 +30,8 @@ class JointLimits:
     """Whether each joint is an angle (revolute/continuous) and may be wrapped."""
 
     @classmethod
-    def of(cls, chain: gs.KinematicChain) -> "JointLimits":
-        return _limits_of(chain)
+    def of(cls, model: Any) -> "JointLimits":
+        return _limits_of(model)
 
     @property
     def center(self) -> np.ndarray:
@@ -73,7 +44,16 @@ class JointLimits:
         center = jnp.asarray(self.center, q.dtype)
         turns = jnp.round((q - center) / (2 * np.pi))
         q = jnp.where(self.angular, q - 2 * np.pi * turns, q)
-        return jnp.clip(q, self.lower.astype(q.dtype), self.upper.astype(q.dtype))
+        lower, upper = self.inward(q.dtype)
+        return jnp.clip(q, lower, upper)
+
+    def inward(self, dtype: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The limits in ``dtype``, rounded towards the inside of the range (a float32 result
+        clipped to them is within the float64 limits)."""
+        lower, upper = self.lower.astype(dtype), self.upper.astype(dtype)
+        lower = np.where(lower < self.lower, np.nextafter(lower, np.inf, dtype=dtype), lower)
+        upper = np.where(upper > self.upper, np.nextafter(upper, -np.inf, dtype=dtype), upper)
+        return lower, upper
 
     def sample(self, key: jax.Array | np.ndarray, shape: tuple[int, ...], dtype: Any) -> jax.Array:
         """Uniform joint vectors within the limits (angles within ±π where unbounded)."""
@@ -87,33 +67,119 @@ DEFAULT_KEY = np.zeros(2, np.uint32)
 
 
 @functools.lru_cache(maxsize=64)
-def _limits_of(chain: gs.KinematicChain) -> JointLimits:
-    angular = np.array([t in ("revolute", "continuous") for t in chain.joint_types])
-    return JointLimits(np.asarray(chain.lower, float), np.asarray(chain.upper, float), angular)
+def _limits_of(model: Any) -> JointLimits:
+    types = getattr(model, "joint_types", None)
+    if types is None:  # a model without joint kinds: wrap only the unbounded (continuous) joints
+        angular = ~np.isfinite(np.asarray(model.lower)) & ~np.isfinite(np.asarray(model.upper))
+    else:
+        angular = np.array([t in ("revolute", "continuous") for t in types], bool)
+    return JointLimits(np.asarray(model.lower, float), np.asarray(model.upper, float), angular)
 
 
 @functools.lru_cache(maxsize=64)
-def default_start(chain: gs.KinematicChain) -> np.ndarray:
+def default_start(model: Any) -> np.ndarray:
     """The middle of the joint limits (0 for unbounded joints)."""
-    return np.asarray(JointLimits.of(chain).center, np.float32)
+    return np.asarray(JointLimits.of(model).center, np.float32)
 
 
-def error_twist(target: gs.SE3, achieved: gs.SE3) -> tuple[Any, ...]:
-    """``log(T_target^-1 @ T_achieved)`` as its six components ``(v, omega)``."""
-    error = se3_compose(se3_inverse(target._c), achieved._c)
-    v, omega = se3_log(achieved.ops, error)
-    return tuple(v) + tuple(omega)
+@dataclasses.dataclass(frozen=True)
+class Problem:
+    """A checked IK problem: the targets (static specs + ``(*batch, n, 7)`` parameters)."""
+
+    model: Any
+    specs: tuple[TargetSpec, ...]
+    parameters: Any
+    """Target ``wxyz_xyz`` parameters, shape ``(*batch, len(specs), 7)`` (JAX or NumPy)."""
+    batch: tuple[int, ...]
+    dtype: Any
 
 
-def pose_errors(target: gs.SE3, achieved: gs.SE3) -> tuple[Any, Any]:
-    """Position error ``|t - t_target|`` (m) and rotation angle of ``R_target^T R`` (rad)."""
-    ops = achieved.ops
-    dp = [a - b for a, b in zip(achieved.xyz_components, target.xyz_components, strict=True)]
-    position = ops.sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2])
-    rotation_error = (target.rotation().inverse() @ achieved.rotation()).log()
-    if ops.is_jax:
-        return position, jnp.linalg.norm(rotation_error, axis=-1)
-    return position, ops.sqrt(rotation_error.T @ rotation_error)
+def make_problem(model: Any, targets: Any) -> Problem:
+    """Resolve and check ``targets`` against ``model`` (no numeric work); broadcast batches."""
+    for name in ("links", "pose", "jacobian", "pose_semantics", "joint_names"):
+        if not hasattr(model, name):
+            raise TypeError(
+                f"model must be a gs.KinematicChain or gs.KinematicTree (it has no {name!r}), "
+                f"got {type(model).__name__}"
+            )
+    specs, values = _targets.resolve_targets(model, targets)
+    shapes = [tuple(v.shape[:-1]) for v in values]
+    try:
+        batch = tuple(np.broadcast_shapes(*shapes))
+    except ValueError:
+        raise ValueError(f"the targets' batch shapes {shapes} do not broadcast") from None
+    dtypes = {np.dtype(v.dtype) for v in values}
+    if len(dtypes) != 1:
+        raise ValueError(f"the targets have different dtypes {sorted(map(str, dtypes))}")
+    (dtype,) = dtypes
+    xp: Any = jnp if any(isinstance(v, jax.core.Tracer) for v in values) else np
+    if len(values) == 1:
+        parameters = xp.reshape(values[0], (*batch, 1, 7))
+    else:
+        parameters = xp.stack([xp.broadcast_to(v, (*batch, 7)) for v in values], axis=-2)
+    return Problem(model, specs, parameters, batch, dtype)
+
+
+def check_start(model: Any, q0: Any, batch: tuple[int, ...], name: str = "q0") -> Any:
+    """``q0`` (default: the middle of the limits) after checking shape, type and values."""
+    dof = len(model.joint_names)
+    if q0 is None:
+        return default_start(model)
+    if isinstance(q0, jax.core.Tracer):
+        shape = tuple(q0.shape)
+    else:
+        q0 = _float_array(name, q0)
+        shape = q0.shape
+    if shape[-1:] != (dof,) or shape[:-1] not in ((), batch):
+        raise ValueError(
+            f"{name} must have shape ({dof},) or (*batch, {dof}) with batch {batch} "
+            f"(joints {list(model.joint_names)}), got {shape}"
+        )
+    return q0
+
+
+def check_target_values(problem: Problem) -> None:
+    """Refuse targets holding NaN or inf (when their values are known, i.e. outside ``jit``)."""
+    parameters = problem.parameters
+    if isinstance(parameters, jax.core.Tracer):
+        return
+    finite = np.isfinite(np.asarray(parameters)).all(axis=-1)
+    if not finite.all():
+        bad = np.argwhere(~finite)[0]
+        raise ValueError(
+            f"target {int(bad[-1])} (batch index {tuple(int(i) for i in bad[:-1])}) holds "
+            "non-finite coordinates (NaN or inf); IK needs finite targets"
+        )
+
+
+def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.ndarray]:
+    """``(mask, values)`` of ``options.locked_joints`` in the model's joint order."""
+    names = tuple(model.joint_names)
+    unknown = sorted(set(options.locked_joints) - set(names))
+    if unknown:
+        raise ValueError(
+            f"locked_joints names {unknown}, not joints of the model; joints: {list(names)}"
+        )
+    mask = tuple(name in options.locked_joints for name in names)
+    values = np.array([options.locked_joints.get(name, 0.0) for name in names])
+    limits = JointLimits.of(model)
+    outside = [
+        name
+        for name, value, low, high in zip(names, values, limits.lower, limits.upper, strict=True)
+        if name in options.locked_joints and not low <= value <= high
+    ]
+    if outside:
+        raise ValueError(f"locked_joints values outside the joint limits for {outside}")
+    return mask, values
+
+
+def rest_values(model: Any, options: IKOptions) -> np.ndarray | None:
+    if options.rest is None:
+        return None
+    dof = len(model.joint_names)
+    if options.rest.shape != (dof,):
+        raise ValueError(f"rest must have shape ({dof},), got {options.rest.shape}")
+    return options.rest
 
 
 @jax.tree_util.register_dataclass
@@ -121,35 +187,114 @@ def pose_errors(target: gs.SE3, achieved: gs.SE3) -> tuple[Any, Any]:
 class IKSolution:
     """The result of an IK solve, batched like the targets.
 
-    ``converged`` is decided from the *achieved* pose, checked by forward kinematics against
-    the target (``position_error <= position_tolerance`` and
-    ``rotation_error <= rotation_tolerance``), never from a solver's status alone.
+    ``converged`` is decided from the *achieved* poses: forward kinematics of ``q`` checked
+    against each target (``target_position_errors <= position_tolerance`` and
+    ``target_rotation_errors <= rotation_tolerance`` for every target), never from a solver's
+    status. Every field is defined whatever happened: a failed solve is ``converged=False``
+    with the (finite) joints it ended at. Pickles and copies.
     """
 
     q: Any
-    """Joint values, shape ``(*batch, dof)``."""
+    """Joint values, shape ``(*batch, dof)``, within the joint limits."""
     pose: gs.Pose
-    """The achieved tip pose ``FK(q)``, with the chain's tip-pose semantics."""
+    """The achieved pose ``FK(q)`` of the first target's link (its link-pose semantics)."""
     converged: Any
-    """Shape ``batch``, bool."""
+    """Shape ``batch``, bool: every target within the tolerances."""
     position_error: Any
-    """``|t(q) - t_target|`` in metres, shape ``batch``."""
+    """The largest position error over the targets (m), shape ``batch``."""
     rotation_error: Any
-    """Angle of ``R_target^T R(q)`` in radians, shape ``batch``."""
+    """The largest rotation error over the targets (rad), shape ``batch``."""
     iterations: Any
-    """Solver iterations used, shape ``batch``."""
+    """Solver iterations of the start that gave ``q`` (``-1``: no solver iteration ran),
+    int32, shape ``batch``."""
+    target_position_errors: Any = None
+    """Per target, in the order given: ``|t(q) - t_target|`` (m), ``0`` for an Orientation
+    target; shape ``(*batch, n_targets)``."""
+    target_rotation_errors: Any = None
+    """Per target: angle of ``R_target^T R(q)`` (rad; for an AxisTarget the angle between the
+    axis directions), ``0`` for a Position target; shape ``(*batch, n_targets)``."""
+    poses: tuple[gs.Pose, ...] = ()
+    """The achieved pose of every target's link, in the order given."""
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # Poses travel as (semantics, numpy parameters) and are rebuilt by the public API.
+        def flat(value: Any) -> Any:
+            return None if value is None else np.asarray(value)
+
+        fields = [flat(getattr(self, name)) for name in _ARRAY_FIELDS]
+        poses = tuple((p.semantics, np.asarray(p.coordinates.parameters())) for p in self.poses)
+        return (
+            _rebuild,
+            (fields, (self.pose.semantics, np.asarray(self.pose.coordinates.parameters())), poses),
+        )
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> "IKSolution":
+        function, arguments = self.__reduce__()
+        return function(*arguments)
+
+    def __copy__(self) -> "IKSolution":
+        return self
 
 
-def solution_from(
-    chain: gs.KinematicChain,
-    target: gs.Pose,
-    q: Any,
-    iterations: Any,
-    position_tolerance: float,
-    rotation_tolerance: float,
+_ARRAY_FIELDS = (
+    "q",
+    "converged",
+    "position_error",
+    "rotation_error",
+    "iterations",
+    "target_position_errors",
+    "target_rotation_errors",
+)
+
+
+def _pose_of(semantics: Any, parameters: np.ndarray) -> gs.Pose:
+    return gs.Pose(semantics, gs.SE3.from_parameters(jnp.asarray(parameters)))
+
+
+def _rebuild(fields: list[Any], pose: tuple[Any, np.ndarray], poses: tuple[Any, ...]) -> IKSolution:
+    values = {
+        name: (None if value is None else jnp.asarray(value))
+        for name, value in zip(_ARRAY_FIELDS, fields, strict=True)
+    }
+    return IKSolution(pose=_pose_of(*pose), poses=tuple(_pose_of(*p) for p in poses), **values)
+
+
+def build_solution(
+    problem: Problem, q: Any, iterations: Any, tolerances: tuple[Any, Any]
 ) -> IKSolution:
-    """Verify ``q`` by forward kinematics and package the result."""
-    achieved = chain.pose(q)
-    position_error, rotation_error = pose_errors(target.coordinates, achieved.coordinates)
-    converged = (position_error <= position_tolerance) & (rotation_error <= rotation_tolerance)
-    return IKSolution(q, achieved, converged, position_error, rotation_error, iterations)
+    """THE result path of both solvers: verify ``q`` by forward kinematics, package it.
+
+    ``q`` ``(*batch, dof)`` and ``iterations`` ``batch`` may be NumPy (CasADi) or JAX (also
+    traced); the verification is JAX forward kinematics of the model with the targets' own
+    error measures (:func:`solvers._targets.errors`).
+    """
+    model = problem.model
+    q = jnp.asarray(q, problem.dtype)
+    parameters = jnp.asarray(problem.parameters, problem.dtype)
+    poses, position, rotation = [], [], []
+    for k, spec in enumerate(problem.specs):
+        achieved = model.pose(q, spec.link)
+        target = gs.SE3.from_parameters(parameters[..., k, :])
+        p_error, r_error = _targets.errors(spec, achieved.coordinates, target)
+        poses.append(achieved)
+        position.append(jnp.broadcast_to(p_error, problem.batch))
+        rotation.append(jnp.broadcast_to(r_error, problem.batch))
+    position_errors = jnp.stack(position, axis=-1)
+    rotation_errors = jnp.stack(rotation, axis=-1)
+    position_tolerance, rotation_tolerance = tolerances
+    within = (position_errors <= position_tolerance) & (rotation_errors <= rotation_tolerance)
+    return IKSolution(
+        q=q,
+        pose=poses[0],
+        converged=jnp.all(within, axis=-1),
+        position_error=jnp.max(position_errors, axis=-1),
+        rotation_error=jnp.max(rotation_errors, axis=-1),
+        iterations=jnp.asarray(iterations, jnp.int32).reshape(problem.batch),
+        target_position_errors=position_errors,
+        target_rotation_errors=rotation_errors,
+        poses=tuple(poses),
+    )
+
+
+def count(batch: tuple[int, ...]) -> int:
+    return math.prod(batch)

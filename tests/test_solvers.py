@@ -302,8 +302,7 @@ def test_seeds_reach_random_targets(
 def test_one_compile_for_new_targets_of_the_same_shape(
     spray_seeded: solvers.IKSolution,
 ) -> None:
-    kernel = _ik_jax._kernel(SPRAY, _ik_jax.LMOptions(num_seeds=SEEDS))
-    assert kernel._cache_size() == 1
+    kernels = _ik_jax._kernel.cache_info().currsize
     q = _random_joints(SPRAY, np.random.default_rng(7), N_BATCH)
     matrices = _fk_of(SPRAY)(q)
     target = _target(SPRAY, matrices)
@@ -311,7 +310,7 @@ def test_one_compile_for_new_targets_of_the_same_shape(
         solution = solvers.solve_ik(SPRAY, target, num_seeds=SEEDS)
         jax.block_until_ready(solution.q)
     assert compiles.count == 0
-    assert kernel._cache_size() == 1
+    assert _ik_jax._kernel.cache_info().currsize == kernels
     assert np.mean(solution.converged) >= MIN_SUCCESS
     assert_honest(SPRAY, solution, matrices)
 
@@ -662,8 +661,11 @@ def test_solve_ik_casadi_restarts_from_random_seeds_until_the_fk_check_passes() 
     q_true = _random_joints(SPRAY, np.random.default_rng(11), 40)
     matrices = _fk_of(SPRAY)(q_true)
     target = _target(SPRAY, matrices)
-    single = solvers.solve_ik_casadi(SPRAY, target)
-    seeded = solvers.solve_ik_casadi(SPRAY, target, num_seeds=6, key=jax.random.PRNGKey(1))
+    # One pass of starts (no restarts): q0 alone, then q0 and 5 random joint vectors.
+    single = solvers.solve_ik_casadi(SPRAY, target, restart_seeds=())
+    seeded = solvers.solve_ik_casadi(
+        SPRAY, target, num_seeds=6, restart_seeds=(), key=jax.random.PRNGKey(1)
+    )
     assert_honest(SPRAY, single, matrices)
     assert_honest(SPRAY, seeded, matrices)
     converged_single, converged_seeded = np.asarray(single.converged), np.asarray(seeded.converged)

@@ -1,0 +1,488 @@
+"""Task-space IK (issue 11) and solver hardening (issue 13): targets, options, defaults.
+
+Every solution is judged by pinocchio's forward kinematics of the same URDF (float64), never
+by the solvers' own report. The 7-joint arm is ``geosem_jax/data/panda_dh7.urdf``, written
+from the Franka Emika Panda's public DH parameters. x64 is on for the module; float32 runs
+build float32 targets explicitly.
+
+Kernels are compiled per (model, targets' kinds and links, seeds schedule, locked names, rest
+given, chunk, batch bucket, dtype); the tests reuse a few of them.
+"""
+
+import copy
+import importlib.resources
+import pickle
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pinocchio as pin
+import pytest
+from test_solvers import CompileCounter
+from urdf_cases import SPRAY_ROBOT_PAPER_POSE_SOLUTIONS
+
+import geosem_jax as gs
+import solvers
+from solvers import _ik_jax, _targets
+
+PANDA_URDF = (importlib.resources.files("geosem_jax") / "data" / "panda_dh7.urdf").read_text()
+PANDA = gs.KinematicChain.from_urdf(PANDA_URDF, tip="panda_hand")
+SPRAY = gs.examples_data.spray_robot_chain()
+SPRAY_URDF = gs.examples_data.spray_robot_urdf_path().read_text()
+N = 24
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _x64() -> Iterator[None]:
+    with jax.enable_x64(True):
+        yield
+
+
+class Oracle:
+    """``T_base_link`` of every link by pinocchio (float64), for joint vectors in chain order."""
+
+    def __init__(self, xml: str, chain: gs.KinematicChain) -> None:
+        self.model = pin.buildModelFromXML(xml)
+        self.data = self.model.createData()
+        self.chain = chain
+        assert tuple(self.model.names[1:]) == chain.joint_names
+
+    def __call__(self, q: Any, link: str) -> np.ndarray:
+        q = np.asarray(q, np.float64)
+        frame = self.model.getFrameId(link)
+        base = self.model.getFrameId(self.chain.base)
+        out = np.empty((*q.shape[:-1], 4, 4))
+        for index in np.ndindex(q.shape[:-1]):
+            pin.framesForwardKinematics(self.model, self.data, q[index])
+            out[index] = self.data.oMf[base].actInv(self.data.oMf[frame]).homogeneous
+        return out
+
+
+PANDA_FK = Oracle(PANDA_URDF, PANDA)
+SPRAY_FK = Oracle(SPRAY_URDF, SPRAY)
+
+
+def _random_q(chain: gs.KinematicChain, seed: int, n: int) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(chain.lower, chain.upper, (n, chain.dof))
+
+
+def _pose(chain: gs.KinematicChain, link: str, matrices: Any, dtype: Any = jnp.float64) -> gs.Pose:
+    return gs.Pose(chain.pose_semantics(link), gs.SE3.from_matrix(jnp.asarray(matrices, dtype)))
+
+
+def _position(
+    chain: gs.KinematicChain, link: str, matrices: Any, dtype: Any = jnp.float64
+) -> gs.Position:
+    s = chain.pose_semantics(link)
+    semantics = gs.PositionCoordinatesSemantics(
+        s.point, s.body, s.ref_point, s.ref_body, s.coordinate_frame
+    )
+    return gs.Position(semantics, jnp.asarray(np.asarray(matrices)[..., :3, 3], dtype))
+
+
+def _orientation(chain: gs.KinematicChain, link: str, matrices: Any) -> gs.Orientation:
+    s = chain.pose_semantics(link)
+    semantics = gs.OrientationCoordinatesSemantics(
+        s.orientation_frame, s.body, s.ref_orientation_frame, s.ref_body, s.coordinate_frame
+    )
+    return gs.Orientation(
+        semantics, gs.SO3.from_matrix(jnp.asarray(np.asarray(matrices)[..., :3, :3]))
+    )
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    cross = np.linalg.norm(np.cross(a, b), axis=-1)
+    return np.arctan2(cross, np.sum(a * b, axis=-1))
+
+
+def _rotation_angle(actual: np.ndarray, target: np.ndarray) -> np.ndarray:
+    relative = np.swapaxes(target[..., :3, :3], -1, -2) @ actual[..., :3, :3]
+    cos = np.clip((np.trace(relative, axis1=-2, axis2=-1) - 1) / 2, -1, 1)
+    return np.arccos(cos)
+
+
+def _check_limits(chain: gs.KinematicChain, q: Any) -> None:
+    q = np.asarray(q)
+    assert np.all(np.isfinite(q)) and np.all(q >= chain.lower) and np.all(q <= chain.upper)
+
+
+# ---------------------------------------------------------------------------------------------
+# Options: one object, validated field by field
+# ---------------------------------------------------------------------------------------------
+
+BAD_OPTIONS = [
+    ({"initial_damping": -1.0}, "damping"),
+    ({"damping": 0.0}, "damping"),
+    ({"position_tolerance": float("nan")}, "position_tolerance"),
+    ({"rotation_tolerance": -1e-3}, "rotation_tolerance"),
+    ({"num_seeds": 2.7}, "num_seeds"),
+    ({"num_seeds": 0}, "num_seeds"),
+    ({"num_seeds": True}, "num_seeds"),
+    ({"max_iterations": 0}, "max_iterations"),
+    ({"restart_seeds": (8, 0)}, "restart_seeds"),
+    ({"restart_seeds": 8}, "restart_seeds"),
+    ({"chunk_size": 0}, "chunk_size"),
+    ({"rest_weight": float("inf")}, "rest_weight"),
+    ({"locked_joints": {"shoulder_pan_joint": float("nan")}}, "locked_joints"),
+    ({"locked_joints": {"no_such_joint": 0.0}}, "locked_joints"),
+    ({"locked_joints": {"shoulder_pan_joint": 100.0}}, "locked_joints"),
+    ({"rest": np.zeros(5)}, "rest"),
+    ({"rest": [np.nan] * 6}, "rest"),
+]
+
+
+@pytest.mark.parametrize(
+    "solve", [solvers.solve_ik, solvers.solve_ik_casadi], ids=["jax", "casadi"]
+)
+@pytest.mark.parametrize(("override", "name"), BAD_OPTIONS, ids=[str(o) for o, _ in BAD_OPTIONS])
+def test_bad_options_name_the_option(
+    solve: Callable[..., Any], override: dict[str, Any], name: str
+) -> None:
+    target = gs.examples_data.pose_e_b(np.float64)
+    with CompileCounter() as compiles:
+        with pytest.raises(ValueError, match=name):
+            solve(SPRAY, target, **override)
+        if "initial_damping" not in override:  # the same through an IKOptions object
+            with pytest.raises(ValueError, match=name):
+                solve(SPRAY, target, options=solvers.IKOptions().replace(**override))
+    assert compiles.count == 0
+
+
+@pytest.mark.parametrize(
+    "solve", [solvers.solve_ik, solvers.solve_ik_casadi], ids=["jax", "casadi"]
+)
+@pytest.mark.parametrize(
+    ("q0", "message"),
+    [
+        (np.full(6, np.nan), "finite"),
+        ("abcdef", "real joint values"),
+        ([[0.0] * 6, [0.0] * 5], "q0"),
+    ],
+    ids=["nan", "string", "ragged"],
+)
+def test_bad_q0_is_refused(solve: Callable[..., Any], q0: Any, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        solve(SPRAY, gs.examples_data.pose_e_b(np.float64), q0)
+
+
+def test_unknown_option_is_a_type_error() -> None:
+    with pytest.raises(TypeError, match="unknown IK option 'num_seed'"):
+        solvers.solve_ik(SPRAY, gs.examples_data.pose_e_b(np.float64), num_seed=3)
+    with pytest.raises(TypeError, match="IKOptions"):
+        solvers.solve_ik(SPRAY, gs.examples_data.pose_e_b(np.float64), options={"num_seeds": 3})
+
+
+def test_default_tolerances_follow_the_dtype() -> None:
+    options = solvers.IKOptions()
+    assert options.tolerances(np.float32) == (1e-5, 1e-4)
+    assert options.tolerances(np.float64) == (1e-6, 1e-6)
+    assert solvers.IKOptions(position_tolerance=1e-3).tolerances(np.float32) == (1e-3, 1e-4)
+
+
+def test_options_object_equals_keyword_overrides() -> None:
+    target = gs.examples_data.pose_e_b(np.float64)
+    a = solvers.solve_ik(SPRAY, target, options=solvers.IKOptions(num_seeds=3, max_iterations=20))
+    b = solvers.solve_ik(SPRAY, target, num_seeds=3, max_iterations=20)
+    c = solvers.solve_ik(SPRAY, target, options=solvers.IKOptions(num_seeds=3), max_iterations=20)
+    for other in (b, c):
+        np.testing.assert_array_equal(a.q, other.q)
+
+
+# ---------------------------------------------------------------------------------------------
+# Targets: found by their semantics, refused with the forms expected
+# ---------------------------------------------------------------------------------------------
+
+
+def test_target_on_no_link_lists_the_forms_expected() -> None:
+    matrix = SPRAY_FK(np.zeros(6), "ee_link")
+    good = _position(SPRAY, "ee_link", matrix)
+    wrong_reference = gs.Position(
+        gs.PositionCoordinatesSemantics("e", "E", "w", "W", "w"), good.coordinates
+    )
+    wrong_frame = gs.Position(
+        gs.PositionCoordinatesSemantics("e", "E", "b", "B", "e"), good.coordinates
+    )
+    axis_wrong = solvers.AxisTarget(_pose(SPRAY, "ee_link", matrix).inverse())
+    for solve in (solvers.solve_ik, solvers.solve_ik_casadi):
+        for bad in (wrong_reference, wrong_frame, axis_wrong, [good, wrong_frame]):
+            with pytest.raises(gs.SemanticError) as error:
+                solve(SPRAY, bad)
+            message = str(error.value)
+            assert "NOK" in message and "a link of the model" in message
+            # the forms expected, with the chain's labels
+            kind = "Pose" if isinstance(bad, solvers.AxisTarget) else "Position"
+            assert (
+                f"{kind}(e|E,b|B,[b])" in message or f"{kind}((e,[e])|E,(b,[b])|B,[b])" in message
+            )
+    with pytest.raises(TypeError, match="gs.Position"):
+        solvers.solve_ik(
+            SPRAY, gs.Twist(gs.TwistCoordinatesSemantics("e", "E", "B", "b"), np.zeros(6))
+        )
+    with pytest.raises(ValueError, match="same kind on the same link"):
+        solvers.solve_ik(SPRAY, [good, good])
+    with pytest.raises(ValueError, match="axis"):
+        solvers.AxisTarget(_pose(SPRAY, "ee_link", matrix), axis=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="weight"):
+        solvers.Weighted(good, -1.0)
+
+
+def _fd_task_jacobian(
+    spec: _targets.TargetSpec, chain: gs.KinematicChain, q: np.ndarray, target: gs.SE3
+) -> np.ndarray:
+    def r(qq: np.ndarray) -> np.ndarray:
+        return np.asarray(
+            _targets.residual(spec, chain.pose(jnp.asarray(qq), spec.link).coordinates, target)
+        )
+
+    step = 1e-6
+    columns = [(r(q + step * e) - r(q - step * e)) / (2 * step) for e in np.eye(len(q))]
+    return np.stack(columns, axis=-1)
+
+
+@pytest.mark.parametrize("kind", _targets.KINDS)
+def test_task_jacobian_matches_finite_differences(kind: str) -> None:
+    """The LM's analytic ``dr/dq`` of each kind equals central differences of the residual."""
+    rng = np.random.default_rng(2)
+    q = _random_q(PANDA, 3, 1)[0]
+    near = PANDA_FK(q + 0.2 * rng.standard_normal(7), "panda_hand")
+    spec = _targets.TargetSpec(kind, "panda_hand", (0.0, 0.6, 0.8) if kind == "axis" else None, 1.0)
+    target = gs.SE3.from_matrix(jnp.asarray(near))
+    pose, jacobian = PANDA.pose_and_jacobian(jnp.asarray(q[None]), "panda_hand")
+    residual = _targets.residual(spec, pose.coordinates, target)
+    rows = _ik_jax.task_jacobian(
+        spec,
+        pose.coordinates,
+        [residual[:, i] for i in range(residual.shape[-1])],
+        [[jacobian.matrix[:, i, j] for j in range(7)] for i in range(6)],
+    )
+    analytic = np.array([[np.asarray(x)[0] for x in row] for row in rows])
+    expected = _fd_task_jacobian(spec, PANDA, q, target)
+    # The pose/orientation Jacobians use J_r(e)^-1 ~ I + ad(e)/2: exact to first order in e.
+    error = np.linalg.norm(np.asarray(residual))
+    tolerance = 1e-6 if kind in ("position", "axis") else 0.1 * error**2 + 1e-6
+    np.testing.assert_allclose(analytic, expected, atol=tolerance, rtol=0)
+
+
+def test_position_orientation_axis_and_weighted_targets() -> None:
+    q_true = _random_q(SPRAY, 5, N)
+    matrices = SPRAY_FK(q_true, "ee_link")
+    targets = {
+        "position": _position(SPRAY, "ee_link", matrices),
+        "orientation": _orientation(SPRAY, "ee_link", matrices),
+        "axis": solvers.AxisTarget(_pose(SPRAY, "ee_link", matrices), axis=(1.0, 0.0, 0.0)),
+        "weighted": solvers.Weighted(_pose(SPRAY, "ee_link", matrices), 3.0),
+    }
+    for name, target in targets.items():
+        solution = solvers.solve_ik(SPRAY, target)
+        _check_limits(SPRAY, solution.q)
+        achieved = SPRAY_FK(solution.q, "ee_link")
+        position = np.linalg.norm(achieved[:, :3, 3] - matrices[:, :3, 3], axis=-1)
+        if name == "axis":
+            rotation = _angle(achieved[:, :3, 0], matrices[:, :3, 0])
+        else:
+            rotation = _rotation_angle(achieved, matrices)
+        if name == "position":
+            rotation = np.zeros(N)
+        if name == "orientation":
+            position = np.zeros(N)
+        np.testing.assert_allclose(solution.target_position_errors[:, 0], position, atol=1e-9)
+        np.testing.assert_allclose(solution.target_rotation_errors[:, 0], rotation, atol=1e-7)
+        within = (position <= 1e-6) & (rotation <= 1e-6)
+        np.testing.assert_array_equal(solution.converged, within)
+        assert np.mean(within) >= 0.95, name
+        assert solution.pose.semantics == SPRAY.pose_semantics("ee_link")
+    # Roll about the axis is free: solutions differ from the full pose in the roll angle.
+    axis_solution = solvers.solve_ik(SPRAY, targets["axis"])
+    roll = _angle(SPRAY_FK(axis_solution.q, "ee_link")[:, :3, 1], matrices[:, :3, 1])
+    assert np.max(roll) > 1e-2
+
+
+def test_several_links_at_once() -> None:
+    """A Position on the elbow plus an AxisTarget on the tip of the Panda (3 + 5 constraints)."""
+    q_true = _random_q(PANDA, 8, N)
+    elbow = PANDA_FK(q_true, "panda_link4")
+    hand = PANDA_FK(q_true, "panda_hand")
+    targets = [
+        _position(PANDA, "panda_link4", elbow),
+        solvers.AxisTarget(_pose(PANDA, "panda_hand", hand)),
+    ]
+    solution = solvers.solve_ik(PANDA, targets)
+    assert solution.target_position_errors.shape == (N, 2)
+    assert [p.semantics for p in solution.poses] == [
+        PANDA.pose_semantics("panda_link4"),
+        PANDA.pose_semantics("panda_hand"),
+    ]
+    p_elbow = np.linalg.norm(
+        PANDA_FK(solution.q, "panda_link4")[:, :3, 3] - elbow[:, :3, 3], axis=-1
+    )
+    achieved = PANDA_FK(solution.q, "panda_hand")
+    p_hand = np.linalg.norm(achieved[:, :3, 3] - hand[:, :3, 3], axis=-1)
+    a_hand = _angle(achieved[:, :3, 2], hand[:, :3, 2])
+    within = (p_elbow <= 1e-6) & (p_hand <= 1e-6) & (a_hand <= 1e-6)
+    np.testing.assert_array_equal(solution.converged, within)
+    np.testing.assert_allclose(solution.position_error, np.maximum(p_elbow, p_hand), atol=1e-9)
+    assert np.mean(within) >= 0.95
+    casadi = solvers.solve_ik_casadi(PANDA, targets_subset(targets, 4))
+    achieved = PANDA_FK(casadi.q, "panda_hand")
+    assert np.all(casadi.converged)
+    assert np.all(np.linalg.norm(achieved[:, :3, 3] - hand[:4, :3, 3], axis=-1) <= 1e-6)
+
+
+def targets_subset(targets: list[Any], n: int) -> list[Any]:
+    """The first ``n`` problems of each target of a batch."""
+    out = []
+    for target in targets:
+        if isinstance(target, solvers.AxisTarget):
+            pose = target.pose
+            out.append(
+                solvers.AxisTarget(gs.Pose(pose.semantics, pose.coordinates[:n]), target.axis)
+            )
+        else:
+            out.append(type(target)(target.semantics, target.coordinates[:n]))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Defaults that solve; nearest to q0; locked joints; rest
+# ---------------------------------------------------------------------------------------------
+
+
+def test_defaults_solve_the_7_joint_arm_in_float32() -> None:
+    q_true = _random_q(PANDA, 21, 64)
+    matrices = PANDA_FK(q_true, "panda_hand")
+    solution = solvers.solve_ik(PANDA, _pose(PANDA, "panda_hand", matrices, jnp.float32))
+    assert solution.q.dtype == jnp.float32
+    _check_limits(PANDA, solution.q)
+    achieved = PANDA_FK(solution.q, "panda_hand")
+    position = np.linalg.norm(achieved[:, :3, 3] - matrices[:, :3, 3], axis=-1)
+    rotation = _rotation_angle(achieved, matrices)
+    within = (position <= 1e-5) & (rotation <= 1e-4)
+    assert np.mean(within) >= 0.98
+    # converged is never a lie (float32 FK against float64 pinocchio: 1e-6 of slack).
+    assert not np.any(np.asarray(solution.converged) & ((position > 1.1e-5) | (rotation > 1.1e-4)))
+
+
+def test_the_solution_nearest_q0_is_returned() -> None:
+    target = gs.examples_data.pose_e_b(np.float64)
+    solutions = np.array(SPRAY_ROBOT_PAPER_POSE_SOLUTIONS)
+    rng = np.random.default_rng(4)
+    for k in range(len(solutions)):
+        wanted = np.clip(solutions[k], SPRAY.lower, SPRAY.upper)
+        q0 = wanted + 0.05 * rng.standard_normal(6)
+        solution = solvers.solve_ik(SPRAY, target, q0, num_seeds=4)
+        assert bool(solution.converged)
+        wrapped = np.asarray(solution.q)
+        distances = np.abs((wrapped[None] - solutions + np.pi) % (2 * np.pi) - np.pi).max(axis=1)
+        assert int(np.argmin(distances)) == k
+
+
+def test_locked_joints_and_rest() -> None:
+    q_true = _random_q(PANDA, 31, N)
+    hand = PANDA_FK(q_true, "panda_hand")
+    target = _position(PANDA, "panda_hand", hand)
+    locked = {"panda_joint1": 0.3, "panda_joint7": -1.0}
+    solution = solvers.solve_ik(PANDA, target, locked_joints=locked)
+    q = np.asarray(solution.q)
+    np.testing.assert_array_equal(q[:, 0], 0.3)
+    np.testing.assert_array_equal(q[:, 6], -1.0)
+    p = np.linalg.norm(PANDA_FK(q, "panda_hand")[:, :3, 3] - hand[:, :3, 3], axis=-1)
+    np.testing.assert_array_equal(solution.converged, p <= 1e-6)
+    # Reachable with joint 1 at 0.3 only where the target's azimuth allows; most are.
+    assert np.mean(solution.converged) >= 0.5
+    casadi = solvers.solve_ik_casadi(PANDA, targets_subset([target], 4)[0], locked_joints=locked)
+    np.testing.assert_array_equal(np.asarray(casadi.q)[:, 0], 0.3)
+    # rest: converged solutions nearer rest than without it (position targets: 4 free dof).
+    rest = np.asarray(PANDA.lower + PANDA.upper) / 2 + 0.4
+    free = solvers.solve_ik(PANDA, target)
+    pulled = solvers.solve_ik(PANDA, target, rest=rest, rest_weight=1.0)
+    assert np.mean(pulled.converged) >= 0.95
+    both = np.asarray(free.converged) & np.asarray(pulled.converged)
+    d_free = np.linalg.norm(np.asarray(free.q) - rest, axis=1)[both]
+    d_pulled = np.linalg.norm(np.asarray(pulled.q) - rest, axis=1)[both]
+    assert np.median(d_pulled) < 0.8 * np.median(d_free)
+
+
+# ---------------------------------------------------------------------------------------------
+# Compilation buckets, chunks, batch independence
+# ---------------------------------------------------------------------------------------------
+
+
+def test_buckets_and_traced_options_do_not_recompile() -> None:
+    q_true = _random_q(SPRAY, 41, 12)
+    matrices = SPRAY_FK(q_true, "ee_link")
+    targets = {n: _pose(SPRAY, "ee_link", matrices[:n]) for n in (9, 10, 11, 12)}
+    first = solvers.solve_ik(SPRAY, targets[11])
+    with CompileCounter() as compiles:
+        for n, options in (
+            (9, {}),
+            (10, {"position_tolerance": 1e-5}),
+            (11, {"rotation_tolerance": 1e-5, "key": np.array([0, 7], np.uint32)}),
+            (12, {"max_iterations": 12, "damping": 1e-2}),
+        ):
+            solution = solvers.solve_ik(SPRAY, targets[n], **options)
+            jax.block_until_ready(solution.q)
+    assert _ik_jax.padded_size(9) == _ik_jax.padded_size(12) == 12
+    assert compiles.count == 0
+    # Targets solve independently of their batch: a sub-batch gives the same joints.
+    np.testing.assert_allclose(solution.q[:11], first.q, atol=1e-9)
+
+
+def test_chunks_equal_the_unchunked_run() -> None:
+    q_true = _random_q(SPRAY, 43, 12)
+    target = _pose(SPRAY, "ee_link", SPRAY_FK(q_true, "ee_link"))
+    whole = solvers.solve_ik(SPRAY, target)
+    chunked = solvers.solve_ik(SPRAY, target, chunk_size=4)
+    np.testing.assert_allclose(chunked.q, whole.q, atol=1e-9)
+    np.testing.assert_array_equal(chunked.converged, whole.converged)
+    np.testing.assert_array_equal(chunked.iterations, whole.iterations)
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 13: no uninitialised memory, solutions that can be saved
+# ---------------------------------------------------------------------------------------------
+
+
+def test_casadi_refuses_nan_and_jit() -> None:
+    good = gs.examples_data.pose_e_b(np.float64)
+    with jax.disable_jit(False):
+        nan_target = jax.jit(lambda m: gs.SE3.from_matrix(m))(jnp.full((4, 4), jnp.nan))
+    bad = gs.Pose(good.semantics, nan_target)
+    for solve in (solvers.solve_ik, solvers.solve_ik_casadi):
+        with pytest.raises(ValueError, match="non-finite"):
+            solve(SPRAY, bad)
+    with pytest.raises(TypeError, match="outside the jitted function"):
+        jax.jit(lambda t: solvers.solve_ik_casadi(SPRAY, t).q)(good)
+
+
+def test_casadi_failure_is_finite_and_unconverged() -> None:
+    target = gs.examples_data.pose_e_b(np.float64)
+    solution = solvers.solve_ik_casadi(
+        SPRAY, target, max_iterations=1, num_seeds=1, restart_seeds=()
+    )
+    assert not bool(solution.converged)
+    for field in ("q", "position_error", "rotation_error", "target_position_errors"):
+        assert np.all(np.isfinite(np.asarray(getattr(solution, field))))
+    assert 0 <= int(solution.iterations) <= 1
+    _check_limits(SPRAY, solution.q)
+
+
+def test_ik_solution_pickles_and_copies() -> None:
+    target = gs.examples_data.pose_e_b(np.float64)
+    solution = solvers.solve_ik(SPRAY, target)
+    for clone in (
+        pickle.loads(pickle.dumps(solution)),
+        copy.deepcopy(solution),
+        copy.copy(solution),
+    ):
+        assert isinstance(clone, solvers.IKSolution)
+        for name in ("q", "converged", "position_error", "rotation_error", "iterations"):
+            np.testing.assert_array_equal(
+                np.asarray(getattr(clone, name)), np.asarray(getattr(solution, name))
+            )
+        assert clone.pose.semantics == solution.pose.semantics
+        np.testing.assert_array_equal(
+            np.asarray(clone.pose.coordinates.parameters()),
+            np.asarray(solution.pose.coordinates.parameters()),
+        )
