@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib.resources
 import math
 import os
 import time
@@ -206,6 +207,7 @@ def _solve_ik_rows(config: Config, targets: np.ndarray) -> list[Row]:
             target,
             num_seeds=seeds,
             max_iterations=iterations,
+            restart_seeds=(),
             position_tolerance=SUCCESS_POSITION,
             rotation_tolerance=SUCCESS_ROTATION,
         )
@@ -602,6 +604,232 @@ def _spray_pose_rows(config: Config) -> list[Row]:
 
 
 # ------------------------------------------------------------------------------------------
+# (d) defaults on task targets: 6- and 7-joint arms, pose / position / axis targets
+# ------------------------------------------------------------------------------------------
+
+PANDA_URDF = str(importlib.resources.files("geosem_jax") / "data" / "panda_dh7.urdf")
+ROBOTS = {
+    "spray6": (str(gs.examples_data.spray_robot_urdf_path()), "ee_link"),
+    "panda7": (PANDA_URDF, "panda_hand"),
+}
+"""``name: (URDF path, tip link)`` of the arms the task rows run on."""
+TASKS = (("spray6", "pose"), ("panda7", "pose"), ("spray6", "position"), ("spray6", "axis"))
+"""``(robot, kind)`` rows of ``task_targets``."""
+TASK_BARS = {"pose": 0.995, "position": 0.999, "axis": 0.995}
+TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25}
+AXIS = (0.0, 0.0, 1.0)
+
+
+@functools.cache
+def _robot(name: str) -> tuple[gs.KinematicChain, Any, Any, int]:
+    """``(chain, pinocchio model, data, tip frame id)``."""
+    path, tip = ROBOTS[name]
+    chain = (
+        gs.examples_data.spray_robot_chain()
+        if name == "spray6"
+        else gs.KinematicChain.from_urdf(path, tip=tip)
+    )
+    model = pin.buildModelFromUrdf(path)
+    return chain, model, model.createData(), model.getFrameId(tip)
+
+
+def _robot_fk(name: str, q: np.ndarray) -> np.ndarray:
+    _, model, data, frame = _robot(name)
+    out = np.empty((len(q), 4, 4))
+    for i, qi in enumerate(np.asarray(q, np.float64)):
+        pin.framesForwardKinematics(model, data, qi)
+        out[i] = data.oMf[frame].homogeneous
+    return out
+
+
+def _task_success(name: str, kind: str, q: Any, targets: np.ndarray) -> np.ndarray:
+    """Pinocchio's verdict: what ``kind`` constrains within SUCCESS_POSITION / _ROTATION."""
+    achieved = _robot_fk(name, np.asarray(q))
+    position = np.linalg.norm(achieved[:, :3, 3] - targets[:, :3, 3], axis=-1)
+    ok = position < SUCCESS_POSITION
+    if kind == "pose":
+        relative = np.swapaxes(targets[:, :3, :3], -1, -2) @ achieved[:, :3, :3]
+        ok &= np.array([np.linalg.norm(pin.log3(r)) for r in relative]) < SUCCESS_ROTATION
+    elif kind == "axis":
+        a, b = achieved[:, :3, :3] @ np.array(AXIS), targets[:, :3, :3] @ np.array(AXIS)
+        angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), np.sum(a * b, axis=-1))
+        ok &= angle < SUCCESS_ROTATION
+    return ok
+
+
+def _task_target(name: str, kind: str, matrices: np.ndarray, dtype: Any) -> Any:
+    chain = _robot(name)[0]
+    s = chain.pose_semantics()
+    pose = gs.Pose(s, gs.SE3.from_matrix(jnp.asarray(matrices, dtype)))
+    if kind == "pose":
+        return pose
+    if kind == "axis":
+        return solvers.AxisTarget(pose, AXIS)
+    semantics = gs.PositionCoordinatesSemantics(
+        s.point, s.body, s.ref_point, s.ref_body, s.coordinate_frame
+    )
+    return gs.Position(semantics, jnp.asarray(matrices[:, :3, 3], dtype))
+
+
+def _task_quality(name: str, kind: str, q: Any, converged: Any, targets: np.ndarray) -> dict:
+    chain = _robot(name)[0]
+    q = np.asarray(q, np.float64)
+    success = _task_success(name, kind, q, targets)
+    converged = np.asarray(converged, bool)
+    within = np.all((q >= chain.lower) & (q <= chain.upper), axis=-1)
+    return {
+        "robot": name,
+        "target_kind": kind,
+        "targets_checked": len(targets),
+        "success_rate": float(np.mean(success)),
+        "converged_rate": float(np.mean(converged)),
+        "false_converged": int(np.sum(converged & ~success)),
+        "within_limits_rate": float(np.mean(within)),
+    }
+
+
+def pinocchio_dls_position(name: str, target: np.ndarray) -> tuple[np.ndarray, int, bool]:
+    """The DLS loop of :func:`pinocchio_dls` on the tip frame's position only (3 rows of its
+    ``LOCAL_WORLD_ALIGNED`` frame Jacobian), angles wrapped and clipped into the limits."""
+    _, model, data, frame = _robot(name)
+    q = pin.neutral(model)
+    eye = np.eye(3)
+    for i in range(PIN_IT_MAX):
+        pin.framesForwardKinematics(model, data, q)
+        err = data.oMf[frame].translation - target[:3, 3]
+        if np.linalg.norm(err) < PIN_EPS:
+            return q, i, True
+        J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+        v = -J.T @ np.linalg.solve(J @ J.T + PIN_DAMP * eye, err)
+        q = _wrap_clip(
+            pin.integrate(model, q, v * PIN_DT), model.lowerPositionLimit, model.upperPositionLimit
+        )
+    return q, PIN_IT_MAX, False
+
+
+def pinocchio_dls_pose(name: str, target: np.ndarray) -> tuple[np.ndarray, int, bool]:
+    """:func:`pinocchio_dls` (with limits) on any of ``ROBOTS``: the tip frame's parent joint
+    placed so that the tip frame is on the target."""
+    _, model, data, frame = _robot(name)
+    joint_id = model.frames[frame].parentJoint
+    oMdes = pin.SE3(target) * model.frames[frame].placement.inverse()
+    q = pin.neutral(model)
+    eye = np.eye(6)
+    for i in range(PIN_IT_MAX):
+        pin.forwardKinematics(model, data, q)
+        dMi = oMdes.actInv(data.oMi[joint_id])
+        err = pin.log6(dMi).vector
+        if np.linalg.norm(err) < PIN_EPS:
+            return q, i, True
+        J = pin.Jlog6(dMi) @ pin.computeJointJacobian(model, data, q, joint_id)
+        v = -J.T @ np.linalg.solve(J @ J.T + PIN_DAMP * eye, err)
+        q = _wrap_clip(
+            pin.integrate(model, q, v * PIN_DT), model.lowerPositionLimit, model.upperPositionLimit
+        )
+    return q, PIN_IT_MAX, False
+
+
+def _task_rows(config: Config) -> list[Row]:
+    rows: list[Row] = []
+    for name, kind in TASKS:
+        if config.wants(GROUP, f"task_{name}_{kind}"):
+            rows += _task_rows_for(config, name, kind)
+    return rows
+
+
+def _task_rows_for(config: Config, name: str, kind: str) -> list[Row]:
+    """The rows of one ``(robot, kind)``: solve_ik defaults, IPOPT and pinocchio loops."""
+    rows: list[Row] = []
+    chain = _robot(name)[0]
+    rng = np.random.default_rng(config.seed)
+    q_true = rng.uniform(chain.lower, chain.upper, (N_TARGETS, chain.dof))
+    targets = _robot_fk(name, q_true)
+    op = f"task_{name}_{kind}"
+    with jax.enable_x64(False):
+        target = jax.block_until_ready(_task_target(name, kind, targets, jnp.float32))
+        case = Case("solve_ik", functools.partial(solvers.solve_ik, chain, target), (), jit=False)
+        config.log(f"  {GROUP}.{op}: solve_ik defaults, N={N_TARGETS}")
+        timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
+    solution = timing.output
+    timing = dataclasses.replace(
+        timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
+    )
+    its = np.asarray(solution.iterations)
+    rows.append(
+        make_row(
+            GROUP,
+            op,
+            "solve_ik",
+            N_TARGETS,
+            "float32",
+            timing,
+            solver="solve_ik defaults",
+            iterations_mean=float(np.mean(its)),
+            iterations_max=int(np.max(its)),
+            **_task_quality(name, kind, solution.q, solution.converged, targets),
+        )
+    )
+    n = QUICK_SUBSAMPLE if config.quick else len(targets)
+    loops: list[tuple[str, Callable[[np.ndarray], tuple[np.ndarray, int, bool]]]] = []
+    with jax.enable_x64(True):
+        poses = [_task_target(name, kind, targets[i : i + 1], jnp.float64) for i in range(n)]
+
+        def ipopt(i: int) -> tuple[np.ndarray, int, bool]:
+            out = solvers.solve_ik_casadi(
+                chain,
+                poses[i],
+                position_tolerance=SUCCESS_POSITION,
+                rotation_tolerance=SUCCESS_ROTATION,
+            )
+            return np.asarray(out.q)[0], int(out.iterations[0]), bool(out.converged[0])
+
+        loops.append(("solve_ik_casadi", ipopt))
+        if kind == "pose":
+            loops.append(("pin_dls_limits", lambda i: pinocchio_dls_pose(name, targets[i])))
+        elif kind == "position":
+            loops.append(("pin_dls_limits", lambda i: pinocchio_dls_position(name, targets[i])))
+        for impl, solve in loops:
+            config.log(f"  {GROUP}.{op}: {impl}, {n} targets in a loop")
+            start = time.perf_counter()
+            solve(0)  # NLP build / warm-up
+            first = time.perf_counter() - start
+            per_call, q, converged, iterations = [], [], [], []
+            start = time.perf_counter()
+            for i in range(n):
+                t0 = time.perf_counter()
+                qi, its_i, ok = solve(i)
+                per_call.append(time.perf_counter() - t0)
+                q.append(qi)
+                converged.append(ok)
+                iterations.append(its_i)
+            total = time.perf_counter() - start
+            timing = _manual_timing(
+                total * len(targets) / n, max(0.0, first - per_call[0]), per_call
+            )
+            extra: dict[str, Any] = {
+                "solver": impl,
+                "per_target_median_s": float(np.median(per_call)),
+            }
+            if n < len(targets):
+                extra["extrapolated_from"] = n
+            extra.update(_task_quality(name, kind, np.stack(q), converged, targets[:n]))
+            rows.append(
+                make_row(
+                    GROUP,
+                    op,
+                    impl,
+                    len(targets),
+                    "float64",
+                    timing,
+                    iterations_mean=float(np.mean(iterations)),
+                    iterations_max=int(np.max(iterations)),
+                    **extra,
+                )
+            )
+    return rows
+
+
+# ------------------------------------------------------------------------------------------
 # The group
 # ------------------------------------------------------------------------------------------
 
@@ -618,6 +846,7 @@ def ik(config: Config) -> list[Row]:
         rows += _pinocchio_rows(config, targets)
     if config.wants(GROUP, "spray_pose"):
         rows += _spray_pose_rows(config)
+    rows += _task_rows(config)
     for row in rows:
         row["loadavg_1min_start"] = round(load, 2)
         row["loadavg_1min_end"] = round(os.getloadavg()[0], 2)
@@ -722,6 +951,41 @@ def summarize(rows: list[Row], config: Config) -> str:
                 f"{_verdict(ratio <= BAR_CASADI_RATIO)} (ratio {ratio:.2f}; bare geosem NLP / "
                 f"hand {bare:.2f}; IPOPT iterations {pose['solve_ik_casadi']['iterations']} vs "
                 f"{pose['ipopt_hand']['iterations']})"
+            )
+    tasks = [r for r in mine if r["op"].startswith("task_")]
+    if tasks:
+        lines.append("")
+        lines.append(
+            f"task targets: defaults (no options), {N_TARGETS} random reachable targets, success "
+            f"by pinocchio within {SUCCESS_POSITION:g} m / {SUCCESS_ROTATION:g} rad"
+        )
+        lines.append(
+            f"{'op':<22} {'impl':<16} {'success':>8} {'false':>5} {'total':>9} {'compile':>8}  bar"
+        )
+        for r in tasks:
+            bar = ""
+            if r["impl"] == "solve_ik":
+                wanted = TASK_BARS[r["target_kind"]]
+                limit = TASK_TIME_BARS.get(r["robot"]) if r["target_kind"] == "pose" else None
+                ok = r["success_rate"] >= wanted and r["false_converged"] == 0
+                if limit is not None:
+                    ok &= r["seconds_median"] <= limit
+                bar = f"{_verdict(ok)} (>= {wanted:.1%}" + (
+                    f", <= {limit:g} s)" if limit is not None else ")"
+                )
+            note = f" timed on {r['extrapolated_from']}" if "extrapolated_from" in r else ""
+            lines.append(
+                f"{r['op']:<22} {r['impl']:<16} {100 * r['success_rate']:7.1f}% "
+                f"{r['false_converged']:>5} {_fmt_s(r['seconds_median']):>9} "
+                f"{_fmt_s(r.get('compile_s')):>8}  {bar}{note}"
+            )
+        compiles = [
+            r["compile_s"] for r in tasks if r["impl"] == "solve_ik" and r["robot"] == "spray6"
+        ]
+        if compiles:
+            lines.append(
+                f"bar solve_ik compile <= 2 s (6-joint chain): {_verdict(max(compiles) <= 2.0)} "
+                f"({max(compiles):.2f} s, the slowest kind)"
             )
     false = sum(r.get("false_converged", 0) for r in mine if r["impl"].startswith("solve_ik"))
     lines.append(

@@ -176,7 +176,37 @@ def solve_joint_angles(pose_e_b: gs.Pose) -> tuple[np.ndarray, gs.KinematicChain
         print(
             f"An inverted target is refused before any numeric work:\n{error.level} output: {error}"
         )
+    solve_nozzle_axis(chain, pose_e_b, np.asarray(solutions["solve_ik (JAX, LM)"].q))
     return np.asarray(solutions["solve_ik (JAX, LM)"].q), chain
+
+
+def solve_nozzle_axis(chain: gs.KinematicChain, pose_e_b: gs.Pose, q_pose: np.ndarray) -> None:
+    """The spray task as it is: nozzle (e's z axis, through {o2}) on the line, roll free.
+
+    Solved as a ``solvers.AxisTarget`` from the robot's current joints (the full-pose solution
+    with the last wrist turned by 0.8 rad); among the solutions the one nearest them is
+    returned, so the wrist need not turn back.
+    """
+    import solvers
+
+    q_now = q_pose + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.8])
+    target = solvers.AxisTarget(pose_e_b, axis=(0.0, 0.0, 1.0))
+    for name, solve in (
+        ("solve_ik (JAX, LM)", solvers.solve_ik),
+        ("solve_ik_casadi (IPOPT)", solvers.solve_ik_casadi),
+    ):
+        solution = solve(chain, target, q_now)
+        q = np.asarray(solution.q)
+        joints = ", ".join(f"{v:.6f}" for v in q)
+        print(f"AxisTarget (nozzle axis fixed, roll free) by {name}: q = [{joints}]")
+        print(
+            f"  converged={bool(solution.converged)}"
+            f"  position error={float(solution.position_error):.3g} m"
+            f"  nozzle axis error={float(solution.rotation_error):.3g} rad"
+            f"  |q - q_now|={np.linalg.norm(q - q_now):.3f} (full pose: "
+            f"{np.linalg.norm(q_pose - q_now):.3f})"
+        )
+        assert solution.converged, f"{name} did not reach the nozzle line"
 
 
 def plot(path: str, chain: gs.KinematicChain, q: np.ndarray) -> None:

@@ -106,7 +106,6 @@ def solve_ik(
         locked=mask,
         has_rest=rest is not None,
         chunk=chunk,
-        out_shape=problem.batch if size == n else None,
     )
     dtype = problem.dtype
     traced = any(isinstance(x, jax.core.Tracer) for x in (problem.parameters, q0, key))
@@ -128,7 +127,7 @@ def solve_ik(
         locked.astype(dtype),
         (rest if rest is not None else np.zeros(dof)).astype(dtype),
     )
-    if static.out_shape is not None:
+    if problem.batch == (size,):
         return solution
     return unpad(solution, n, problem.batch)
 
@@ -142,13 +141,13 @@ def padded_size(n: int) -> int:
 
 
 def unpad(solution: IKSolution, n: int, batch: tuple[int, ...]) -> IKSolution:
-    """The first ``n`` entries of a padded solution, reshaped to ``batch``."""
+    """The first ``n`` entries of a padded solution, reshaped to ``batch`` (on the host for
+    concrete results: no XLA computation to compile per batch size)."""
 
     def cut(x: Any) -> Any:
         if isinstance(x, jax.core.Tracer):
             return jnp.reshape(x[:n], (*batch, *x.shape[1:]))
-        # Sliced on the host and put back: no XLA computation to compile per batch size.
-        return jnp.asarray(np.asarray(x)[:n].reshape(*batch, *x.shape[1:]))
+        return jax.device_put(np.asarray(x)[:n].reshape((*batch, *x.shape[1:])))
 
     return jax.tree_util.tree_map(cut, solution)
 
@@ -164,7 +163,6 @@ class _Static:
     locked: tuple[bool, ...]
     has_rest: bool
     chunk: int | None
-    out_shape: tuple[int, ...] | None
 
 
 @functools.lru_cache(maxsize=64)
@@ -217,15 +215,7 @@ def _kernel(static: _Static) -> Any:
             )
             q, iterations = q.reshape(size, dof), iterations.reshape(size)
         problem = Problem(model, static.specs, parameters, (size,), parameters.dtype)
-        solution = build_solution(problem, q, iterations, (scalars[0], scalars[1]))
-        if static.out_shape is None:
-            return solution
-        out = static.out_shape
-
-        def shaped(x: Any) -> Any:
-            return jnp.reshape(x, (*out, *x.shape[1:]))
-
-        return jax.tree_util.tree_map(shaped, solution)
+        return build_solution(problem, q, iterations, (scalars[0], scalars[1]))
 
     return jax.jit(solve)
 

@@ -217,16 +217,15 @@ class IKSolution:
     """The achieved pose of every target's link, in the order given."""
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
-        # Poses travel as (semantics, numpy parameters) and are rebuilt by the public API.
+        # Poses travel as (semantics, stored numpy leaf), rebuilt through the pytree API.
         def flat(value: Any) -> Any:
             return None if value is None else np.asarray(value)
 
+        def pose(p: gs.Pose) -> tuple[Any, np.ndarray]:
+            return p.semantics, np.asarray(jax.tree_util.tree_leaves(p.coordinates)[0])
+
         fields = [flat(getattr(self, name)) for name in _ARRAY_FIELDS]
-        poses = tuple((p.semantics, np.asarray(p.coordinates.parameters())) for p in self.poses)
-        return (
-            _rebuild,
-            (fields, (self.pose.semantics, np.asarray(self.pose.coordinates.parameters())), poses),
-        )
+        return (_rebuild, (fields, pose(self.pose), tuple(pose(p) for p in self.poses)))
 
     def __deepcopy__(self, memo: dict[int, Any]) -> "IKSolution":
         function, arguments = self.__reduce__()
@@ -247,13 +246,18 @@ _ARRAY_FIELDS = (
 )
 
 
-def _pose_of(semantics: Any, parameters: np.ndarray) -> gs.Pose:
-    return gs.Pose(semantics, gs.SE3.from_parameters(jnp.asarray(parameters)))
+def _pose_of(semantics: Any, stored: np.ndarray) -> gs.Pose:
+    # Rebuilt through the pytree API from the stored leaf: bit for bit, no renormalisation.
+    coordinates = jax.tree_util.tree_unflatten(_SE3_TREE, [jax.device_put(stored)])
+    return gs.Pose(semantics, coordinates)
+
+
+_SE3_TREE = jax.tree_util.tree_structure(gs.SE3.identity())
 
 
 def _rebuild(fields: list[Any], pose: tuple[Any, np.ndarray], poses: tuple[Any, ...]) -> IKSolution:
     values = {
-        name: (None if value is None else jnp.asarray(value))
+        name: (None if value is None else jax.device_put(value))
         for name, value in zip(_ARRAY_FIELDS, fields, strict=True)
     }
     return IKSolution(pose=_pose_of(*pose), poses=tuple(_pose_of(*p) for p in poses), **values)
