@@ -426,7 +426,10 @@ def test_buckets_and_traced_options_do_not_recompile() -> None:
     assert _ik_jax.padded_size(9) == _ik_jax.padded_size(12) == 12
     assert compiles.count == 0
     # Targets solve independently of their batch: a sub-batch gives the same joints.
-    np.testing.assert_allclose(solution.q[:11], first.q, atol=1e-9)
+    whole = solvers.solve_ik(SPRAY, targets[12])
+    np.testing.assert_allclose(whole.q[:11], first.q, atol=1e-9)
+    single = solvers.solve_ik(SPRAY, _pose(SPRAY, "ee_link", matrices[3]))
+    np.testing.assert_allclose(single.q, first.q[3], atol=1e-9)
 
 
 def test_chunks_equal_the_unchunked_run() -> None:
