@@ -189,9 +189,7 @@ def _verified(model: Any, specs: tuple[TargetSpec, ...], batch: tuple[int, ...])
 
 def default_specs(model: Any) -> tuple[TargetSpec, ...]:
     """A full-pose target on the model's default link (a chain's tip)."""
-    semantics = model.pose_semantics()
-    link = next(link for link in model.links if model.pose_semantics(link) == semantics)
-    return (TargetSpec("pose", link, None, 1.0),)
+    return (TargetSpec("pose", _targets.default_link(model), None, 1.0),)
 
 
 def ik_nlp_expressions(

@@ -68,11 +68,10 @@ DEFAULT_KEY = np.zeros(2, np.uint32)
 
 @functools.lru_cache(maxsize=64)
 def _limits_of(model: Any) -> JointLimits:
-    types = getattr(model, "joint_types", None)
-    if types is None:  # a model without joint kinds: wrap only the unbounded (continuous) joints
+    angular = getattr(model, "angular", None)  # a chain's or tree's angle joints
+    if angular is None:  # a model without joint kinds: wrap only the unbounded joints
         angular = ~np.isfinite(np.asarray(model.lower)) & ~np.isfinite(np.asarray(model.upper))
-    else:
-        angular = np.array([t in ("revolute", "continuous") for t in types], bool)
+    angular = np.asarray(angular, bool)
     return JointLimits(np.asarray(model.lower, float), np.asarray(model.upper, float), angular)
 
 

@@ -150,7 +150,8 @@ def _resolve_one(model: Any, target: Any) -> tuple[TargetSpec, Any]:
     else:
         raise TypeError(
             f"a target must be a {TARGET_FORMS} with the semantics of a link of the model "
-            f"(e.g. gs.Pose {model.pose_semantics()}), got {type(target).__name__}"
+            f"(e.g. gs.Pose {model.pose_semantics(default_link(model))}), got "
+            f"{type(target).__name__}"
         )
     link = _link_of(model, relation)
     return TargetSpec(kind, link, axis, weight), _parameters(kind, relation.coordinates)
@@ -169,6 +170,11 @@ def _parameters(kind: str, coordinates: Any) -> Any:
     if kind == "orientation":
         return xp.concatenate([leaf[..., :4], xp.zeros((*leaf.shape[:-1], 3), leaf.dtype)], -1)
     return leaf[..., :7]
+
+
+def default_link(model: Any) -> str:
+    """A chain's tip; a tree's last link (the one error messages use as the example)."""
+    return getattr(model, "tip", None) or model.links[-1]
 
 
 def link_semantics(model: Any, link: str, relation: type) -> gs.Semantics:
@@ -201,7 +207,7 @@ def _link_of(model: Any, relation: Any) -> str:
     closest = next(
         (link for link in model.links if model.pose_semantics(link).point == label), None
     )
-    expected = link_semantics(model, closest, kind) if closest else model.pose_semantics()
+    expected = link_semantics(model, closest or default_link(model), kind)
     forms = "; ".join(str(link_semantics(model, link, kind)) for link in model.links[:12])
     more = f" (and {len(model.links) - 12} more links)" if len(model.links) > 12 else ""
     hint = (
