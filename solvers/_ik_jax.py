@@ -409,6 +409,65 @@ def residual_and_jacobian(
     return residual, jacobian, jnp.stack(errors)
 
 
+UNROLLED_MAX = 8
+"""Systems up to this size (``min(rows, dof)``) are solved on unrolled components; larger
+ones (trees, several targets) on dense ``(M, n, n)`` arrays by ``jnp.linalg.solve``, whose
+compile time does not grow with the size."""
+
+
+def dense_residual_and_jacobian(
+    static: _Static, parameters: jax.Array, q: jax.Array
+) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """:func:`residual_and_jacobian` as arrays: ``r`` ``(M, m)``, ``dr/dq`` ``(M, m, dof)``
+    (``dr/dξ`` from :func:`task_jacobian` on the identity, times the link's Jacobian)."""
+    residuals, jacobians, errors = [], [], []
+    free = np.logical_not(np.array(static.locked, bool)).astype(q.dtype)
+    for k, spec in enumerate(static.specs):
+        pose, link_jacobian = _pose_and_jacobian(static.model, q, spec.link)
+        achieved = pose.coordinates
+        target = gs.SE3.from_parameters(parameters[:, k])
+        r = _targets.residual(spec, achieved, target)
+        one, zero = jnp.ones_like(r[:, 0]), jnp.zeros_like(r[:, 0])
+        identity = [[one if i == j else zero for j in range(6)] for i in range(6)]
+        rows = task_jacobian(spec, achieved, [r[:, i] for i in range(r.shape[-1])], identity)
+        d = jnp.stack([jnp.stack(row, axis=-1) for row in rows], axis=-2)  # (M, m_k, 6)
+        jacobian = jnp.einsum("mij,mjc->mic", d, link_jacobian.matrix) * free
+        residuals.append(spec.weight * r)
+        jacobians.append(spec.weight * jacobian)
+        p_error, r_error = _targets.errors(spec, achieved, target)
+        errors.append(jnp.stack([p_error, r_error]))
+    return (
+        jnp.concatenate(residuals, axis=-1),
+        jnp.concatenate(jacobians, axis=-2),
+        jnp.stack(errors),
+    )
+
+
+def _dense_step(
+    system: jax.Array,
+    q: jax.Array,
+    lam: jax.Array,
+    weight: Any,
+    rest: jax.Array,
+    free: np.ndarray,
+    primal: bool,
+    has_rest: bool,
+) -> jax.Array:
+    """The LM step of a dense system ``(M, m, 1 + dof)`` (residual, then Jacobian columns)."""
+    r, jac = system[..., 0], system[..., 1:]
+    m, dof = jac.shape[-2:]
+    if primal:
+        normal = jnp.einsum("mic,mid->mcd", jac, jac)
+        gradient = jnp.einsum("mic,mi->mc", jac, r)
+        if has_rest:
+            gradient = gradient + weight * (q - rest)
+        diagonal = (lam + weight)[:, None, None] * jnp.eye(dof, dtype=q.dtype)
+        return jnp.linalg.solve(normal + diagonal, gradient[..., None])[..., 0] * free
+    gram = jnp.einsum("mic,mjc->mij", jac, jac) + lam[:, None, None] * jnp.eye(m, dtype=q.dtype)
+    dual = jnp.linalg.solve(gram, r[..., None])[..., 0]
+    return jnp.einsum("mic,mi->mc", jac, dual) * free
+
+
 def _levenberg_marquardt(
     static: _Static,
     limits: JointLimits,
@@ -434,12 +493,41 @@ def _levenberg_marquardt(
     initial_damping, rest_weight = scalars[2], scalars[3]
     n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
     primal = static.has_rest or dof <= n_rows
+    dense = min(n_rows, dof) > UNROLLED_MAX
 
     def evaluate(q: jax.Array) -> tuple[Any, ...]:
-        residual, jacobian, errors = residual_and_jacobian(static, parameters, q)
-        cost = sum(e * e for e in residual)
+        """``(cost, system, done)``; the system (residual and Jacobian) as one array."""
+        if dense:
+            r, jac, errors = dense_residual_and_jacobian(static, parameters, q)
+            cost = jnp.sum(r * r, axis=-1)
+            system = jnp.concatenate([r[..., None], jac], axis=-1)  # (M, m, 1 + dof)
+        else:
+            residual, jacobian, errors = residual_and_jacobian(static, parameters, q)
+            cost = sum(e * e for e in residual)
+            system = jnp.stack([*residual, *(x for row in jacobian for x in row)])
         done = jnp.all((errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop), axis=0)
-        return cost, residual, jacobian, done
+        return cost, system, done
+
+    def solve_step(system: jax.Array, q: jax.Array, lam: jax.Array, weight: Any) -> jax.Array:
+        """The LM step ``dq`` (``q_next = q - dq``) from the best iterate's system."""
+        if dense:
+            return _dense_step(system, q, lam, weight, rest, free, primal, static.has_rest)
+        error = [system[i] for i in range(n_rows)]
+        jac = [[system[n_rows + i * dof + j] for j in range(dof)] for i in range(n_rows)]
+        if primal:
+            normal = _linalg.gram(jac, lam + weight)
+            gradient = _linalg.transpose_matvec(jac, error)
+            if static.has_rest:
+                gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
+            step = _linalg.cholesky_solve(normal, gradient)
+        else:
+            transposed = [list(column) for column in zip(*jac, strict=True)]
+            dual = _linalg.cholesky_solve(_linalg.gram(transposed, lam), error)
+            step = _linalg.transpose_matvec(jac, dual)
+        step = [s if free[c] else jnp.zeros_like(s) for c, s in enumerate(step)]
+        return jnp.stack(step, axis=-1)
+
+    system_shape = (m_slots, n_rows, 1 + dof) if dense else (n_rows + n_rows * dof, m_slots)
 
     def group_done(done: jax.Array) -> jax.Array:
         per_target = jax.ops.segment_max(done.astype(jnp.int32), group, segments)
@@ -452,7 +540,7 @@ def _levenberg_marquardt(
         q0,  # best
         jnp.full((m_slots,), jnp.inf, dtype),  # best task cost
         jnp.zeros((m_slots,), dtype),  # best |q - rest|^2
-        jnp.zeros((n_rows + n_rows * dof, m_slots), dtype),  # best residual and Jacobian
+        jnp.zeros(system_shape, dtype),  # best residual and Jacobian
         jnp.zeros((m_slots,), bool),  # best is done
         jnp.full((m_slots,), initial_damping, dtype),
         jnp.zeros((m_slots,), jnp.int32),
@@ -467,7 +555,7 @@ def _levenberg_marquardt(
         it, candidate, q, cost, rest_distance, packed, done, damping, iterations = state
         active = slot_valid & ~group_done(done)
         weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
-        cost_new, error_new, jac_new, done_new = evaluate(candidate)
+        cost_new, system_new, done_new = evaluate(candidate)
         distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
         total_new = cost_new + weight * distance_new
         accept = active & (total_new < cost + weight * rest_distance)
@@ -476,10 +564,8 @@ def _levenberg_marquardt(
             return jnp.where(accept, new, old)
 
         q = jnp.where(accept[:, None], candidate, q)
-        new = jnp.stack([*error_new, *(x for row in jac_new for x in row)])
-        packed = jnp.where(accept, new, packed)
-        error = [packed[i] for i in range(n_rows)]
-        jac = [[packed[n_rows + i * dof + j] for j in range(dof)] for i in range(n_rows)]
+        select = accept[:, None, None] if dense else accept
+        packed = jnp.where(select, system_new, packed)
         cost = keep(cost_new, cost)
         if static.has_rest:
             rest_distance = keep(distance_new, rest_distance)
@@ -487,18 +573,7 @@ def _levenberg_marquardt(
         grow = jnp.where(accept, jnp.maximum(damping * 0.3, 1e-9), jnp.minimum(damping * 4.0, 1e9))
         damping = jnp.where(active & (it > 0), grow, damping)
         lam = damping * jnp.maximum(cost, 1e-12)
-        if primal:
-            normal = _linalg.gram(jac, lam + weight)
-            gradient = _linalg.transpose_matvec(jac, error)
-            if static.has_rest:
-                gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
-            step = _linalg.cholesky_solve(normal, gradient)
-        else:
-            transposed = [list(column) for column in zip(*jac, strict=True)]
-            dual = _linalg.cholesky_solve(_linalg.gram(transposed, lam), error)
-            step = _linalg.transpose_matvec(jac, dual)
-        step = [s if free[c] else jnp.zeros_like(s) for c, s in enumerate(step)]
-        candidate = limits.apply(q - jnp.stack(step, axis=-1))
+        candidate = limits.apply(q - solve_step(packed, q, lam, weight))
         iterations = iterations + (active & (it > 0)).astype(jnp.int32)
         return (it + 1, candidate, q, cost, rest_distance, packed, done, damping, iterations)
 
