@@ -10,8 +10,9 @@ Three comparisons, side by side in one process (CPU):
 
     ``solve_ik_s{S}_i{I}``
         ``solvers.solve_ik`` on the whole float32 batch, ``num_seeds=S``, ``max_iterations=I``,
-        tolerances set to the success criterion. Full mode explores ``GRID``; the derived row
-        ``solve_ik`` is the fastest configuration with success >= ``BAR_SUCCESS``.
+        one pass (``restart_seeds=()``), tolerances set to the success criterion. Full mode
+        explores ``GRID``; the derived row ``solve_ik`` is the fastest configuration with
+        success >= ``BAR_SUCCESS``.
     ``solve_ik_casadi``
         ``solvers.solve_ik_casadi`` called once per target in a Python loop (float64 targets:
         IPOPT computes in float64). ``--quick`` times the first ``QUICK_SUBSAMPLE`` targets and
@@ -44,6 +45,17 @@ Three comparisons, side by side in one process (CPU):
     two cost functions agree (1e-9) at random joints and targets. (The matrix-based log loses
     accuracy near a rotation by pi; the spray pose's error starts at 2.09 rad.) Full mode
     adds ``solve_ik_f32``: the same pose in float32 (x64 off).
+
+``task_<robot>_<kind>`` (N = 1000 targets)
+    The solvers with *no options* on seeded random reachable targets of ``spray6`` (the
+    shipped arm) and ``panda7`` (``geosem_jax/data/panda_dh7.urdf``): full poses on both,
+    ``gs.Position`` and ``solvers.AxisTarget`` (tool z axis) on ``spray6``. ``solve_ik`` on
+    the float32 batch; ``solve_ik_casadi`` and the pinocchio DLS loop with limits (pose; on
+    the frame Jacobian's 3 translation rows for position targets) per target in float64
+    (``--quick``: first ``QUICK_SUBSAMPLE``, extrapolated). Success by pinocchio within
+    ``SUCCESS_POSITION`` / ``SUCCESS_ROTATION`` on what the kind constrains. Bars: pose
+    >= 99.5 % (spray6 <= 0.1 s, panda7 <= 0.25 s), position >= 99.9 %, axis >= 99.5 %,
+    compile <= 2 s on spray6.
 
 ``compile_s`` of a solver row is its first call minus a steady-state call (trace, lower and XLA
 compile for ``solve_ik``; NLP build, IPOPT set-up and the jitted FK check for the CasADi

@@ -489,3 +489,43 @@ def test_ik_solution_pickles_and_copies() -> None:
             np.asarray(clone.pose.coordinates.parameters()),
             np.asarray(solution.pose.coordinates.parameters()),
         )
+
+
+# ---------------------------------------------------------------------------------------------
+# A kinematic tree: both hands and both feet of a 32-joint humanoid at once
+# ---------------------------------------------------------------------------------------------
+
+HUMANOID_LINKS = ("left_gripper_tcp", "right_gripper_tcp", "left_leg_sole", "right_leg_sole")
+
+
+def test_four_targets_on_a_humanoid_tree() -> None:
+    from robots import humanoid
+    from test_tree import pinocchio_oracle
+
+    xml = humanoid()
+    tree = gs.KinematicTree.from_urdf(xml)
+    assert tree.dof >= 30
+    rng = np.random.default_rng(12)
+    lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
+    upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
+    q_true = rng.uniform(lower, upper, (16, tree.dof))
+    wanted, _ = pinocchio_oracle(xml, tree, q_true, HUMANOID_LINKS, mimic=False)
+    targets = [
+        gs.Pose(tree.pose_semantics(link), gs.SE3.from_matrix(jnp.asarray(wanted[link])))
+        for link in HUMANOID_LINKS
+    ]
+    solution = solvers.solve_ik(tree, targets)
+    assert solution.target_position_errors.shape == (16, 4)
+    reached, _ = pinocchio_oracle(xml, tree, np.asarray(solution.q), HUMANOID_LINKS, mimic=False)
+    within = np.ones(16, bool)
+    for k, link in enumerate(HUMANOID_LINKS):
+        position = np.linalg.norm(reached[link][:, :3, 3] - wanted[link][:, :3, 3], axis=-1)
+        rotation = _rotation_angle(reached[link], wanted[link])
+        np.testing.assert_allclose(solution.target_position_errors[:, k], position, atol=1e-9)
+        np.testing.assert_allclose(solution.target_rotation_errors[:, k], rotation, atol=1e-6)
+        within &= (position <= 1e-6) & (rotation <= 1e-6)
+    np.testing.assert_array_equal(solution.converged, within)
+    # Measured 55-70 % with the defaults (the arms, coupled through the waist, converge
+    # slowest; see the README's known gaps): a floor, not the 99 % bar.
+    assert np.mean(within) >= 0.4
+    assert [p.semantics for p in solution.poses] == [tree.pose_semantics(k) for k in HUMANOID_LINKS]
