@@ -106,6 +106,7 @@ def solve_ik(
         locked=mask,
         has_rest=rest is not None,
         chunk=chunk,
+        single=problem.batch == (),
     )
     dtype = problem.dtype
     traced = any(isinstance(x, jax.core.Tracer) for x in (problem.parameters, q0, key))
@@ -127,7 +128,7 @@ def solve_ik(
         locked.astype(dtype),
         (rest if rest is not None else np.zeros(dof)).astype(dtype),
     )
-    if problem.batch == (size,):
+    if problem.batch == (size,) or static.single:
         return solution
     return unpad(solution, n, problem.batch)
 
@@ -142,14 +143,16 @@ def padded_size(n: int) -> int:
 
 def unpad(solution: IKSolution, n: int, batch: tuple[int, ...]) -> IKSolution:
     """The first ``n`` entries of a padded solution, reshaped to ``batch`` (on the host for
-    concrete results: no XLA computation to compile per batch size)."""
-
-    def cut(x: Any) -> Any:
-        if isinstance(x, jax.core.Tracer):
-            return jnp.reshape(x[:n], (*batch, *x.shape[1:]))
-        return jax.device_put(np.asarray(x)[:n].reshape((*batch, *x.shape[1:])))
-
-    return jax.tree_util.tree_map(cut, solution)
+    concrete results, put back in one transfer: no XLA computation to compile per batch
+    size)."""
+    leaves, tree = jax.tree_util.tree_flatten(solution)
+    if any(isinstance(x, jax.core.Tracer) for x in leaves):
+        cut = [jnp.reshape(x[:n], (*batch, *x.shape[1:])) for x in leaves]
+    elif all(x.shape[0] == n for x in leaves):  # nothing to cut: a reshape on the device
+        cut = [x.reshape((*batch, *x.shape[1:])) for x in leaves]
+    else:
+        cut = jax.device_put([np.asarray(x)[:n].reshape((*batch, *x.shape[1:])) for x in leaves])
+    return jax.tree_util.tree_unflatten(tree, cut)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,6 +166,8 @@ class _Static:
     locked: tuple[bool, ...]
     has_rest: bool
     chunk: int | None
+    single: bool
+    """One target (batch ``()``): the kernel returns its result unbatched."""
 
 
 @functools.lru_cache(maxsize=64)
@@ -214,21 +219,47 @@ def _kernel(static: _Static) -> Any:
                 ),
             )
             q, iterations = q.reshape(size, dof), iterations.reshape(size)
-        problem = Problem(model, static.specs, parameters, (size,), parameters.dtype)
+        if static.single:
+            parameters, q, iterations = parameters[0], q[0], iterations[0]
+        batch = () if static.single else (size,)
+        problem = Problem(model, static.specs, parameters, batch, parameters.dtype)
         return build_solution(problem, q, iterations, (scalars[0], scalars[1]))
 
     return jax.jit(solve)
 
 
+def _hash32(x: jax.Array) -> jax.Array:
+    """A 32-bit integer hash (``lowbias32``, C. Wellons): a counter-based random source that
+    XLA fuses into one elementwise kernel (threefry runs several small loops per call)."""
+    x = x ^ (x >> 16)
+    x = x * jnp.uint32(0x7FEB352D)
+    x = x ^ (x >> 15)
+    x = x * jnp.uint32(0x846CA68B)
+    return x ^ (x >> 16)
+
+
 def _target_keys(key: jax.Array, parameters: jax.Array) -> jax.Array:
-    """One PRNG key per target, folded from ``key`` and the bits of its coordinates."""
+    """One 32-bit seed per target from ``key`` and the bits of the target's coordinates."""
     bits = jax.lax.bitcast_convert_type(parameters.astype(jnp.float32), jnp.uint32)
     bits = bits.reshape(bits.shape[0], -1)
-    weights = jnp.asarray(
-        [(2654435761 * (i + 1)) % 2**32 | 1 for i in range(bits.shape[1])], jnp.uint32
-    )
-    mixed = jnp.sum(bits * weights, axis=1, dtype=jnp.uint32)
-    return jax.vmap(jax.random.fold_in, (None, 0))(jnp.asarray(key, jnp.uint32), mixed)
+    key = jnp.asarray(key, jnp.uint32).reshape(-1)
+    seed = _hash32(key[0] ^ _hash32(key[-1] + jnp.uint32(0x9E3779B9)))
+    for i in range(bits.shape[1]):
+        seed = _hash32(seed ^ bits[:, i])
+    return seed
+
+
+def _random_starts(
+    limits: JointLimits, seeds: jax.Array, counter: jax.Array, dtype: Any
+) -> jax.Array:
+    """Joint vectors uniform within the limits (±π where unbounded), ``(M, dof)``, a
+    deterministic function of each slot's target seed and ``counter``."""
+    low = np.where(np.isfinite(limits.lower), limits.lower, -np.pi)
+    high = np.where(np.isfinite(limits.upper), limits.upper, np.pi)
+    joint = jnp.arange(len(low), dtype=jnp.uint32)
+    bits = _hash32(_hash32(seeds ^ _hash32(counter.astype(jnp.uint32)))[:, None] ^ joint)
+    unit = (bits >> 8).astype(dtype) * (1.0 / (1 << 24))
+    return jnp.asarray(low, dtype) + jnp.asarray(high - low, dtype) * unit
 
 
 def _restarts(
@@ -266,8 +297,7 @@ def _restarts(
         group = jnp.where(j < per_round, order[jnp.minimum(j, size - 1)], size)
         slot_valid = group < size
         safe = jnp.minimum(group, size - 1)
-        slot_keys = jax.vmap(jax.random.fold_in)(target_keys[safe], pass_index * 4096 + seed)
-        random = jax.vmap(lambda k: limits.sample(k, (), dtype))(slot_keys)
+        random = _random_starts(limits, target_keys[safe], pass_index * 4096 + seed, dtype)
         use_q0 = (pass_index == 0) & (seed == 0)
         start = jnp.where(use_q0[:, None], q0[safe], random)
         start = jnp.where(jnp.asarray(static.locked), q0[safe], start)
@@ -286,12 +316,19 @@ def _restarts(
         # Per target: the converged start nearest q0, else the one of least cost.
         segments = size + 1
         distance = jnp.sum((q - q0[safe]) ** 2, axis=1)
-        any_done = jax.ops.segment_max(done.astype(jnp.int32), group, segments) > 0
+        any_done = (
+            jax.ops.segment_max(done.astype(jnp.int32), group, segments, indices_are_sorted=True)
+            > 0
+        )
         inf = jnp.asarray(jnp.inf, dtype)
         metric = jnp.where(any_done[group], jnp.where(done, distance, inf), cost)
-        least = jax.ops.segment_min(jnp.where(slot_valid, metric, inf), group, segments)
+        least = jax.ops.segment_min(
+            jnp.where(slot_valid, metric, inf), group, segments, indices_are_sorted=True
+        )
         wins = slot_valid & (metric == least[group])
-        winner = jax.ops.segment_min(jnp.where(wins, slot_index, slots), group, segments)[:size]
+        winner = jax.ops.segment_min(
+            jnp.where(wins, slot_index, slots), group, segments, indices_are_sorted=True
+        )[:size]
         has_winner = selected & (winner < slots)
         winner = jnp.minimum(winner, slots - 1)
         new_converged, new_metric = any_done[:size], least[:size]
@@ -530,7 +567,10 @@ def _levenberg_marquardt(
     system_shape = (m_slots, n_rows, 1 + dof) if dense else (n_rows + n_rows * dof, m_slots)
 
     def group_done(done: jax.Array) -> jax.Array:
-        per_target = jax.ops.segment_max(done.astype(jnp.int32), group, segments)
+        # Slots are grouped contiguously by target (``group`` is non-decreasing).
+        per_target = jax.ops.segment_max(
+            done.astype(jnp.int32), group, segments, indices_are_sorted=True
+        )
         return per_target[group] > 0
 
     q0 = limits.apply(q_start)
@@ -544,16 +584,15 @@ def _levenberg_marquardt(
         jnp.zeros((m_slots,), bool),  # best is done
         jnp.full((m_slots,), initial_damping, dtype),
         jnp.zeros((m_slots,), jnp.int32),
+        slot_valid,  # active: valid, and no start of its target is done
     )
 
     def cond(state: tuple[Any, ...]) -> jax.Array:
-        it, done = state[0], state[6]
-        active = slot_valid & ~group_done(done)
+        it, active = state[0], state[9]
         return (it <= max_iterations) & jnp.any(active)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        it, candidate, q, cost, rest_distance, packed, done, damping, iterations = state
-        active = slot_valid & ~group_done(done)
+        it, candidate, q, cost, rest_distance, packed, done, damping, iterations, active = state
         weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
         cost_new, system_new, done_new = evaluate(candidate)
         distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
@@ -575,7 +614,19 @@ def _levenberg_marquardt(
         lam = damping * jnp.maximum(cost, 1e-12)
         candidate = limits.apply(q - solve_step(packed, q, lam, weight))
         iterations = iterations + (active & (it > 0)).astype(jnp.int32)
-        return (it + 1, candidate, q, cost, rest_distance, packed, done, damping, iterations)
+        active = slot_valid & ~group_done(done)
+        return (
+            it + 1,
+            candidate,
+            q,
+            cost,
+            rest_distance,
+            packed,
+            done,
+            damping,
+            iterations,
+            active,
+        )
 
     state = jax.lax.while_loop(cond, body, state0)
     return state[2], state[6], state[3], state[8]

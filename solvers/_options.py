@@ -133,7 +133,7 @@ def resolve(options: IKOptions | None, overrides: Mapping[str, Any]) -> IKOption
     name raises ``TypeError`` as a wrong keyword argument would.
     """
     if options is None:
-        options = IKOptions()
+        options = _DEFAULT
     elif not isinstance(options, IKOptions):
         raise TypeError(f"options must be a solvers.IKOptions, got {type(options).__name__}")
     changes = {}
@@ -191,3 +191,6 @@ def _float_array(name: str, value: Any) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite, got non-finite values")
     return array
+
+
+_DEFAULT = IKOptions()

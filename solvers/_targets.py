@@ -267,7 +267,8 @@ def errors(spec: TargetSpec, achieved: gs.SE3, target: gs.SE3) -> tuple[Any, Any
     return position, _norm(ops, ops.unstack(relative, 3))
 
 
-def _axis(ops: Any, spec: TargetSpec, achieved: gs.SE3) -> Any:
+def _axis(ops: gs.backend.Backend, spec: TargetSpec, achieved: gs.SE3) -> Any:
+    assert spec.axis is not None
     return np.asarray(spec.axis, achieved.dtype) if ops.is_jax else ops.vector(spec.axis)
 
 
@@ -275,5 +276,5 @@ def _delta_translation(ops: Any, achieved: gs.SE3, target: gs.SE3) -> tuple[Any,
     return tuple(a - b for a, b in zip(achieved.xyz_components, target.xyz_components, strict=True))
 
 
-def _norm(ops: Any, components: Sequence[Any]) -> Any:
+def _norm(ops: gs.backend.Backend, components: Sequence[Any]) -> Any:
     return ops.sqrt(sum(c * c for c in components))
