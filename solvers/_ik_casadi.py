@@ -104,10 +104,14 @@ def solve_ik_casadi(
     parameters = np.asarray(problem.parameters, np.float64).reshape(n, -1)
     extra = [] if rest is None else [rest, np.array([options.rest_weight])]
     random_count = options.num_seeds - 1 + sum(options.restart_seeds)
-    random_starts = None
-    if random_count:
-        key = DEFAULT_KEY if options.key is None else options.key
-        random_starts = np.asarray(limits.sample(key, (n, random_count), np.float32), np.float64)
+    drawn: list[np.ndarray] = []
+
+    def random_start(i: int, attempt: int) -> np.ndarray:
+        if not drawn:  # drawn for the whole batch when a first start fails
+            key = DEFAULT_KEY if options.key is None else options.key
+            drawn.append(np.asarray(limits.sample(key, (n, random_count), np.float32), np.float64))
+        return drawn[0][i, attempt - 1]
+
     scale = np.array(tolerances, np.float64)
     n_errors = 2 * len(problem.specs)
     q = np.empty((n, dof))
@@ -115,7 +119,7 @@ def solve_ik_casadi(
     for i in range(n):
         best = np.inf
         for attempt in range(random_count + 1):
-            start = starts[i] if attempt == 0 else cast(np.ndarray, random_starts)[i, attempt - 1]
+            start = starts[i] if attempt == 0 else random_start(i, attempt)
             start = np.clip(np.where(mask, locked, start), lower, upper)
             p = np.concatenate([parameters[i], *extra])
             result, count = _run(solve, start, p, lower, upper, n_errors)
@@ -129,7 +133,7 @@ def solve_ik_casadi(
                 best, q[i], iterations[i] = score, result[:dof], count
             if best <= 1.0:
                 break
-    return _verified(model, problem.specs, problem.batch)(problem, q, iterations, tolerances)
+    return _verified(problem, q, iterations, tolerances)
 
 
 def _run(
@@ -161,30 +165,39 @@ def _refuse_tracers(problem: Problem, q0: Any) -> None:
         )
 
 
-@functools.lru_cache(maxsize=32)
-def _verified(model: Any, specs: tuple[TargetSpec, ...], batch: tuple[int, ...]) -> Any:
-    """``(problem, q, iterations, tolerances) -> IKSolution`` by :func:`build_solution`,
-    jitted on the padded batch bucket (as the JAX solver's kernel)."""
-    n = max(1, math.prod(batch))
+def _verified(
+    problem: Problem, q: np.ndarray, iterations: np.ndarray, tolerances: Any
+) -> IKSolution:
+    """:func:`build_solution` of host results, jitted on the padded batch bucket (as the JAX
+    solver's kernel: a new batch size within a bucket compiles nothing)."""
+    n = max(1, math.prod(problem.batch))
     size = padded_size(n)
+    single = problem.batch == ()
+    parameters = np.asarray(problem.parameters).reshape(n, len(problem.specs), 7)
+    q = np.asarray(q, problem.dtype).reshape(n, -1)
+    if size > n:
+        pad = size - n
+        parameters = np.concatenate([parameters, np.repeat(parameters[-1:], pad, 0)])
+        q = np.concatenate([q, np.repeat(q[-1:], pad, 0)])
+        iterations = np.concatenate([iterations, np.repeat(iterations[-1:], pad, 0)])
+    verify = _verifier(problem.model, problem.specs, single)
+    solution = verify(parameters, q, iterations, np.asarray(tolerances, problem.dtype))
+    if single or problem.batch == (size,):
+        return solution
+    return unpad(solution, n, problem.batch)
 
+
+@functools.lru_cache(maxsize=32)
+def _verifier(model: Any, specs: tuple[TargetSpec, ...], single: bool) -> Any:
     @jax.jit
     def verify(parameters: Any, q: Any, iterations: Any, tolerances: Any) -> IKSolution:
-        problem = Problem(model, specs, parameters, (size,), parameters.dtype)
+        if single:
+            parameters, q, iterations = parameters[0], q[0], iterations[0]
+        batch = () if single else (q.shape[0],)
+        problem = Problem(model, specs, parameters, batch, parameters.dtype)
         return build_solution(problem, q, iterations, (tolerances[0], tolerances[1]))
 
-    def run(problem: Problem, q: np.ndarray, iterations: np.ndarray, tolerances: Any) -> Any:
-        parameters = np.asarray(problem.parameters).reshape(n, len(specs), 7)
-        pad = size - n
-        q = np.asarray(q, problem.dtype).reshape(n, -1)
-        if pad:
-            parameters = np.concatenate([parameters, np.repeat(parameters[-1:], pad, 0)])
-            q = np.concatenate([q, np.repeat(q[-1:], pad, 0)])
-            iterations = np.concatenate([iterations, np.repeat(iterations[-1:], pad, 0)])
-        solution = verify(parameters, q, iterations, np.asarray(tolerances, problem.dtype))
-        return unpad(solution, n, batch)
-
-    return run
+    return verify
 
 
 def default_specs(model: Any) -> tuple[TargetSpec, ...]:
