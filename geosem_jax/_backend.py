@@ -58,7 +58,8 @@ def _jax_unstack(array: Any, n: int) -> tuple[Any, ...]:
     array = jnp.asarray(array)
     if array.shape[-1:] != (n,):
         raise ValueError(f"expected an array of shape (*batch, {n}), got shape {array.shape}")
-    return tuple(jnp.moveaxis(array, -1, 0))
+    # ``jnp.unstack`` slices; iterating an array eagerly would gather a sharded batch.
+    return tuple(jnp.unstack(array, axis=-1))
 
 
 @jax.custom_jvp
@@ -153,6 +154,7 @@ def backend_for(*values: Any) -> Backend:
 
 def is_concrete(value: Any) -> bool:
     """Whether ``value`` holds numbers we may inspect now (not a tracer or a shape struct)."""
-    return isinstance(value, (np.ndarray, np.generic, float, int, jax.Array)) and not isinstance(
-        value, jax.core.Tracer
-    )
+    if isinstance(value, jax.Array):
+        # A batch sharded over several processes holds numbers this process cannot read.
+        return not isinstance(value, jax.core.Tracer) and value.is_fully_addressable
+    return isinstance(value, (np.ndarray, np.generic, float, int))

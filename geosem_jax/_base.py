@@ -111,7 +111,7 @@ class LieGroup(abc.ABC):
         p = self._p
         if isinstance(p, tuple):
             return p
-        return tuple(jnp.moveaxis(p, -1, 0))[: self.parameters_dim]
+        return tuple(jnp.unstack(p, axis=-1))[: self.parameters_dim]
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"{type(self).__name__} is immutable")

@@ -103,7 +103,8 @@ def _kernel(chain: gs.KinematicChain, options: LMOptions) -> Any:
         dof = chain.dof
         # Flatten targets to (count,), then repeat each over its seeds: (count * seeds,).
         parameters = jnp.reshape(target.coordinates.parameters(), (count, 7))
-        flat_target = gs.SE3.from_parameters(jnp.repeat(parameters, seeds, axis=0))
+        repeated = jnp.broadcast_to(parameters[:, None, :], (count, seeds, 7))
+        flat_target = gs.SE3.from_parameters(jnp.reshape(repeated, (count * seeds, 7)))
         starts = jnp.reshape(q0, (count, 1, dof))
         if seeds > 1:
             random = limits.sample(key, (count, seeds - 1), q0.dtype)
@@ -113,9 +114,11 @@ def _kernel(chain: gs.KinematicChain, options: LMOptions) -> Any:
         )
         # Keep the best seed of each target (by its squared log error).
         best = jnp.argmin(jnp.reshape(cost, (count, seeds)), axis=1)
-        pick = jnp.arange(count) * seeds + best
-        q = jnp.reshape(q_best[pick], (*batch, dof))
-        iterations = jnp.reshape(iterations[pick], batch)
+        chosen = jnp.arange(seeds) == best[:, None]
+        q_best = jnp.reshape(q_best, (count, seeds, dof))
+        q = jnp.reshape(jnp.sum(jnp.where(chosen[..., None], q_best, 0), axis=1), (*batch, dof))
+        iterations = jnp.reshape(iterations, (count, seeds))
+        iterations = jnp.reshape(jnp.sum(jnp.where(chosen, iterations, 0), axis=1), batch)
         return solution_from(
             chain, target, q, iterations, options.position_tolerance, options.rotation_tolerance
         )

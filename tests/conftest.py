@@ -1,5 +1,6 @@
 """Fixtures shared by the whole test suite: dtypes with their x64 mode, tolerances, seeds."""
 
+import os
 import zlib
 from collections.abc import Iterator
 
@@ -7,6 +8,10 @@ import jax
 import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
+
+# The sharded tests need JAX started with several devices: tests/test_sharding.py runs them
+# in a process of their own.
+collect_ignore = [] if os.environ.get("GEOSEM_SHARDED_TESTS") else ["sharded"]
 
 DTYPES = (np.dtype(np.float32), np.dtype(np.float64))
 
