@@ -88,7 +88,7 @@ def test_forward_kinematics_and_jacobians_stay_sharded(
             assert result.semantics == expected.semantics
             _assert_batch_sharded(result)
             for got, want in zip(
-                jax.tree_util.tree_leaves(result), jax.tree_util.tree_leaves(expected)
+                jax.tree_util.tree_leaves(result), jax.tree_util.tree_leaves(expected), strict=True
             ):
                 np.testing.assert_allclose(np.asarray(got), np.asarray(want), atol=1e-5)
         _assert_no_collectives(jax.jit(fn).lower(q_sharded).compile().as_text())
