@@ -102,20 +102,22 @@ class KinematicChain(ModelView):
         )
 
     # -- kinematics ---------------------------------------------------------------------------
-    def forward_kinematics(self, q: JointValues) -> dict[str, Pose]:
+    def forward_kinematics(self, q: JointValues, chunk_size: int | None = None) -> dict[str, Pose]:
         """The pose of every link of the chain w.r.t. the base: ``{link: Pose}``.
 
         ``Pose((link,[link])|link,(base,[base])|base,[base])`` with the default labels.
+        ``chunk_size``: compute a large batch ``chunk_size`` configurations at a time
+        (``lax.map``), so memory is bounded by the chunk; the values equal the unchunked ones.
         """
-        return self._poses(q, self._model.links, None)
+        return self._poses(q, self._model.links, None, chunk_size)
 
-    def pose(self, q: JointValues, link: str | None = None) -> Pose:
+    def pose(self, q: JointValues, link: str | None = None, chunk_size: int | None = None) -> Pose:
         """The pose of ``link`` (default: the tip) w.r.t. the base, computing only what it needs.
 
         ``Pose((link,[link])|link,(base,[base])|base,[base])``; coordinates ``T_base_link``.
         """
         link = self._link_or_tip(link)
-        return self._poses(q, (link,), None)[link]
+        return self._poses(q, (link,), None, chunk_size)[link]
 
     def jacobian(self, q: JointValues, link: str | None = None) -> JointJacobian:
         """The geometric Jacobian of ``link`` (default: the tip) w.r.t. the base.

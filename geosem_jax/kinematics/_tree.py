@@ -86,15 +86,27 @@ class KinematicTree(ModelView):
         return self._twist_semantics[self._link(link)]
 
     # -- kinematics ---------------------------------------------------------------------------
-    def forward_kinematics(self, q: JointValues, base_pose: Pose | None = None) -> dict[str, Pose]:
-        """The pose of every link, ``{link: Pose}`` in :attr:`links` order, in one kernel."""
-        return self._poses(q, self._model.links, base_pose)
+    def forward_kinematics(
+        self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
+    ) -> dict[str, Pose]:
+        """The pose of every link, ``{link: Pose}`` in :attr:`links` order, in one kernel.
 
-    def pose(self, q: JointValues, link: str, base_pose: Pose | None = None) -> Pose:
+        ``chunk_size``: compute a large batch ``chunk_size`` configurations at a time
+        (``lax.map``), so memory is bounded by the chunk; the values equal the unchunked ones.
+        """
+        return self._poses(q, self._model.links, base_pose, chunk_size)
+
+    def pose(
+        self,
+        q: JointValues,
+        link: str,
+        base_pose: Pose | None = None,
+        chunk_size: int | None = None,
+    ) -> Pose:
         """The pose of ``link`` w.r.t. the base (or ``base_pose``'s reference), computing
         only the joints on its path."""
         link = self._link(link)
-        return self._poses(q, (link,), base_pose)[link]
+        return self._poses(q, (link,), base_pose, chunk_size)[link]
 
     def jacobian(self, q: JointValues, link: str) -> JointJacobian:
         """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.

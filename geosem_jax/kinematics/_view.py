@@ -9,6 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
+from geosem_jax._batching import over_batch_shards, over_chunks
 from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
@@ -156,6 +157,25 @@ class ModelView:
         return base_pose, base_pose.coordinates._c
 
     def _poses(
+        self,
+        q: JointValues,
+        links: tuple[str, ...],
+        base_pose: Pose | None,
+        chunk_size: int | None = None,
+    ) -> dict[str, Pose]:
+        """The poses of ``links``, shard by shard for a sharded batch (see
+        :func:`~geosem_jax._batching.over_batch_shards`), in chunks of ``chunk_size``
+        configurations when given."""
+
+        def poses(q: Any, base_pose: Pose | None) -> dict[str, Pose]:
+            return over_chunks(
+                lambda q, b: self._local_poses(q, links, b), chunk_size, q, base_pose
+            )
+
+        out = over_batch_shards(poses, q, base_pose)
+        return {link: out[link] for link in links}  # pytree maps sort dict keys: links order
+
+    def _local_poses(
         self, q: JointValues, links: tuple[str, ...], base_pose: Pose | None
     ) -> dict[str, Pose]:
         base_pose, root = self._base_root(base_pose, q)
@@ -211,6 +231,9 @@ class ModelView:
         return out
 
     def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+        return over_batch_shards(lambda q: self._local_pose_and_jacobian(q, link), q)
+
+    def _local_pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
         ops, components, batch, dtype = self._model.prepare(q)
         frames = self._model.frames(ops, components, (link,), with_moving=True)
         columns = self._model.jacobian_columns(frames, link)
@@ -237,7 +260,7 @@ class ModelView:
         import casadi
 
         q = casadi.SX.sym("q", self.dof)
-        matrix = self._poses(q, (link,), None)[link].coordinates.as_matrix()
+        matrix = self._local_poses(q, (link,), None)[link].coordinates.as_matrix()
         return casadi.Function("fk", [q], [matrix], ["q"], ["T"])
 
 

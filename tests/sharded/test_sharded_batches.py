@@ -121,3 +121,49 @@ def test_solve_ik_on_sharded_targets_equals_the_unsharded_run(
         np.asarray(targets.coordinates.as_matrix())[both],
         atol=1e-4,
     )
+
+
+def test_tree_forward_kinematics_on_a_fixed_base_pose_stays_sharded(
+    sharding: NamedSharding,
+) -> None:
+    import robots
+
+    tree = gs.KinematicTree.from_urdf(robots.quadruped())
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-1.0, 1.0, (BATCH, tree.dof)).astype(np.float32)
+    base = tree.base
+    base_pose = gs.Pose(
+        gs.PoseCoordinatesSemantics(base, base, base, "w", "w", "W", "w"),
+        gs.SE3.from_translation(np.array([0.0, 0.0, 0.4], np.float32)),
+    )
+    expected = tree.forward_kinematics(jnp.asarray(q), base_pose)
+    result = tree.forward_kinematics(jax.device_put(q, sharding), base_pose)
+    assert list(result) == list(expected)
+    for link, pose in result.items():
+        assert pose.semantics == expected[link].semantics
+        _assert_batch_sharded(pose)
+        np.testing.assert_allclose(
+            np.asarray(pose.coordinates.as_matrix()),
+            np.asarray(expected[link].coordinates.as_matrix()),
+            atol=1e-5,
+        )
+
+
+def test_frame_graph_lookups_on_sharded_edges_stay_sharded(sharding: NamedSharding) -> None:
+    S = gs.PoseCoordinatesSemantics
+    keys = jax.random.split(jax.random.PRNGKey(7), 3)
+    edges = [
+        gs.Pose(S("b", "b", "B", "w", "w", "W", "w"), gs.SE3.sample_uniform(keys[0], (BATCH,))),
+        gs.Pose(S("c", "c", "C", "b", "b", "B", "b"), gs.SE3.sample_uniform(keys[1])),
+        gs.Pose(S("c", "c", "C", "o", "o", "O", "o"), gs.SE3.sample_uniform(keys[2], (BATCH,))),
+    ]
+    expected = gs.FrameGraph(edges).pose("o", "w")
+    graph = gs.FrameGraph([jax.device_put(e, sharding) if e.batch_axes else e for e in edges])
+    for result in (graph.pose("o", "w"), jax.jit(lambda g: g.pose("o", "w"))(graph)):
+        assert result.semantics == expected.semantics
+        _assert_batch_sharded(result)
+        np.testing.assert_allclose(
+            np.asarray(result.coordinates.as_matrix()),
+            np.asarray(expected.coordinates.as_matrix()),
+            atol=1e-5,
+        )

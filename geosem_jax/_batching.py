@@ -1,4 +1,4 @@
-"""Batches sharded along their leading axis: run a batched function shard by shard.
+"""Large and sharded batches: run a batched function shard by shard, or chunk by chunk.
 
 FK, Jacobians and ``solve_ik`` act on every element of a batch independently, so a batch
 sharded over devices needs no communication at all. :func:`over_batch_shards` makes that
@@ -9,13 +9,17 @@ sharded the same way along its leading axis. Otherwise (one device, no sharding,
 ``Auto`` mesh axis seen only by XLA's partitioner inside ``jit``) it is called as it is.
 """
 
+import math
+import operator
 from collections.abc import Callable
 from typing import Any, TypeVar
 
 import jax
+import jax.numpy as jnp
+import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-__all__ = ["over_batch_shards"]
+__all__ = ["check_chunk_size", "over_batch_shards", "over_chunks"]
 
 T = TypeVar("T")
 
@@ -69,3 +73,55 @@ def over_batch_shards(fn: Callable[..., T], *args: Any) -> T:
         check_vma=False,
     )
     return mapped(*args)
+
+
+def check_chunk_size(chunk_size: Any) -> int | None:
+    """``chunk_size`` as a positive ``int`` (or ``None``); anything else is a ``ValueError``."""
+    if chunk_size is None:
+        return None
+    if isinstance(chunk_size, bool):
+        raise ValueError(f"chunk_size must be a positive integer or None, got {chunk_size!r}")
+    try:
+        value = operator.index(chunk_size)
+    except TypeError:
+        raise ValueError(
+            f"chunk_size must be a positive integer or None, got {chunk_size!r}"
+        ) from None
+    if value < 1:
+        raise ValueError(f"chunk_size must be a positive integer or None, got {chunk_size!r}")
+    return value
+
+
+def over_chunks(
+    fn: Callable[[Any, Any], T], chunk_size: int | None, q: Any, extra: Any = None
+) -> T:
+    """``fn(q, extra)``, computed ``chunk_size`` batch elements at a time (``lax.map``).
+
+    ``q`` is ``(*batch, n)``; ``extra`` is ``None`` or a relation whose batch shape
+    broadcasts against ``batch`` (an unbatched one is shared by every element). ``fn`` must
+    treat batch elements independently; every leaf it returns gets the batch shape back as
+    its leading axes. Memory is bounded by the chunk, not the batch; values equal
+    ``fn(q, extra)``.
+    """
+    chunk_size = check_chunk_size(chunk_size)
+    if chunk_size is None or not isinstance(q, (jax.Array, np.ndarray)) or np.ndim(q) < 2:
+        return fn(q, extra)
+    batch = tuple(q.shape[:-1])
+    extra_batch = tuple(getattr(extra, "batch_axes", ()))
+    if extra is not None and extra_batch:
+        batch = tuple(np.broadcast_shapes(batch, extra_batch))
+    count = math.prod(batch)
+
+    def rows(x: Any, core: int) -> Any:
+        return jnp.reshape(
+            jnp.broadcast_to(x, (*batch, *x.shape[x.ndim - core :])),
+            (count, *x.shape[x.ndim - core :]),
+        )
+
+    flat_q = rows(jnp.asarray(q), 1)
+    if extra is not None and extra_batch:
+        flat_extra = jax.tree_util.tree_map(lambda x: rows(x, x.ndim - len(extra_batch)), extra)
+        out = jax.lax.map(lambda args: fn(*args), (flat_q, flat_extra), batch_size=chunk_size)
+    else:
+        out = jax.lax.map(lambda row: fn(row, extra), flat_q, batch_size=chunk_size)
+    return jax.tree_util.tree_map(lambda x: jnp.reshape(x, (*batch, *x.shape[1:])), out)
