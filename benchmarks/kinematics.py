@@ -19,7 +19,7 @@ for the JAX ones; pinocchio always computes in float64):
     configuration (the row says ``extrapolated_from``).
 
 ``throughput_per_s`` is configurations per second. The summary gives the ratios at the largest
-N and the bar: geosem ``fk_tip`` at least 5x pinocchio and 5x jaxlie.
+N and the bar: geosem ``fk_tip`` at least 30x pinocchio and 80x jaxlie.
 """
 
 from __future__ import annotations
@@ -50,7 +50,8 @@ FULL_SIZES = (1, 1_000, 100_000)
 QUICK_SIZES = (1, 1_000, 10_000)
 PIN_SAMPLE = 2_000
 CHECK_N = 64
-BAR = 5.0
+BAR_PIN = 30.0
+BAR_JAXLIE = 80.0
 OPS = ("fk_tip", "fk_all")
 
 
@@ -442,8 +443,10 @@ def _summarize_chain(rows: list[Row]) -> str:
         vs_jaxlie = g["throughput_per_s"] / jaxlie_rate if jaxlie_rate else None
         bar = ""
         if op == "fk_tip":
-            ok = (vs_pin or 0) >= BAR and (vs_jaxlie or 0) >= BAR
-            bar = ("PASS" if ok else "FAIL") + f" (>= {BAR:g}x pinocchio and jaxlie"
+            ok = (vs_pin or 0) >= BAR_PIN and (vs_jaxlie or 0) >= BAR_JAXLIE
+            bar = (
+                "PASS" if ok else "FAIL"
+            ) + f" (>= {BAR_PIN:g}x pinocchio, {BAR_JAXLIE:g}x jaxlie"
             bar += ", at N=1e5)" if n >= 100_000 else f"; measured at N={n}, bar is at 1e5)"
         lines.append(
             f"{op:<8} {n:>7} {fmt(g['throughput_per_s'], 11, 1e6)} {fmt(pin_rate, 14, 1e6)} "
