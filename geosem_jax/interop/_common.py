@@ -1,0 +1,66 @@
+"""What every converter of :mod:`geosem_jax.interop` shares: coordinates or a relation.
+
+Every ``from_<library>(obj, semantics=None)`` converts the foreign object to this library's
+coordinates (:class:`~geosem_jax.SO3`, :class:`~geosem_jax.SE3` or a ``(*batch, 6)`` array)
+and, when ``semantics`` is given, wraps them in the relation those semantics name — with the
+construction checks of that relation. Every ``to_<library>(x)`` takes coordinates or a
+relation and reads the coordinates (the semantics cannot travel where the foreign type has no
+place for them; ROS messages are the exception, see :mod:`geosem_jax.interop._ros`).
+"""
+
+from typing import Any
+
+import numpy as np
+
+from geosem_jax._numerics import check_finite, check_trailing_shape
+from geosem_jax._relations import Relation
+from geosem_jax._semantics import CoordinatesSemantics
+
+
+def relation_or_coordinates(
+    coordinates: Any, semantics: Any, relation: type[Relation], source: str
+) -> Any:
+    """``coordinates`` itself when ``semantics`` is ``None``, else ``relation(semantics, …)``.
+
+    ``source`` names the foreign object in the error raised when the semantics belong to
+    another relation (a pinocchio ``Motion`` is a Twist, never a Wrench).
+    """
+    if semantics is None:
+        return coordinates
+    if not isinstance(semantics, relation.semantics_class):
+        expected = relation.semantics_class.__name__
+        got = type(semantics).__name__
+        hint = (
+            ""
+            if isinstance(semantics, CoordinatesSemantics)
+            else " (semantics with a coordinate frame)"
+        )
+        raise TypeError(
+            f"a {source} converts to a {relation.__name__}: semantics must be a {expected}"
+            f"{hint}, got {got}: {semantics}"
+        )
+    return relation(semantics, coordinates)
+
+
+def coordinates_of(x: Any, accepted: tuple[type, ...], target: str) -> Any:
+    """The coordinates of a relation, or ``x`` itself; ``TypeError`` unless of ``accepted``."""
+    coordinates = x.coordinates if isinstance(x, Relation) else x
+    if not isinstance(coordinates, accepted):
+        names = " or ".join(t.__name__ for t in accepted)
+        raise TypeError(
+            f"{target} takes an {names} or a relation holding one, got {type(x).__name__}"
+            + (f" with {type(coordinates).__name__} coordinates" if isinstance(x, Relation) else "")
+        )
+    return coordinates
+
+
+def float_array(value: Any, name: str, trailing: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float64 NumPy array of shape ``(*batch, *trailing)``; ``ValueError``
+    naming ``name`` for another shape or non-finite values, ``TypeError`` for non-numbers."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"{name} must be numbers, got {type(value).__name__}: {error}") from None
+    check_trailing_shape(name, array, trailing)
+    check_finite(name, array)
+    return array
