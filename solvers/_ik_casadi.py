@@ -50,19 +50,22 @@ def solve_ik_casadi(
     """Joint values that bring the chain's tip to ``target``, solved by a CasADi NLP solver.
 
     Args:
-        chain, target: as :func:`solvers.solve_ik`; the target's semantics are checked
-            against the chain's tip pose before any numeric work.
+        chain: as :func:`solvers.solve_ik`.
+        target: as :func:`solvers.solve_ik`; its semantics are checked against the chain's
+            tip pose before any numeric work.
         q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default the middle of the
             limits (0 for unbounded joints).
         solver: a CasADi ``nlpsol`` plugin (``"ipopt"``).
-        max_iterations, tolerance: the solver's iteration cap and convergence tolerance.
+        max_iterations: the solver's iteration cap.
+        tolerance: the solver's convergence tolerance.
         options: extra ``nlpsol`` options (e.g. ``{"ipopt.linear_solver": "mumps"}``).
         num_seeds: starts per target: ``q0`` and, while the FK check of the best solution so
             far fails, up to ``num_seeds - 1`` random joint vectors within the limits (drawn
             with ``key``, default ``PRNGKey(0)``, as :func:`solvers.solve_ik` draws them); the
             solution closest to the target is kept.
-        position_tolerance, rotation_tolerance: ``converged`` is decided by forward
-            kinematics of the returned ``q`` against the target, never by the solver's status.
+        position_tolerance: ``converged`` is decided by forward kinematics of the returned
+            ``q`` against the target, never by the solver's status (metres) ...
+        rotation_tolerance: ... and radians.
 
     Batched targets are solved one after the other with the same compiled NLP; ``iterations``
     holds each solve's iteration count.

@@ -67,8 +67,9 @@ def solve_ik(
         num_seeds: independent starts per target — ``q0`` plus ``num_seeds - 1`` random
             joint vectors within the limits (drawn with ``key``); the best is kept.
         key: PRNG key for the random seeds (default ``PRNGKey(0)``).
-        position_tolerance, rotation_tolerance: a solution is ``converged`` when its FK pose
-            is this close to the target (metres, radians).
+        position_tolerance: a solution is ``converged`` when its FK position is this close
+            to the target (metres) ...
+        rotation_tolerance: ... and its FK rotation this close (radians).
 
     Jit-compiled once per chain, options and batch shape; never raises inside ``jit``.
     Random reachable targets of the shipped 6-DOF robot: one start solves ~90 %;

@@ -1,0 +1,148 @@
+"""The documentation site: it builds with ``mkdocs build --strict``, its API reference holds
+every public name of ``geosem_jax`` and ``solvers``, and every Python example in it runs.
+
+The site needs the ``docs`` extra (``pip install -e ".[docs]"``, installed by ``.ci/run``);
+without mkdocs the build test is skipped, the examples still run.
+"""
+
+import importlib
+import json
+import re
+import subprocess
+import sys
+import types
+import zlib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+REQUIRES = re.compile(r"<!--\s*requires:\s*(?P<names>[^>]*?)\s*-->\s*$")
+FENCE = re.compile(r"^```python\s*$")
+
+
+def _public_names(package: str) -> list[str]:
+    """Every name of ``dir(package)`` without a leading underscore, except modules and objects
+    from outside the package (``import jax`` or ``from typing import Any`` in its façade)."""
+    module = importlib.import_module(package)
+    root = package.split(".")[0]
+    names = []
+    for name in dir(module):
+        value = getattr(module, name)
+        if name.startswith("_"):
+            continue
+        origin = value.__name__ if isinstance(value, types.ModuleType) else None
+        origin = origin or getattr(value, "__module__", None) or root
+        if origin == root or origin.startswith(root + "."):
+            names.append(name)
+    return names
+
+
+def _inventory(site: Path) -> set[str]:
+    """The object names of a built site's Sphinx inventory (``objects.inv``)."""
+    data = (site / "objects.inv").read_bytes()
+    header_end = 0
+    for _ in range(4):  # four header lines, then the zlib stream
+        header_end = data.index(b"\n", header_end) + 1
+    lines = zlib.decompress(data[header_end:]).decode().splitlines()
+    return {line.split(" ", 1)[0] for line in lines}
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    pytest.importorskip("mkdocs")
+    pytest.importorskip("mkdocstrings")
+    out = tmp_path_factory.mktemp("site")
+    result = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**_env(), "NO_MKDOCS_2_WARNING": "1"},
+    )
+    assert result.returncode == 0, f"mkdocs build --strict failed:\n{result.stderr}"
+    return out
+
+
+def _env() -> dict[str, str]:
+    import os
+
+    path = os.environ.get("PYTHONPATH", "")
+    return {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{path}" if path else str(ROOT)}
+
+
+@pytest.mark.parametrize("package", ["geosem_jax", "solvers", "geosem_jax.interop"])
+def test_every_public_name_is_in_the_api_reference(site: Path, package: str) -> None:
+    documented = _inventory(site)
+    missing = [n for n in _public_names(package) if f"{package}.{n}" not in documented]
+    assert not missing, f"public names of {package} missing from the API reference: {missing}"
+
+
+def test_the_front_page_shows_the_main_jobs_plot(site: Path) -> None:
+    index = (site / "index.html").read_text()
+    assert 'src="assets/spray.png"' in index
+    assert (site / "assets" / "spray.png").stat().st_size > 10_000
+
+
+def _blocks(page: Path) -> list[tuple[int, str, list[str]]]:
+    """The ``python`` code blocks of a page: (line, code, names the block requires)."""
+    lines = page.read_text().splitlines()
+    blocks = []
+    i = 0
+    while i < len(lines):
+        if FENCE.match(lines[i]):
+            previous = next((lines[j] for j in range(i - 1, -1, -1) if lines[j].strip()), "")
+            match = REQUIRES.search(previous)
+            requires = match.group("names").replace(",", " ").split() if match else []
+            end = next(j for j in range(i + 1, len(lines)) if lines[j].startswith("```"))
+            blocks.append((i + 1, "\n".join(lines[i + 1 : end]), requires))
+            i = end
+        i += 1
+    return blocks
+
+
+_RUNNER = """
+import importlib, json, sys, traceback
+blocks = json.loads(sys.stdin.read())
+namespace = {"__name__": "__docs__"}
+for line, code, requires in blocks:
+    missing = []
+    for name in requires:
+        module, _, attr = name.rpartition(".")
+        if not hasattr(importlib.import_module(module), attr):
+            missing.append(name)
+    if missing:
+        print(f"SKIPPED line {line}: needs {missing}")
+        continue
+    try:
+        exec(compile(code, f"block at line {line}", "exec"), namespace)
+    except BaseException:
+        print(f"FAILED line {line}:")
+        traceback.print_exc(file=sys.stdout)
+        sys.exit(1)
+"""
+
+PAGES = sorted(p.name for p in DOCS.glob("*.md") if _blocks(p))
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_every_python_example_of_the_docs_runs(page: str) -> None:
+    """The ``python`` blocks of a page run in order in one namespace, in a fresh process.
+
+    A block preceded by ``<!-- requires: module.Name -->`` runs once that name exists (a
+    feature being built in parallel), and is reported as skipped until then.
+    """
+    blocks = _blocks(DOCS / page)
+    result = subprocess.run(
+        [sys.executable, "-c", _RUNNER],
+        input=json.dumps(blocks),
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env=_env(),
+    )
+    assert result.returncode == 0, f"{page}:\n{result.stdout}\n{result.stderr}"
+    skipped = [line for line in result.stdout.splitlines() if line.startswith("SKIPPED")]
+    if skipped:
+        pytest.skip(f"{page}: " + "; ".join(skipped))
