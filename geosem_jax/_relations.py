@@ -17,6 +17,12 @@ import numpy as np
 from geosem_jax import _rules
 from geosem_jax._backend import backend_for, is_casadi
 from geosem_jax._base import batch_index
+from geosem_jax._coordinate_adapters import (
+    CoordinatesAdapter,
+    RotationAdapter,
+    TransformAdapter,
+    coordinate_ops,
+)
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
 from geosem_jax._numerics import check_finite, check_trailing_shape
@@ -73,10 +79,8 @@ class Relation:
                 # Matrices without numbers, for gs.check: an abstract SE3/SO3 of that batch.
                 return expected.from_matrix(coordinates)
             if not isinstance(coordinates, expected):
-                raise TypeError(
-                    f"{cls.__name__} coordinates must be an {kind}, "
-                    f"got {type(coordinates).__name__}"
-                )
+                # Foreign coordinates (the paper's §7): validated by their registered adapter.
+                return coordinate_ops(coordinates, kind, cls.__name__).validate(coordinates)
             return coordinates
         size = 3 if kind == "vector3" else 6
         if _is_abstract(coordinates):
@@ -119,6 +123,10 @@ class Relation:
             lambda aux, children: cls._make(aux[0], children[0]),
         )
 
+    def _ops(self) -> CoordinatesAdapter:
+        """The group operations of Pose/Orientation coordinates (SE3/SO3 or an adapter's)."""
+        return coordinate_ops(self._coordinates, self.coordinates_kind, type(self).__name__)
+
     @property
     def semantics(self) -> CoordinatesSemantics:
         """The coordinate semantics (static pytree metadata)."""
@@ -133,8 +141,8 @@ class Relation:
     def batch_axes(self) -> tuple[int, ...]:
         """The leading batch shape."""
         c = self._coordinates
-        if isinstance(c, (SE3, SO3)):
-            return c.batch_axes
+        if self.coordinates_kind in ("SE3", "SO3"):
+            return self._ops().batch_axes(c)
         if is_casadi(c):
             return ()
         return tuple(np.shape(c))[:-1]
@@ -143,9 +151,9 @@ class Relation:
         if not self.batch_axes:
             raise IndexError(f"cannot index an unbatched {type(self).__name__}")
         c = self._coordinates
-        if not isinstance(c, (SE3, SO3)):
-            index = batch_index(index)
-        return self._make(self._semantics, c[index])
+        if self.coordinates_kind in ("SE3", "SO3"):
+            return self._make(self._semantics, self._ops().index(c, index))
+        return self._make(self._semantics, c[batch_index(index)])
 
     def __len__(self) -> int:
         if not self.batch_axes:
@@ -159,7 +167,9 @@ class Relation:
         """The inverse relation (rule of :func:`geosem_jax._rules.inverse_semantics`)."""
         semantics = _rules.inverse_semantics(self._semantics)
         c = self._coordinates
-        return self._make(semantics, c.inverse() if isinstance(c, (SE3, SO3)) else -c)
+        if self.coordinates_kind in ("SE3", "SO3"):
+            return self._make(semantics, self._ops().inverse(c))
+        return self._make(semantics, -c)
 
     def __str__(self) -> str:
         c = self._coordinates
@@ -169,6 +179,8 @@ class Relation:
             for x in leaves
         )
         if concrete:
+            if self.coordinates_kind in ("SE3", "SO3"):
+                c = self._ops().to_native(c)
             return f"{self._semantics} with coordinates:{format_kdl(c)}"
         return f"{self._semantics} with coordinates of batch shape {self.batch_axes}"
 
@@ -198,7 +210,13 @@ class _Vector(Relation):
             )
         semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
         size = 3 if self.coordinates_kind == "vector3" else 6
-        return self._make(semantics, _rotate(orientation.coordinates, self._coordinates, size))
+        rotation = orientation.coordinates
+        if not isinstance(rotation, SO3):  # foreign coordinates: the adapter rotates
+            ops = orientation._ops()
+            c = self._coordinates
+            rotated = [ops.apply(rotation, c[..., i : i + 3]) for i in range(0, size, 3)]
+            return self._make(semantics, jnp.concatenate(rotated, axis=-1))
+        return self._make(semantics, _rotate(rotation, self._coordinates, size))
 
 
 def _rotate(rotation: SO3, vectors: Any, size: int) -> Any:
@@ -327,7 +345,7 @@ class _Matrix(Relation):
         if not isinstance(other, type(self)):
             return NotImplemented
         semantics = _rules.matmul_semantics(self._semantics, other._semantics)
-        return self._make(semantics, self._coordinates @ other._coordinates)
+        return self._make(semantics, self._ops().compose(self._coordinates, other._coordinates))
 
 
 class Orientation(_Matrix):
@@ -353,8 +371,10 @@ class Pose(_Matrix):
         semantics = _rules.pose_from_position_orientation_semantics(
             position.semantics, orientation.semantics
         )
+        rotation, translation = orientation.coordinates, position.coordinates
         return cls(
-            semantics, SE3.from_rotation_translation(orientation.coordinates, position.coordinates)
+            semantics,
+            cast(RotationAdapter, orientation._ops()).with_translation(rotation, translation),
         )
 
     def position(self) -> Position:
@@ -367,7 +387,9 @@ class Pose(_Matrix):
             s.ref_body,
             s.coordinate_frame,
         )
-        return Position._make(sem, self._coordinates.translation())
+        return Position._make(
+            sem, cast(TransformAdapter, self._ops()).translation(self._coordinates)
+        )
 
     def orientation(self) -> Orientation:
         """The rotation part as an Orientation."""
@@ -379,7 +401,9 @@ class Pose(_Matrix):
             s.ref_body,
             s.coordinate_frame,
         )
-        return Orientation._make(sem, self._coordinates.rotation())
+        return Orientation._make(
+            sem, cast(TransformAdapter, self._ops()).rotation(self._coordinates)
+        )
 
 
 def compose_relations(x: Relation, y: Relation) -> Relation:
@@ -389,7 +413,7 @@ def compose_relations(x: Relation, y: Relation) -> Relation:
     if isinstance(x, _Matrix):
         semantics, order = _rules.compose_semantics(x.semantics, y.semantics)
         a, b = (x, y) if order == "xy" else (y, x)
-        return x._make(semantics, a.coordinates @ b.coordinates)
+        return x._make(semantics, a._ops().compose(a.coordinates, b.coordinates))
     if isinstance(x, (Position, LinearVelocity, AngularVelocity, Twist)):
         return _compose_vectors(x, y)
     raise TypeError(f"{type(x).__name__} relations do not compose")

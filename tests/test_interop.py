@@ -57,6 +57,8 @@ def test_importing_the_package_imports_no_foreign_library() -> None:
 
 @pytest.mark.parametrize("batch", BATCHES, ids=str)
 def test_scipy_round_trip_and_matrices(batch: tuple[int, ...], rng: np.random.Generator) -> None:
+    if len(batch) > 1 and not hasattr(Rotation, "shape"):
+        pytest.skip("this scipy's Rotation holds one batch axis (N-D batches: scipy >= 1.17)")
     r = Rotation.from_quat(rng.normal(size=(*batch, 4)))
     so3 = interop.from_scipy(r)
     assert isinstance(so3, gs.SO3) and so3.batch_axes == batch
@@ -64,7 +66,7 @@ def test_scipy_round_trip_and_matrices(batch: tuple[int, ...], rng: np.random.Ge
     points = rng.normal(size=(*batch, 3))
     _close(so3 @ points, r.apply(points))
     back = interop.to_scipy(so3)
-    assert back.shape == r.shape
+    assert back.as_quat().shape == r.as_quat().shape
     _close(back.as_quat(canonical=False), r.as_quat(canonical=False))
     _close(interop.to_scipy(gs.SO3.from_quaternion_xyzw(r.as_quat())).as_matrix(), r.as_matrix())
 

@@ -6,6 +6,12 @@ frame ids, so :func:`from_ros` always gives a relation. Each ``to_<library>(x)``
 coordinates or a relation. The foreign libraries are imported only inside these functions:
 ``import geosem_jax.interop`` imports none of them, and none is a dependency.
 
+Foreign coordinates under the relations (the paper's §7): ``gs.Pose(semantics, T)`` and
+``gs.Orientation(semantics, R)`` also accept ``jaxlie.SE3``/``jaxlie.SO3`` and NumPy
+``(*batch, 4, 4)``/``(*batch, 3, 3)`` matrices, and any type registered with
+:func:`register_coordinates` and a :class:`TransformAdapter`/:class:`RotationAdapter`; the
+semantic rules run unchanged and results come back in the foreign type.
+
 Conventions handled here, so that callers never reorder by hand:
 
 - geosem_jax: quaternions ``wxyz``; twists ``(v, omega)``, wrenches ``(f, tau)``; a Pose
@@ -18,6 +24,10 @@ Conventions handled here, so that callers never reorder by hand:
 - jaxlie: ``wxyz``, ``SE3`` parameters ``wxyz_xyz``, tangents ``(v, omega)``, ``T_world_body``.
 """
 
+from geosem_jax._coordinate_adapters import CoordinatesAdapter as CoordinatesAdapter
+from geosem_jax._coordinate_adapters import RotationAdapter as RotationAdapter
+from geosem_jax._coordinate_adapters import TransformAdapter as TransformAdapter
+from geosem_jax._coordinate_adapters import register_coordinates as register_coordinates
 from geosem_jax.interop._jaxlie import from_jaxlie as from_jaxlie
 from geosem_jax.interop._jaxlie import to_jaxlie as to_jaxlie
 from geosem_jax.interop._pinocchio import from_pinocchio as from_pinocchio
