@@ -21,6 +21,7 @@ MODULES: list[str] = [
     "benchmarks.kinematics",
     "benchmarks.ik",
     "benchmarks.semantics",
+    "benchmarks.interop",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -139,6 +139,8 @@ NATIVE: dict[type, CoordinatesAdapter] = {SE3: _NativeSE3(), SO3: _NativeSO3()}
 """This library's own groups, served through the same protocol."""
 
 _REGISTRY: dict[tuple[type, str], CoordinatesAdapter] = {}
+_RESOLVED: dict[tuple[type, str], CoordinatesAdapter] = {}
+"""Lookups already made (through the MRO), cleared when an adapter is registered."""
 
 # Adapters shipped with geosem_jax.interop, imported when a value of the library is first seen.
 _BUILTIN = {"jaxlie": "geosem_jax.interop._adapters", "numpy": "geosem_jax.interop._adapters"}
@@ -157,6 +159,7 @@ def register_coordinates(cls: type, adapter: CoordinatesAdapter) -> None:
     if cls in NATIVE:
         raise ValueError(f"{cls.__name__} is this library's own group; it needs no adapter")
     _REGISTRY[(cls, adapter.kind)] = adapter
+    _RESOLVED.clear()
 
 
 def _lookup(cls: type, kind: str) -> CoordinatesAdapter | None:
@@ -177,6 +180,9 @@ def coordinate_ops(coordinates: Any, kind: str, owner: str) -> CoordinatesAdapte
     native = NATIVE.get(cls)
     if native is not None and native.kind == kind:
         return native
+    resolved = _RESOLVED.get((cls, kind))
+    if resolved is not None:
+        return resolved
     adapter = _lookup(cls, kind)
     if adapter is None and cls.__module__.split(".")[0] in _BUILTIN:
         importlib.import_module(_BUILTIN[cls.__module__.split(".")[0]])
@@ -187,6 +193,7 @@ def coordinate_ops(coordinates: Any, kind: str, owner: str) -> CoordinatesAdapte
             f"geosem_jax.interop.register_coordinates for {kind}), got {cls.__name__}"
             + _hint(coordinates)
         )
+    _RESOLVED[(cls, kind)] = adapter
     return adapter
 
 
