@@ -225,7 +225,7 @@ def test_warn_and_off_modes_let_the_computation_go_on(coords: Coordinates) -> No
     )
 
 
-def test_jaxlie_relations_pass_through_jit_and_vmap_with_their_labels() -> None:
+def test_jaxlie_relations_pass_through_jit_vmap_and_check_with_their_labels() -> None:
     c = TYPES[1]
     a_b, b_c = _pose(c, A_B, 0, (5,)), _pose(c, B_C, 1, (5,))
     eager = gs.compose(a_b, b_c)
@@ -236,6 +236,13 @@ def test_jaxlie_relations_pass_through_jit_and_vmap_with_their_labels() -> None:
     _close(mapped.coordinates.as_matrix(), eager.coordinates.as_matrix())
     with pytest.raises(gs.SemanticError):
         jax.jit(lambda x, y: x @ y)(a_b, b_c)
+    # ... and programs over them are checked without numbers (use cases 2 and 3).
+    abstract = jaxlie.SE3(jax.ShapeDtypeStruct((5, 7), jnp.float64))
+    x, y = gs.Pose(POSE(*A_B), abstract), gs.Pose(POSE(*B_C), abstract)
+    verdict = gs.check(gs.compose, x, y)
+    assert verdict.ok and str(verdict.output.semantics) == "Pose((a,[a])|A,(c,[c])|C,[c])"
+    assert isinstance(verdict.output.coordinates, jaxlie.SE3)
+    assert not gs.check(lambda p, q: p @ q, x, y).ok
 
 
 def test_bad_foreign_coordinates_are_named() -> None:

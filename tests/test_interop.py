@@ -148,6 +148,14 @@ def test_pinocchio_se3_and_xyzquat_round_trips() -> None:
     assert isinstance(from_list, gs.Pose) and from_list.batch_axes == (4,)
     for m, back in zip(batch, interop.to_pinocchio(from_list), strict=True):
         _close(back.homogeneous, m.homogeneous)
+    # pinocchio's own containers: data.oMi of a model's forward kinematics (a StdVec_SE3).
+    model = pin.buildSampleModelManipulator()
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.randomConfiguration(model))
+    placements = interop.from_pinocchio(data.oMi)
+    assert placements.batch_axes == (len(data.oMi),)
+    for i, m in enumerate(data.oMi):
+        _close(placements[i].as_matrix(), m.homogeneous)
 
 
 def test_pinocchio_motion_and_force_keep_their_order_and_transport() -> None:
