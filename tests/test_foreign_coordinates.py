@@ -325,3 +325,30 @@ def test_a_users_own_type_through_register_coordinates() -> None:
         interop.register_coordinates(_RowMajorPose, object())  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="own group"):
         interop.register_coordinates(gs.SE3, _RowMajorAdapter())
+
+
+def test_relations_over_foreign_coordinates_convert_like_any_other(coords: Coordinates) -> None:
+    """The interop converters read a Pose/Orientation over foreign coordinates as its SE3/SO3."""
+    from scipy.spatial.transform import Rotation
+
+    native = gs.Pose(POSE(*A_B), gs.SE3.sample_uniform(jax.random.PRNGKey(7), (2,)))
+    pose = gs.Pose(native.semantics, coords.transform(native.coordinates))
+    for ours, theirs in zip(
+        interop.to_ros(pose, as_dict=True), interop.to_ros(native, as_dict=True), strict=True
+    ):
+        assert (ours["header"], ours["child_frame_id"]) == (
+            theirs["header"],
+            theirs["child_frame_id"],
+        )
+        for part in ("translation", "rotation"):
+            a, b = ours["transform"][part], theirs["transform"][part]
+            assert a.keys() == b.keys()
+            _close(list(a.values()), list(b.values()))
+    _close(interop.to_jaxlie(pose).as_matrix(), native.coordinates.as_matrix())
+    _close(
+        interop.to_pinocchio(pose, as_="XYZQUAT"),
+        interop.to_pinocchio(native, as_="XYZQUAT"),
+    )
+    orientation = pose.orientation()
+    expected = Rotation.from_matrix(np.asarray(native.coordinates.rotation().as_matrix()))
+    _close(interop.to_scipy(orientation).as_matrix(), expected.as_matrix())

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from geosem_jax._coordinate_adapters import KINDS, coordinate_ops
 from geosem_jax._numerics import check_finite, check_trailing_shape
 from geosem_jax._relations import Relation
 from geosem_jax._semantics import CoordinatesSemantics
@@ -42,9 +43,21 @@ def relation_or_coordinates(
     return relation(semantics, coordinates)
 
 
+def native_coordinates(x: Any) -> Any:
+    """The coordinates of a relation (``x`` itself if it is none), foreign Pose/Orientation
+    coordinates (the §7 adapters: jaxlie, NumPy matrices) read as this library's SE3/SO3."""
+    if not isinstance(x, Relation):
+        return x
+    kind = x.coordinates_kind
+    if kind in KINDS:
+        return coordinate_ops(x.coordinates, kind, type(x).__name__).to_native(x.coordinates)
+    return x.coordinates
+
+
 def coordinates_of(x: Any, accepted: tuple[type, ...], target: str) -> Any:
-    """The coordinates of a relation, or ``x`` itself; ``TypeError`` unless of ``accepted``."""
-    coordinates = x.coordinates if isinstance(x, Relation) else x
+    """The coordinates of a relation (see :func:`native_coordinates`), or ``x`` itself;
+    ``TypeError`` unless of an ``accepted`` type."""
+    coordinates = native_coordinates(x)
     if not isinstance(coordinates, accepted):
         names = " or ".join(t.__name__ for t in accepted)
         raise TypeError(

@@ -17,7 +17,7 @@ import numpy as np
 
 from geosem_jax._relations import Pose, Relation, Twist, Wrench
 from geosem_jax._se3 import SE3
-from geosem_jax.interop._common import float_array, relation_or_coordinates
+from geosem_jax.interop._common import float_array, native_coordinates, relation_or_coordinates
 
 _KINDS = ("SE3", "XYZQUAT", "Motion", "Force")
 
@@ -90,7 +90,7 @@ def to_pinocchio(x: Any, *, as_: str | None = None) -> Any:
 
     if as_ is not None and as_ not in _KINDS:
         raise ValueError(f"to_pinocchio: as_ must be one of {_KINDS}, got {as_!r}")
-    coordinates = x.coordinates if isinstance(x, Relation) else x
+    coordinates = native_coordinates(x)
     default = {Pose: "SE3", Twist: "Motion", Wrench: "Force"}.get(type(x))
     if isinstance(coordinates, SE3):
         kind = as_ or "SE3"

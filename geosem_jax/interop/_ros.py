@@ -34,6 +34,7 @@ from geosem_jax._semantics import (
     TwistCoordinatesSemantics,
     WrenchCoordinatesSemantics,
 )
+from geosem_jax.interop._common import native_coordinates
 
 # message type -> (fields that identify it, relation); stamped types first.
 _MESSAGES: dict[str, tuple[tuple[str, ...], type[Relation]]] = {
@@ -186,7 +187,7 @@ def _message_dict(relation: Relation, kind: str, stamp: Any) -> dict[str, Any]:
     """The message of an unbatched relation as nested dicts of ``float``/``str``."""
     prefix, linear, angular = _BODY[kind]
     s = relation.semantics
-    c = relation.coordinates
+    c = native_coordinates(relation)
     if isinstance(c, SE3):
         xyz = np.asarray(c.translation(), dtype=np.float64)
         xyzw = np.asarray(c.as_quaternion_xyzw(), dtype=np.float64)
