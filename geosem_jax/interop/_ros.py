@@ -22,7 +22,7 @@ into this library's ``wxyz`` through ``SE3.from_quaternion_xyzw`` (non-unit: ``V
 
 import types
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, cast
 
 import jax.numpy as jnp
 import numpy as np
@@ -208,7 +208,7 @@ def _message_dict(relation: Relation, kind: str, stamp: Any) -> dict[str, Any]:
         prefix: content,
     }
     if kind == "TransformStamped":
-        message["child_frame_id"] = s.point  # type: ignore[attr-defined]
+        message["child_frame_id"] = cast(PoseCoordinatesSemantics, s).point
     return message
 
 
