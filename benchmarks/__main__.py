@@ -22,6 +22,7 @@ MODULES: list[str] = [
     "benchmarks.ik",
     "benchmarks.semantics",
     "benchmarks.frame_graph",
+    "benchmarks.interop",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

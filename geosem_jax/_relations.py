@@ -23,6 +23,12 @@ import numpy as np
 from geosem_jax import _rules
 from geosem_jax._backend import backend_for, is_casadi
 from geosem_jax._base import LieGroup, batch_index
+from geosem_jax._coordinate_adapters import (
+    CoordinatesAdapter,
+    RotationAdapter,
+    TransformAdapter,
+    coordinate_ops,
+)
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
 from geosem_jax._kinds import KINDS, Kind, kinds_with
@@ -115,10 +121,9 @@ class Relation(metaclass=Slotted):
                 # Matrices without numbers, for gs.check: an abstract SE3/SO3 of that batch.
                 return group.from_matrix(coordinates)
             if not isinstance(coordinates, group):
-                raise TypeError(
-                    f"{cls.__name__} coordinates must be an {spec.coordinates}, "
-                    f"got {type(coordinates).__name__}"
-                )
+                # Foreign coordinates (the paper's §7): validated by their registered adapter.
+                ops = coordinate_ops(coordinates, spec.coordinates, cls.__name__)
+                return ops.validate(coordinates)
             for leaf in jax.tree_util.tree_leaves(coordinates):
                 check_finite(f"{cls.__name__} coordinates", leaf)
             return coordinates
@@ -159,6 +164,10 @@ class Relation(metaclass=Slotted):
             return (_rebuild, (type(self), self._semantics, type(c), c.tree_flatten()[0]))
         return (_rebuild, (type(self), self._semantics, None, c))
 
+    def _ops(self) -> CoordinatesAdapter:
+        """The group operations of Pose/Orientation coordinates (SE3/SO3 or an adapter's)."""
+        return coordinate_ops(self._coordinates, self.spec.coordinates, type(self).__name__)
+
     @property
     def semantics(self) -> CoordinatesSemantics:
         """The coordinate semantics (static pytree metadata)."""
@@ -173,8 +182,8 @@ class Relation(metaclass=Slotted):
     def batch_axes(self) -> tuple[int, ...]:
         """The leading batch shape."""
         c = self._coordinates
-        if isinstance(c, LieGroup):
-            return c.batch_axes
+        if self.spec.coordinates != "vector":
+            return self._ops().batch_axes(c)
         if is_casadi(c):
             return ()
         return tuple(np.shape(c))[:-1]
@@ -193,9 +202,9 @@ class Relation(metaclass=Slotted):
                     f"shape {batch}: {error}"
                 ) from None
         c = self._coordinates
-        if not isinstance(c, LieGroup):
-            index = batch_index(index)
-        return self._make(self._semantics, c[index])
+        if self.spec.coordinates != "vector":
+            return self._make(self._semantics, self._ops().index(c, index))
+        return self._make(self._semantics, c[batch_index(index)])
 
     def __len__(self) -> int:
         if not self.batch_axes:
@@ -242,8 +251,12 @@ class Relation(metaclass=Slotted):
                 f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
             )
         semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
-        rotated = _rotate(orientation.coordinates, self._coordinates, self.spec.size)
-        return self._make(semantics, rotated)
+        rotation, size = orientation.coordinates, self.spec.size
+        if not isinstance(rotation, SO3):  # foreign coordinates: the adapter rotates
+            ops, c = orientation._ops(), self._coordinates
+            parts = [ops.apply(rotation, c[..., i : i + 3]) for i in range(0, size, 3)]
+            return self._make(semantics, jnp.concatenate(parts, axis=-1))
+        return self._make(semantics, _rotate(rotation, self._coordinates, size))
 
     def change_point(self, position: "Position") -> Self:
         """Refer a twist or wrench to a new point; ``position`` is Position(new point w.r.t.
@@ -270,7 +283,7 @@ class Relation(metaclass=Slotted):
             return NotImplemented
         semantics = _rules.matmul_semantics(self._semantics, other._semantics)
         _batch_shape("Composition", self, other)
-        return self._make(semantics, self._coordinates @ other._coordinates)
+        return self._make(semantics, self._ops().compose(self._coordinates, other._coordinates))
 
     def _with(self, semantics: Semantics, coordinates: Any) -> Any:
         return semantics_relation(semantics)._make(semantics, coordinates)
@@ -279,7 +292,9 @@ class Relation(metaclass=Slotted):
         """The inverse relation (rule of :func:`geosem_jax._rules.inverse_semantics`)."""
         semantics = _rules.inverse_semantics(self._semantics)
         c = self._coordinates
-        return self._make(semantics, c.inverse() if isinstance(c, (SE3, SO3)) else -c)
+        if self.spec.coordinates != "vector":
+            return self._make(semantics, self._ops().inverse(c))
+        return self._make(semantics, -c)
 
     def __str__(self) -> str:
         c = self._coordinates
@@ -289,6 +304,8 @@ class Relation(metaclass=Slotted):
             for x in leaves
         )
         if concrete:
+            if self.spec.coordinates != "vector":
+                c = self._ops().to_native(c)
             return f"{self._semantics} with coordinates:{format_kdl(c)}"
         return f"{self._semantics} with coordinates of batch shape {self.batch_axes}"
 
@@ -373,14 +390,19 @@ class Pose(Relation, kind="Pose"):
             position.semantics, orientation.semantics
         )
         return cls(
-            semantics, SE3.from_rotation_translation(orientation.coordinates, position.coordinates)
+            semantics,
+            cast(RotationAdapter, orientation._ops()).with_translation(
+                orientation.coordinates, position.coordinates
+            ),
         )
 
     def position(self) -> Position:
         """The translation part as a Position (point w.r.t. reference point, in [ref])."""
         s = self._semantics
         sem = Position.semantics_class(s.point, s.body, s.ref_point, s.ref_body, s.coordinate_frame)
-        return Position._make(sem, self._coordinates.translation())
+        return Position._make(
+            sem, cast(TransformAdapter, self._ops()).translation(self._coordinates)
+        )
 
     def orientation(self) -> Orientation:
         """The rotation part as an Orientation."""
@@ -388,7 +410,9 @@ class Pose(Relation, kind="Pose"):
         sem = Orientation.semantics_class(
             s.orientation_frame, s.body, s.ref_orientation_frame, s.ref_body, s.coordinate_frame
         )
-        return Orientation._make(sem, self._coordinates.rotation())
+        return Orientation._make(
+            sem, cast(TransformAdapter, self._ops()).rotation(self._coordinates)
+        )
 
 
 class LinearVelocity(Relation, kind="LinearVelocity"):
@@ -429,7 +453,7 @@ def compose_relations(x: Relation, y: Relation) -> Relation:
     if x.spec.coordinates == "vector":
         return x._with(semantics, x.coordinates + y.coordinates)
     a, b = (x, y) if order == "xy" else (y, x)
-    return x._make(semantics, a.coordinates @ b.coordinates)
+    return x._make(semantics, a._ops().compose(a.coordinates, b.coordinates))
 
 
 def power_relations(wrench: Relation, twist: Relation) -> Any:
