@@ -19,7 +19,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-__all__ = ["check_chunk_size", "over_batch_shards", "over_chunks"]
+__all__ = [
+    "check_chunk_size",
+    "is_batch_sharded",
+    "over_batch_shards",
+    "over_chunks",
+    "shard_like",
+]
 
 T = TypeVar("T")
 
@@ -42,6 +48,23 @@ def _batch_axis(leaves: list[Any]) -> tuple[Mesh, Any] | None:
         if axis is not None and sharding.mesh.shape_tuple and not sharding.mesh.empty:
             return sharding.mesh, axis
     return None
+
+
+def is_batch_sharded(x: Any) -> bool:
+    """Whether the leading (batch) axis of an array in ``x`` is sharded by a ``NamedSharding``."""
+    return _batch_axis(jax.tree_util.tree_leaves(x)) is not None
+
+
+def shard_like(x: jax.Array, reference: Any) -> jax.Array:
+    """``x`` placed with its leading axis sharded as ``reference``'s batch axis is."""
+    found = _batch_axis(jax.tree_util.tree_leaves(reference))
+    if found is None:
+        return x
+    mesh, axis = found
+    sharding = NamedSharding(mesh, PartitionSpec(axis))
+    if isinstance(x, jax.core.Tracer):
+        return jax.lax.with_sharding_constraint(x, sharding)
+    return jax.device_put(x, sharding)
 
 
 def over_batch_shards(fn: Callable[..., T], *args: Any) -> T:

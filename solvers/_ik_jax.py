@@ -30,6 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
+from geosem_jax import batching
 from solvers import _linalg, _targets
 from solvers._options import IKOptions, resolve
 from solvers._problem import (
@@ -95,9 +96,6 @@ def solve_ik(
     tolerances = options.tolerances(problem.dtype)
     iterations = options.max_iterations or DEFAULT_MAX_ITERATIONS
     key = DEFAULT_KEY if options.key is None else options.key
-    n = max(1, math.prod(problem.batch))
-    chunk = options.chunk_size
-    size = padded_size(n) if chunk is None else chunk * padded_size(-(-n // chunk))
     static = _Static(
         model=model,
         specs=problem.specs,
@@ -105,19 +103,53 @@ def solve_ik(
         restart_seeds=options.restart_seeds,
         locked=mask,
         has_rest=rest is not None,
-        chunk=chunk,
+        chunk=options.chunk_size,
         single=problem.batch == (),
     )
-    dtype = problem.dtype
-    traced = any(isinstance(x, jax.core.Tracer) for x in (problem.parameters, q0, key))
-    xp: Any = jnp if traced else np
     dof = len(model.joint_names)
-    parameters = xp.reshape(xp.asarray(problem.parameters), (n, len(problem.specs), 7))
-    starts = xp.reshape(xp.broadcast_to(xp.asarray(q0, dtype), (*problem.batch, dof)), (n, dof))
+    scalars = np.array([*tolerances, options.damping, options.rest_weight], np.float64)
+    run = functools.partial(
+        _solve_flat,
+        static,
+        key=key,
+        scalars=scalars,
+        iterations=iterations,
+        locked=locked,
+        rest=rest if rest is not None else np.zeros(dof),
+    )
+    if problem.batch and batching.is_batch_sharded(problem.parameters):
+        # Every device solves its own rows (restarts, buckets and all): no communication.
+        if np.ndim(q0) > 1:
+            q0 = batching.shard_like(jnp.asarray(q0), problem.parameters)
+        return batching.over_batch_shards(run, problem.parameters, q0)
+    return run(problem.parameters, q0)
+
+
+def _solve_flat(
+    static: "_Static",
+    parameters: Any,
+    q0: Any,
+    *,
+    key: Any,
+    scalars: np.ndarray,
+    iterations: int,
+    locked: np.ndarray,
+    rest: np.ndarray,
+) -> IKSolution:
+    """The kernel on targets ``(*batch, n_targets, 7)`` padded to their bucket, and unpadded."""
+    batch = tuple(parameters.shape[:-2])
+    dtype = parameters.dtype
+    n = max(1, math.prod(batch))
+    chunk = static.chunk
+    size = padded_size(n) if chunk is None else chunk * padded_size(-(-n // chunk))
+    traced = any(isinstance(x, jax.core.Tracer) for x in (parameters, q0, key))
+    xp: Any = jnp if traced else np
+    dof = len(static.model.joint_names)
+    parameters = xp.reshape(xp.asarray(parameters), (n, len(static.specs), 7))
+    starts = xp.reshape(xp.broadcast_to(xp.asarray(q0, dtype), (*batch, dof)), (n, dof))
     if size > n:  # pad with copies of the last target (never solved: see ``valid``)
         parameters = xp.concatenate([parameters, xp.repeat(parameters[-1:], size - n, 0)])
         starts = xp.concatenate([starts, xp.repeat(starts[-1:], size - n, 0)])
-    scalars = np.array([*tolerances, options.damping, options.rest_weight], np.float64)
     solution = _kernel(static)(
         parameters.astype(dtype),
         starts.astype(dtype),
@@ -126,11 +158,11 @@ def solve_ik(
         np.int32(iterations),
         np.int32(n),
         locked.astype(dtype),
-        (rest if rest is not None else np.zeros(dof)).astype(dtype),
+        rest.astype(dtype),
     )
-    if problem.batch == (size,) or static.single:
+    if batch == (size,) or static.single:
         return solution
-    return unpad(solution, n, problem.batch)
+    return unpad(solution, n, batch)
 
 
 def padded_size(n: int) -> int:

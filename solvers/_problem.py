@@ -10,6 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
+from geosem_jax import batching
 from solvers import _targets
 from solvers._options import IKOptions, _float_array
 from solvers._targets import TargetSpec
@@ -111,7 +112,8 @@ def make_problem(model: Any, targets: Any) -> Problem:
     if len(dtypes) != 1:
         raise ValueError(f"the targets have different dtypes {sorted(map(str, dtypes))}")
     (dtype,) = dtypes
-    xp: Any = jnp if any(isinstance(v, jax.core.Tracer) for v in values) else np
+    on_device = any(isinstance(v, jax.core.Tracer) or batching.is_batch_sharded(v) for v in values)
+    xp: Any = jnp if on_device else np
     if len(values) == 1:
         parameters = xp.reshape(values[0], (*batch, 1, 7))
     else:
@@ -142,9 +144,10 @@ def check_target_values(problem: Problem) -> None:
     parameters = problem.parameters
     if isinstance(parameters, jax.core.Tracer):
         return
-    finite = np.isfinite(np.asarray(parameters)).all(axis=-1)
-    if not finite.all():
-        bad = np.argwhere(~finite)[0]
+    # Reduced where the targets are (a sharded batch is not gathered); fetched only to report.
+    finite = jnp.isfinite(jnp.asarray(parameters)).all(axis=-1)
+    if not bool(finite.all()):
+        bad = np.argwhere(~np.asarray(finite))[0]
         raise ValueError(
             f"target {int(bad[-1])} (batch index {tuple(int(i) for i in bad[:-1])}) holds "
             "non-finite coordinates (NaN or inf); IK needs finite targets"

@@ -28,6 +28,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import geosem_jax as gs
+from geosem_jax import batching
 
 KINDS = ("pose", "position", "orientation", "axis")
 RESIDUAL_SIZE = {"pose": 6, "position": 3, "orientation": 3, "axis": 6}
@@ -162,13 +163,15 @@ def _parameters(kind: str, coordinates: Any) -> Any:
     Orientation with zero translation. No JAX dispatch for concrete values (the stored leaf of
     a group element is read through the pytree API)."""
     leaf = coordinates if kind == "position" else jax.tree_util.tree_leaves(coordinates)[0]
-    xp: Any = jnp if isinstance(leaf, jax.core.Tracer) else np
+    # A sharded batch stays on its devices (NumPy would gather it to the host).
+    on_device = isinstance(leaf, jax.core.Tracer) or batching.is_batch_sharded(leaf)
+    xp: Any = jnp if on_device else np
     leaf = xp.asarray(leaf)
     if kind == "position":
-        ones = xp.ones((*leaf.shape[:-1], 1), leaf.dtype)
+        ones = xp.ones_like(leaf[..., :1])
         return xp.concatenate([ones, 0 * leaf, leaf], axis=-1)
     if kind == "orientation":
-        return xp.concatenate([leaf[..., :4], xp.zeros((*leaf.shape[:-1], 3), leaf.dtype)], -1)
+        return xp.concatenate([leaf[..., :4], xp.zeros_like(leaf[..., :3])], -1)
     return leaf[..., :7]
 
 

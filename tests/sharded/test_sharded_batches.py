@@ -98,11 +98,18 @@ def test_every_link_of_the_forward_kinematics_stays_sharded(
     chain: gs.KinematicChain, sharding: NamedSharding
 ) -> None:
     q_sharded = jax.device_put(_joint_values(chain), sharding)
-    poses = jax.jit(chain.forward_kinematics)(q_sharded)
-    assert set(poses) == set(chain.links)
-    for pose in poses.values():
-        assert pose.coordinates.batch_axes == (BATCH,)
-        _assert_batch_sharded(pose)
+    auto = sharding.mesh.axis_types[0] == AxisType.Auto
+    for jitted in (False, True):
+        fk = jax.jit(chain.forward_kinematics) if jitted else chain.forward_kinematics
+        poses = fk(q_sharded)
+        assert set(poses) == set(chain.links)  # jit returns dicts with sorted keys
+        for link, pose in poses.items():
+            assert pose.coordinates.batch_axes == (BATCH,)
+            if jitted and auto and link == chain.base:
+                # Inside jit on an Auto mesh XLA's partitioner places outputs; the base link's
+                # pose does not depend on q and may come back replicated (README, Scale).
+                continue
+            _assert_batch_sharded(pose)
 
 
 def test_solve_ik_on_sharded_targets_equals_the_unsharded_run(
