@@ -23,6 +23,7 @@ MODULES: list[str] = [
     "benchmarks.semantics",
     "benchmarks.frame_graph",
     "benchmarks.interop",
+    "benchmarks.scale",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -53,7 +54,17 @@ def _parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--sizes", default=None, help="comma-separated batch sizes, e.g. 1,1000")
     p.add_argument("--dtype", default="float32", choices=["float32", "float64"])
     p.add_argument(
-        "--platform", default="cpu", help="JAX platform to run on (default cpu; '' = JAX's)"
+        "--platform",
+        default=os.environ.get("JAX_PLATFORMS", "cpu"),
+        help="JAX platform to run on (default: $JAX_PLATFORMS, else cpu; '' = JAX's choice)",
+    )
+    p.add_argument(
+        "--devices",
+        type=int,
+        default=None,
+        metavar="N",
+        help="on the CPU, run with N forced host devices (the scale group shards over them); "
+        "on a GPU the real devices are used",
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -89,6 +100,17 @@ def _load_modules() -> list[ModuleType]:
 def main(argv: list[str] | None = None) -> int:
     args = _parse(argv)
     only = tuple(s.strip() for arg in args.only for s in arg.split(",") if s.strip())
+
+    if args.devices is not None:
+        if args.devices < 1:
+            print("--devices must be >= 1", file=sys.stderr)
+            return 2
+        if args.platform in ("", "cpu"):
+            # Read by XLA when JAX starts, so it must be set before the first import of jax.
+            flags = os.environ.get("XLA_FLAGS", "")
+            os.environ["XLA_FLAGS"] = (
+                f"{flags} --xla_force_host_platform_device_count={args.devices}".strip()
+            )
 
     import jax
 

@@ -9,6 +9,7 @@ sharded the same way along its leading axis. Otherwise (one device, no sharding,
 ``Auto`` mesh axis seen only by XLA's partitioner inside ``jit``) it is called as it is.
 """
 
+import functools
 import math
 import operator
 from collections.abc import Callable
@@ -73,7 +74,9 @@ def over_batch_shards(fn: Callable[..., T], *args: Any) -> T:
     Every array in ``args`` whose leading axis is sharded over the same mesh axis is split
     along it; other leaves (unbatched constants, replicated arrays) are passed whole to every
     shard. ``fn`` must treat batch elements independently, and every leaf it returns must
-    have the batch as its leading axis: the outputs are sharded ``P(axis)``.
+    have the batch as its leading axis: the outputs are sharded ``P(axis)``. The sharded
+    program is compiled once per ``fn`` (pass the same function object each time), mesh and
+    argument structure.
     """
     leaves = jax.tree_util.tree_leaves(args)
     found = _batch_axis(leaves)
@@ -88,14 +91,20 @@ def over_batch_shards(fn: Callable[..., T], *args: Any) -> T:
         return PartitionSpec()
 
     in_specs = jax.tree_util.tree_map(spec, args)
-    mapped = jax.shard_map(
-        lambda *shard_args: fn(*shard_args),
-        mesh=mesh,
-        in_specs=in_specs,
-        out_specs=PartitionSpec(axis),
-        check_vma=False,
+    flat_specs, spec_tree = jax.tree_util.tree_flatten(in_specs)
+    return _shard_mapped(fn, mesh, axis, spec_tree, tuple(flat_specs))(*args)
+
+
+@functools.lru_cache(maxsize=256)
+def _shard_mapped(
+    fn: Callable[..., Any], mesh: Mesh, axis: Any, spec_tree: Any, flat_specs: tuple[Any, ...]
+) -> Callable[..., Any]:
+    in_specs = jax.tree_util.tree_unflatten(spec_tree, flat_specs)
+    return jax.jit(
+        jax.shard_map(
+            fn, mesh=mesh, in_specs=in_specs, out_specs=PartitionSpec(axis), check_vma=False
+        )
     )
-    return mapped(*args)
 
 
 def check_chunk_size(chunk_size: Any) -> int | None:

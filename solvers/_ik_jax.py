@@ -108,33 +108,37 @@ def solve_ik(
     )
     dof = len(model.joint_names)
     scalars = np.array([*tolerances, options.damping, options.rest_weight], np.float64)
-    run = functools.partial(
-        _solve_flat,
-        static,
-        key=key,
-        scalars=scalars,
-        iterations=iterations,
-        locked=locked,
-        rest=rest if rest is not None else np.zeros(dof),
+    numbers = (
+        key,
+        scalars.astype(problem.dtype),
+        np.int32(iterations),
+        locked.astype(problem.dtype),
+        (rest if rest is not None else np.zeros(dof)).astype(problem.dtype),
     )
     if problem.batch and batching.is_batch_sharded(problem.parameters):
         # Every device solves its own rows (restarts, buckets and all): no communication.
         if np.ndim(q0) > 1:
             q0 = batching.shard_like(jnp.asarray(q0), problem.parameters)
-        return batching.over_batch_shards(run, problem.parameters, q0)
-    return run(problem.parameters, q0)
+        return batching.over_batch_shards(_flat_solver(static), problem.parameters, q0, *numbers)
+    return _solve_flat(static, problem.parameters, q0, *numbers)
+
+
+@functools.lru_cache(maxsize=64)
+def _flat_solver(static: "_Static") -> Any:
+    """:func:`_solve_flat` for ``static``, one function object per kernel (see
+    ``geosem_jax.batching.over_batch_shards``)."""
+    return functools.partial(_solve_flat, static)
 
 
 def _solve_flat(
     static: "_Static",
     parameters: Any,
     q0: Any,
-    *,
     key: Any,
-    scalars: np.ndarray,
-    iterations: int,
-    locked: np.ndarray,
-    rest: np.ndarray,
+    scalars: Any,
+    iterations: Any,
+    locked: Any,
+    rest: Any,
 ) -> IKSolution:
     """The kernel on targets ``(*batch, n_targets, 7)`` padded to their bucket, and unpadded."""
     batch = tuple(parameters.shape[:-2])
@@ -154,11 +158,11 @@ def _solve_flat(
         parameters.astype(dtype),
         starts.astype(dtype),
         key,
-        scalars.astype(dtype),
-        np.int32(iterations),
+        scalars,
+        iterations,
         np.int32(n),
-        locked.astype(dtype),
-        rest.astype(dtype),
+        locked,
+        rest,
     )
     if batch == (size,) or static.single:
         return solution

@@ -1,7 +1,7 @@
 """What trees and chains share: labels, semantics, and poses and Jacobians from the model."""
 
 import functools
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import jax
@@ -167,12 +167,7 @@ class ModelView:
         :func:`~geosem_jax._batching.over_batch_shards`), in chunks of ``chunk_size``
         configurations when given."""
 
-        def poses(q: Any, base_pose: Pose | None) -> dict[str, Pose]:
-            return over_chunks(
-                lambda q, b: self._local_poses(q, links, b), chunk_size, q, base_pose
-            )
-
-        out = over_batch_shards(poses, q, base_pose)
+        out = over_batch_shards(_poses_fn(self, links, chunk_size), q, base_pose)
         return {link: out[link] for link in links}  # pytree maps sort dict keys: links order
 
     def _local_poses(
@@ -231,7 +226,7 @@ class ModelView:
         return out
 
     def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
-        return over_batch_shards(lambda q: self._local_pose_and_jacobian(q, link), q)
+        return over_batch_shards(_pose_and_jacobian_fn(self, link), q)
 
     def _local_pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
         ops, components, batch, dtype = self._model.prepare(q)
@@ -268,3 +263,21 @@ def _frozen_bool(values: list[bool]) -> np.ndarray:
     array = np.array(values, dtype=bool)
     array.setflags(write=False)
     return array
+
+
+# One function object per (model view, links, chunk): sharded programs are compiled once.
+@functools.lru_cache(maxsize=256)
+def _poses_fn(
+    view: ModelView, links: tuple[str, ...], chunk_size: int | None
+) -> Callable[[Any, Any], dict[str, Pose]]:
+    def poses(q: Any, base_pose: Pose | None) -> dict[str, Pose]:
+        return over_chunks(lambda q, b: view._local_poses(q, links, b), chunk_size, q, base_pose)
+
+    return poses
+
+
+@functools.lru_cache(maxsize=256)
+def _pose_and_jacobian_fn(
+    view: ModelView, link: str
+) -> Callable[[Any], tuple[Pose, JointJacobian]]:
+    return lambda q: view._local_pose_and_jacobian(q, link)
