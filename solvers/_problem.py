@@ -144,10 +144,16 @@ def check_target_values(problem: Problem) -> None:
     parameters = problem.parameters
     if isinstance(parameters, jax.core.Tracer):
         return
-    # Reduced where the targets are (a sharded batch is not gathered); fetched only to report.
-    finite = jnp.isfinite(jnp.asarray(parameters)).all(axis=-1)
-    if not bool(finite.all()):
-        bad = np.argwhere(~np.asarray(finite))[0]
+    if batching.is_batch_sharded(parameters):
+        # Reduced where the targets are (a sharded batch is not gathered to one device).
+        finite = jnp.isfinite(parameters).all(axis=-1)
+        if bool(finite.all()):
+            return
+        finite = np.asarray(finite)
+    else:  # NumPy: no JAX computation to compile per batch shape
+        finite = np.isfinite(np.asarray(parameters)).all(axis=-1)
+    if not finite.all():
+        bad = np.argwhere(~finite)[0]
         raise ValueError(
             f"target {int(bad[-1])} (batch index {tuple(int(i) for i in bad[:-1])}) holds "
             "non-finite coordinates (NaN or inf); IK needs finite targets"

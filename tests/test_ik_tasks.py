@@ -449,9 +449,13 @@ def test_chunks_equal_the_unchunked_run() -> None:
 
 def test_casadi_refuses_nan_and_jit() -> None:
     good = gs.examples_data.pose_e_b(np.float64)
+    nan_matrix = jnp.full((4, 4), jnp.nan)
     with jax.disable_jit(False):
-        nan_target = jax.jit(lambda m: gs.SE3.from_matrix(m))(jnp.full((4, 4), jnp.nan))
-    bad = gs.Pose(good.semantics, nan_target)
+        nan_target = jax.jit(lambda m: gs.SE3.from_matrix(m))(nan_matrix)
+        # Built under jit, where values are not checked, a relation can hold the NaN ...
+        bad = jax.jit(lambda m: gs.Pose(good.semantics, gs.SE3.from_matrix(m)))(nan_matrix)
+    with pytest.raises(ValueError, match="non-finite"):  # ... which eager construction refuses
+        gs.Pose(good.semantics, nan_target)
     for solve in (solvers.solve_ik, solvers.solve_ik_casadi):
         with pytest.raises(ValueError, match="non-finite"):
             solve(SPRAY, bad)
