@@ -22,7 +22,8 @@ import jax
 import numpy as np
 
 import geosem_jax as gs
-from benchmarks._harness import Case, Config, Row, make_row, paired_ratio, time_cases
+from benchmarks._report import Row, make_row, paired_ratio
+from benchmarks._timing import Case, Config, time_cases
 
 GROUP = "graph"
 FULL_SIZES = (1_000, 1_000_000)

@@ -22,15 +22,8 @@ import jax
 import numpy as np
 
 import geosem_jax as gs
-from benchmarks._harness import (
-    Case,
-    Config,
-    Row,
-    make_row,
-    max_abs_error,
-    paired_ratio,
-    time_cases,
-)
+from benchmarks._report import Row, make_row, max_abs_error, paired_ratio
+from benchmarks._timing import Case, Config, time_cases
 
 GROUP = "interop"
 FULL_SIZES = (1, 1_000)

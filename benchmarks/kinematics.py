@@ -491,32 +491,3 @@ def summarize_trees(rows: list[Row]) -> str:
                 f"{r['compile_s']:.2f} s{verdict}"
             )
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Run this group alone: ``python -m benchmarks.kinematics [--quick]``."""
-    import argparse
-
-    from benchmarks import _harness as h
-
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.kinematics")
-    parser.add_argument("--quick", action="store_true", help="N = 1, 1e3, 1e4, short sampling")
-    parser.add_argument("--sizes", default=None, help="comma-separated N, e.g. 1,1000")
-    args = parser.parse_args(argv)
-    jax.config.update("jax_platforms", "cpu")
-    malloc_tuned = h.tune_malloc()
-    sizes = tuple(int(float(s)) for s in args.sizes.split(",")) if args.sizes else None
-    config = h.Config.make(args.quick, sizes=sizes)
-    print(h.format_device({**h.device_info(), "malloc_tuned": malloc_tuned}), flush=True)
-    rows = kinematics(config) + trees(config)
-    print()
-    print(h.format_table(rows))
-    print(f"\n{__name__}: geosem against the others at the largest N")
-    print(summarize(rows, config))
-    return 0
-
-
-if __name__ == "__main__":
-    import sys
-
-    sys.exit(main())

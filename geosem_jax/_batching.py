@@ -18,7 +18,7 @@ from typing import Any, TypeVar
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax.sharding import Mesh, NamedSharding, PartitionSpec
+from jax.sharding import NamedSharding, PartitionSpec
 
 __all__ = [
     "check_chunk_size",
@@ -39,7 +39,7 @@ def _named_sharding(leaf: Any) -> NamedSharding | None:
     return sharding if isinstance(sharding, NamedSharding) else None
 
 
-def _batch_axis(leaves: list[Any]) -> tuple[Mesh, Any] | None:
+def _batch_axis(leaves: list[Any]) -> tuple[Any, Any] | None:
     """The mesh and mesh axis (or axes) of the first leaf whose leading axis is sharded."""
     for leaf in leaves:
         sharding = _named_sharding(leaf)
@@ -97,7 +97,7 @@ def over_batch_shards(fn: Callable[..., T], *args: Any) -> T:
 
 @functools.lru_cache(maxsize=256)
 def _shard_mapped(
-    fn: Callable[..., Any], mesh: Mesh, axis: Any, spec_tree: Any, flat_specs: tuple[Any, ...]
+    fn: Callable[..., Any], mesh: Any, axis: Any, spec_tree: Any, flat_specs: tuple[Any, ...]
 ) -> Callable[..., Any]:
     in_specs = jax.tree_util.tree_unflatten(spec_tree, flat_specs)
     return jax.jit(

@@ -15,10 +15,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from geosem_jax._backend import Backend
-from geosem_jax._validation import check_finite as check_finite  # noqa: F401 (importers)
-from geosem_jax._validation import (
-    check_trailing_shape as check_trailing_shape,  # noqa: F401 (importers)
-)
 
 # Below this t**2 a coefficient is taken from its series. The series keep 7 terms, so the
 # truncation error at the threshold is < 1e-10 relative; above it, the exact formulas lose

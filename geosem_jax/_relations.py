@@ -32,10 +32,10 @@ from geosem_jax._coordinate_adapters import (
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
 from geosem_jax._kinds import KINDS, Kind, kinds_with
-from geosem_jax._numerics import check_finite, check_trailing_shape
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
 from geosem_jax._so3 import SO3, cross, quat_rotate
+from geosem_jax._validation import check_finite, check_trailing_shape
 
 _GROUPS: dict[str, Any] = {"SE3": SE3, "SO3": SO3}
 

@@ -54,7 +54,6 @@ __all__ = [  # the component kernels other modules import from here
     "so3_log_parts",
 ]
 
-_quat_zyx = quat_from_zyx  # the name the kinematics import
 
 _HALF_SINC_HALF = [0.5 * c * 4.0**-k for k, c in enumerate(alternating_series(1))]
 """``sin(t/2)/t`` as a series in ``t**2``."""

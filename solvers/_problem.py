@@ -146,10 +146,10 @@ def check_target_values(problem: Problem) -> None:
         return
     if batching.is_batch_sharded(parameters):
         # Reduced where the targets are (a sharded batch is not gathered to one device).
-        finite = jnp.isfinite(parameters).all(axis=-1)
-        if bool(finite.all()):
+        on_device = jnp.isfinite(parameters).all(axis=-1)
+        if bool(on_device.all()):
             return
-        finite = np.asarray(finite)
+        finite = np.asarray(on_device)
     else:  # NumPy: no JAX computation to compile per batch shape
         finite = np.isfinite(np.asarray(parameters)).all(axis=-1)
     if not finite.all():

@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from geosem_jax._coordinate_adapters import KINDS, coordinate_ops
-from geosem_jax._numerics import check_finite, check_trailing_shape
 from geosem_jax._relations import Relation
 from geosem_jax._semantics import CoordinatesSemantics
+from geosem_jax._validation import check_finite, check_trailing_shape
 
 
 def relation_or_coordinates(

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 from geosem_jax._numerics import sum_of_products as _sp
-from geosem_jax._so3 import cross as _cross
-from geosem_jax._so3 import quat_multiply as _quat_multiply
-from geosem_jax._so3 import quat_rotate as _quat_rotate
+from geosem_jax._quaternion import quat_multiply as _quat_multiply
+from geosem_jax._quaternion import quat_rotate as _quat_rotate
+from geosem_jax._vector import cross as _cross
 
 __all__ = ["JOINT_TYPES", "REFUSED_JOINT_TYPES", "Folded", "JointType", "joint_type"]
 

@@ -30,9 +30,9 @@ import numpy as np
 
 from geosem_jax._backend import Backend, backend_for, is_concrete
 from geosem_jax._numerics import sum_of_products as _sp
+from geosem_jax._quaternion import quat_from_zyx as _quat_zyx
+from geosem_jax._quaternion import quat_rotate as _quat_rotate
 from geosem_jax._se3 import se3_compose as _compose
-from geosem_jax._so3 import _quat_zyx
-from geosem_jax._so3 import quat_rotate as _quat_rotate
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
 from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
