@@ -20,14 +20,6 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import NamedSharding, PartitionSpec
 
-__all__ = [
-    "check_chunk_size",
-    "is_batch_sharded",
-    "over_batch_shards",
-    "over_chunks",
-    "shard_like",
-]
-
 T = TypeVar("T")
 
 

@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
-from geosem_jax._batching import over_batch_shards, over_chunks
+from geosem_jax._batching import check_chunk_size, over_batch_shards, over_chunks
 from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
@@ -167,6 +167,7 @@ class ModelView:
         :func:`~geosem_jax._batching.over_batch_shards`), in chunks of ``chunk_size``
         configurations when given."""
 
+        chunk_size = check_chunk_size(chunk_size)  # before the cache: True == 1 there
         out = over_batch_shards(_poses_fn(self, links, chunk_size), q, base_pose)
         return {link: out[link] for link in links}  # pytree maps sort dict keys: links order
 
