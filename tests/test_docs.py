@@ -1,8 +1,7 @@
 """The documentation site: it builds with ``mkdocs build --strict``, its API reference holds
 every public name of ``geosem_jax`` and ``solvers``, and every Python example in it runs.
 
-The site needs the ``docs`` extra (``pip install -e ".[docs]"``, installed by ``.ci/run``);
-without mkdocs the build test is skipped, the examples still run.
+The site's toolchain (mkdocs, material, mkdocstrings) is part of the ``test`` extra.
 """
 
 import importlib
@@ -18,7 +17,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-REQUIRES = re.compile(r"<!--\s*requires:\s*(?P<names>[^>]*?)\s*-->\s*$")
 FENCE = re.compile(r"^```python\s*$")
 
 
@@ -51,8 +49,6 @@ def _inventory(site: Path) -> set[str]:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    pytest.importorskip("mkdocs")
-    pytest.importorskip("mkdocstrings")
     out = tmp_path_factory.mktemp("site")
     result = subprocess.run(
         [sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-d", str(out)],
@@ -85,36 +81,25 @@ def test_the_front_page_shows_the_main_jobs_plot(site: Path) -> None:
     assert (site / "assets" / "spray.png").stat().st_size > 10_000
 
 
-def _blocks(page: Path) -> list[tuple[int, str, list[str]]]:
-    """The ``python`` code blocks of a page: (line, code, names the block requires)."""
+def _blocks(page: Path) -> list[tuple[int, str]]:
+    """The ``python`` code blocks of a page: (line, code)."""
     lines = page.read_text().splitlines()
     blocks = []
     i = 0
     while i < len(lines):
         if FENCE.match(lines[i]):
-            previous = next((lines[j] for j in range(i - 1, -1, -1) if lines[j].strip()), "")
-            match = REQUIRES.search(previous)
-            requires = match.group("names").replace(",", " ").split() if match else []
             end = next(j for j in range(i + 1, len(lines)) if lines[j].startswith("```"))
-            blocks.append((i + 1, "\n".join(lines[i + 1 : end]), requires))
+            blocks.append((i + 1, "\n".join(lines[i + 1 : end])))
             i = end
         i += 1
     return blocks
 
 
 _RUNNER = """
-import importlib, json, sys, traceback
+import json, sys, traceback
 blocks = json.loads(sys.stdin.read())
 namespace = {"__name__": "__docs__"}
-for line, code, requires in blocks:
-    missing = []
-    for name in requires:
-        module, _, attr = name.rpartition(".")
-        if not hasattr(importlib.import_module(module), attr):
-            missing.append(name)
-    if missing:
-        print(f"SKIPPED line {line}: needs {missing}")
-        continue
+for line, code in blocks:
     try:
         exec(compile(code, f"block at line {line}", "exec"), namespace)
     except BaseException:
@@ -128,11 +113,7 @@ PAGES = sorted(p.name for p in DOCS.glob("*.md") if _blocks(p))
 
 @pytest.mark.parametrize("page", PAGES)
 def test_every_python_example_of_the_docs_runs(page: str) -> None:
-    """The ``python`` blocks of a page run in order in one namespace, in a fresh process.
-
-    A block preceded by ``<!-- requires: module.Name -->`` runs once that name exists (a
-    feature being built in parallel), and is reported as skipped until then.
-    """
+    """The ``python`` blocks of a page run in order in one namespace, in a fresh process."""
     blocks = _blocks(DOCS / page)
     result = subprocess.run(
         [sys.executable, "-c", _RUNNER],
@@ -143,6 +124,3 @@ def test_every_python_example_of_the_docs_runs(page: str) -> None:
         env=_env(),
     )
     assert result.returncode == 0, f"{page}:\n{result.stdout}\n{result.stderr}"
-    skipped = [line for line in result.stdout.splitlines() if line.startswith("SKIPPED")]
-    if skipped:
-        pytest.skip(f"{page}: " + "; ".join(skipped))
