@@ -516,3 +516,34 @@ def test_operations_outside_a_kinds_table_entry_are_refused() -> None:
         pose.orientation().change_coordinate_frame(pose.orientation())
     with pytest.raises(TypeError, match="unsupported operand"):
         position @ position
+
+
+@pytest.mark.parametrize(
+    "kind", ["LinearVelocity", "AngularVelocity", "Twist", "Force", "Torque", "Wrench"]
+)
+def test_the_inverse_of_every_body_vector_negates_it_and_undoes_a_composition(kind: str) -> None:
+    relation = getattr(gs, kind)
+    semantics = getattr(gs, f"{kind}CoordinatesSemantics")
+    size = 6 if kind in ("Twist", "Wrench") else 3
+    point = () if kind in ("AngularVelocity", "Torque") else ("e",)
+    a = np.arange(1.0, size + 1.0, dtype=np.float32) * np.float32(0.5)
+    b = np.linspace(-2.0, 3.0, size, dtype=np.float32)
+    x = relation(semantics(*point, "C", "D", "r"), a)
+    y = relation(semantics(*point, "D", "E", "r"), b)
+    np.testing.assert_allclose(np.asarray(y.inverse().coordinates), -b)
+    if kind in ("Force", "Torque", "Wrench"):
+        return  # forces do not compose
+    back = gs.compose(gs.compose(x, y), y.inverse())  # (x + y) + (-y) == x
+    assert back.semantics == x.semantics
+    np.testing.assert_allclose(np.asarray(back.coordinates), a, atol=1e-6)
+
+
+@pytest.mark.parametrize("label", ["point", "body", "coordinate_frame"])
+def test_power_refuses_each_label_difference_on_its_own(label: str) -> None:
+    labels = {"point": "e", "body": "C", "ref_body": "D", "coordinate_frame": "r"}
+    wrench = gs.Wrench(gs.WrenchCoordinatesSemantics(*labels.values()), np.ones(6))
+    gs.power(wrench, gs.Twist(gs.TwistCoordinatesSemantics(*labels.values()), np.ones(6)))
+    other = dict(labels, **{label: "x"})
+    twist = gs.Twist(gs.TwistCoordinatesSemantics(*other.values()), np.ones(6))
+    with pytest.raises(gs.SemanticError):
+        gs.power(wrench, twist)

@@ -477,3 +477,30 @@ def test_pinocchio_link_frames(pin, name: str):
         for link, pose in poses.items():
             frame = pin_data.oMf[pin_model.getFrameId(link, pin.BODY)]
             np.testing.assert_allclose(frame.homogeneous, pose, atol=PLACEMENT_TOL, err_msg=link)
+
+
+def test_origin_rpy_is_rz_ry_rx_written_by_hand():
+    """A fixed joint's ``rpy="r p y"`` is ``Rz(y) @ Ry(p) @ Rx(r)`` (URDF), matrices by hand."""
+    import geosem_jax as gs
+
+    r, p, y = 0.3, -0.7, 1.9
+    xml = f"""<robot name="rpy">
+      <link name="a"/><link name="b"/>
+      <joint name="j" type="fixed"><parent link="a"/><child link="b"/>
+        <origin xyz="0.1 -0.2 0.3" rpy="{r} {p} {y}"/></joint>
+    </robot>"""
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    tree = gs.KinematicTree.from_urdf(xml)
+    matrix = np.asarray(tree.pose(np.zeros(0), "b").coordinates.as_matrix())
+    np.testing.assert_allclose(matrix[:3, :3], rz @ ry @ rx, atol=1e-6)
+    np.testing.assert_allclose(matrix[:3, 3], [0.1, -0.2, 0.3], atol=1e-6)
