@@ -533,3 +533,26 @@ def test_four_targets_on_a_humanoid_tree() -> None:
     # the waist, converge slowest (README, known gaps). A floor, not the issue's 99 % bar.
     assert np.mean(within) >= 0.1
     assert [p.semantics for p in solution.poses] == [tree.pose_semantics(k) for k in HUMANOID_LINKS]
+
+
+@pytest.mark.parametrize(
+    ("position_tolerance", "rotation_tolerance"),
+    [(2e-3, 2e-2), (2e-3, 5e-3), (5e-4, 2e-2), (5e-4, 5e-3), (2e-2, 2e-3), (2e-4, 2e-1)],
+)
+def test_converged_is_each_error_within_its_own_tolerance(
+    position_tolerance: float, rotation_tolerance: float
+) -> None:
+    """A solution 1e-3 m and 1e-2 rad off its target is converged exactly when 1e-3 is within
+    the position tolerance and 1e-2 within the rotation tolerance (each its own)."""
+    from solvers._problem import build_solution, make_problem
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    achieved = SPRAY.pose(q)
+    offset = gs.SE3.exp(np.array([0.0, 0.0, 1e-3, 0.0, 1e-2, 0.0]))  # in the tip frame
+    target = gs.Pose(achieved.semantics, achieved.coordinates @ offset)
+    problem = make_problem(SPRAY, target)
+    solution = build_solution(problem, q, 0, (position_tolerance, rotation_tolerance))
+    position, rotation = float(solution.position_error), float(solution.rotation_error)
+    np.testing.assert_allclose([position, rotation], [1e-3, 1e-2], rtol=1e-3)
+    expected = position <= position_tolerance and rotation <= rotation_tolerance
+    assert bool(solution.converged) is expected
