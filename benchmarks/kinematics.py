@@ -315,9 +315,13 @@ def _tree_rows(op: str, config: Config) -> list[Row]:
         extra: dict[str, Any] = {"links": len(tree.links), "dof": tree.dof}
         if op == "tree_fk":
             limbs, n_chains = _limb_chains(tree)
+            n_out = len(tree.links) - 1  # the base's pose is the identity, a constant
+            packed = jax.device_put(jnp.ones((n_out, n, 8), dtype))
             cases = [
                 Case("geosem", tree.forward_kinematics, (q,)),
                 Case("geosem_limb_chains", limbs, (q,), meta={"chains": n_chains}),
+                # the floor: XLA:CPU writing the same per-link (N, 8) outputs, computing nothing
+                Case("xla_outputs_only", _outputs_only, (packed,), meta={"outputs": n_out}),
             ]
         else:
             extra["jacobian_links"] = list(links)
@@ -347,6 +351,11 @@ def _tree_rows(op: str, config: Config) -> list[Row]:
     return rows
 
 
+def _outputs_only(packed: jax.Array) -> list[jax.Array]:
+    """One scaled slice ``packed[k] * 2`` per row: XLA:CPU's cost of that many outputs."""
+    return [packed[k] * 2.0 for k in range(packed.shape[0])]
+
+
 def _compile_rows(config: Config) -> list[Row]:
     """Compile time of full-tree FK and a leaf Jacobian of generated trees, beside a jit
     that only returns one scaled slice of an input per link (XLA:CPU's cost of that many
@@ -363,15 +372,12 @@ def _compile_rows(config: Config) -> list[Row]:
         leaf = tree.links[-1]
         n_links = len(tree.links)
 
-        def outputs_only(packed: jax.Array) -> list[jax.Array]:
-            return [packed[k] * 2.0 for k in range(packed.shape[0])]
-
         packed_input = jax.device_put(jnp.ones((n_links, n, 8), config.dtype))
 
         cases = [
             Case("geosem_fk", tree.forward_kinematics, (q,)),
             Case("geosem_jacobian", lambda q, tree=tree, leaf=leaf: tree.jacobian(q, leaf), (q,)),
-            Case("xla_outputs_only", outputs_only, (packed_input,)),
+            Case("xla_outputs_only", _outputs_only, (packed_input,)),
         ]
         config.log(
             f"  {TREE_GROUP}.tree_compile joints={joints}: {', '.join(c.impl for c in cases)}"
@@ -473,6 +479,12 @@ def summarize_trees(rows: list[Row]) -> str:
             line += f", {ratio:.1f}x pinocchio"
             if op == "tree_fk":
                 line += f" ({'PASS' if ratio >= TREE_BAR_PIN else 'FAIL'} >= {TREE_BAR_PIN:g}x)"
+        floor = by_impl.get("xla_outputs_only")
+        if floor is not None and p is not None:
+            line += (
+                f"; writing the {floor['outputs']} outputs alone (xla_outputs_only): "
+                f"{floor['throughput_per_s'] / p['throughput_per_s']:.1f}x pinocchio"
+            )
         limbs = by_impl.get("geosem_limb_chains")
         if limbs is not None:
             ratio = g["throughput_per_s"] / limbs["throughput_per_s"]
