@@ -25,8 +25,14 @@ def _run(name: str, *args: str, timeout: float = 300) -> str:
 
 
 @pytest.fixture(scope="module")
-def spray_output() -> str:
-    return _run("spray_painting.py")
+def spray_plot(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("spray") / "spray.png"
+
+
+@pytest.fixture(scope="module")
+def spray_output(spray_plot: Path) -> str:
+    """The main job's output, run once (with its plot) for all the spray tests."""
+    return _run("spray_painting.py", "--plot", str(spray_plot))
 
 
 def test_spray_painting_use_case_1_reproduces_listing_2(spray_output: str) -> None:
@@ -77,11 +83,9 @@ def test_spray_painting_solves_the_pose_with_both_solvers(spray_output: str) -> 
     assert "An inverted target is refused before any numeric work:" in lines
 
 
-def test_spray_painting_plots(tmp_path: Path) -> None:
-    path = tmp_path / "spray.png"
-    out = _run("spray_painting.py", "--plot", str(path))
-    assert f"Plot written to {path}" in out
-    assert path.stat().st_size > 10_000
+def test_spray_painting_plots(spray_output: str, spray_plot: Path) -> None:
+    assert f"Plot written to {spray_plot}" in spray_output
+    assert spray_plot.stat().st_size > 10_000
 
 
 def test_common_errors_prints_the_papers_five_messages() -> None:
