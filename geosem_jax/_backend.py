@@ -48,6 +48,25 @@ def _jax_vector(components: Sequence[Any]) -> jax.Array:
     return jnp.moveaxis(jnp.stack(jnp.broadcast_arrays(*components), axis=0), 0, -1)
 
 
+def interleave_lanes(components: Sequence[Any]) -> jax.Array:
+    """The components as one ``(*batch, n)`` array, entry ``i`` of the last axis selected
+    from component ``i`` by a lane index (``where(lane == i, c_i, ...)``).
+
+    The same array as :func:`_jax_vector`, packed differently: XLA:CPU writes it in the
+    row-major layout directly, where the stack-and-move idiom computes planar and then
+    transposes. Better when the components are already materialised arrays and many such
+    outputs are written (every link of a tree); worse when the packing fuses with the
+    computation of the components (one pose): ``benchmarks/README.md`` has the numbers.
+    """
+    arrays = jnp.broadcast_arrays(*components)
+    last = len(arrays) - 1
+    lane = jax.lax.broadcasted_iota(np.int32, (*arrays[0].shape, len(arrays)), arrays[0].ndim)
+    packed = arrays[last][..., None]
+    for i in range(last - 1, -1, -1):
+        packed = jnp.where(lane == i, arrays[i][..., None], packed)
+    return packed
+
+
 def _jax_matrix(rows: Sequence[Sequence[Any]]) -> jax.Array:
     m, n = len(rows), len(rows[0])
     flat = _jax_vector([entry for row in rows for entry in row])

@@ -19,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import Backend, backend_for
+from geosem_jax._backend import Backend, backend_for, interleave_lanes
 from geosem_jax._validation import check_index, real_array
 
 _Constructor = TypeVar("_Constructor", bound=Callable[..., Any])
@@ -79,12 +79,14 @@ class LieGroup(abc.ABC):
         return obj
 
     @classmethod
-    def _from_components(cls, components: tuple[Any, ...]) -> Self:
-        """From ``parameters_dim`` components (broadcast against each other)."""
+    def _from_components(cls, components: tuple[Any, ...], interleaved: bool = False) -> Self:
+        """From ``parameters_dim`` components (broadcast against each other); JAX arrays
+        packed by :func:`~geosem_jax._backend.interleave_lanes` when ``interleaved``."""
         ops = backend_for(*components)
         if ops.is_jax:
             padding = (0.0,) * (cls.storage_dim - cls.parameters_dim)
-            return cls._from_stored(ops.vector(tuple(components) + padding))
+            pack = interleave_lanes if interleaved else ops.vector
+            return cls._from_stored(pack(tuple(components) + padding))
         return cls._from_stored(tuple(components))
 
     @classmethod

@@ -184,10 +184,13 @@ class ModelView:
             frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
         else:
             frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
+        # Several links: their components are materialised arrays, written out by lanes.
+        interleaved = ops.is_jax and len(links) > 1
         out = {}
         for link in links:
             semantics = self._semantics_wrt(link, base_pose)
-            coordinates = SE3._from_components(materialize(ops, frames[link], batch, dtype, q))
+            components = materialize(ops, frames[link], batch, dtype, q)
+            coordinates = SE3._from_components(components, interleaved)
             out[link] = Pose._make(semantics, coordinates)
         return out
 
