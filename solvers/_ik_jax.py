@@ -522,23 +522,35 @@ def _dense_step(
     lam: jax.Array,
     weight: Any,
     rest: jax.Array,
-    free: np.ndarray,
+    movable: Any,
     primal: bool,
     has_rest: bool,
 ) -> jax.Array:
-    """The LM step of a dense system ``(M, m, 1 + dof)`` (residual, then Jacobian columns)."""
-    r, jac = system[..., 0], system[..., 1:]
+    """The LM step of a dense system ``(M, m, 1 + dof)`` (residual, then Jacobian columns)
+    on the joints ``movable`` ``(M, dof)`` (the others' columns are removed)."""
+    r, jac = system[..., 0], system[..., 1:] * movable[:, None, :]
     m, dof = jac.shape[-2:]
     if primal:
         normal = jnp.einsum("mic,mid->mcd", jac, jac)
         gradient = jnp.einsum("mic,mi->mc", jac, r)
         if has_rest:
-            gradient = gradient + weight * (q - rest)
+            gradient = gradient + weight * (q - rest) * movable
         diagonal = (lam + weight)[:, None, None] * jnp.eye(dof, dtype=q.dtype)
-        return jnp.linalg.solve(normal + diagonal, gradient[..., None])[..., 0] * free
+        return jnp.linalg.solve(normal + diagonal, gradient[..., None])[..., 0]
     gram = jnp.einsum("mic,mjc->mij", jac, jac) + lam[:, None, None] * jnp.eye(m, dtype=q.dtype)
     dual = jnp.linalg.solve(gram, r[..., None])[..., 0]
-    return jnp.einsum("mic,mi->mc", jac, dual) * free
+    return jnp.einsum("mic,mi->mc", jac, dual)
+
+
+def movable_joints(
+    gradient: jax.Array, q: jax.Array, lower: np.ndarray, upper: np.ndarray, free: np.ndarray
+) -> jax.Array:
+    """The joints a projected LM step may move, ``(M, dof)``: the free ones, less those at a
+    limit whose descent direction ``-gradient`` points out of the range (the active set of
+    Bertsekas' projected Newton method, 1982): their columns leave the system, so the other
+    joints take up the task instead of a step that clipping at the limit would spoil."""
+    outward = ((q <= lower) & (gradient > 0)) | ((q >= upper) & (gradient < 0))
+    return jnp.asarray(free) & ~outward
 
 
 def _levenberg_marquardt(
@@ -581,18 +593,30 @@ def _levenberg_marquardt(
         done = jnp.all((errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop), axis=0)
         return cost, system, done
 
+    lower, upper = limits.inward(dtype)
+
     def solve_step(system: jax.Array, q: jax.Array, lam: jax.Array, weight: Any) -> jax.Array:
-        """The LM step ``dq`` (``q_next = q - dq``) from the best iterate's system."""
+        """The projected LM step ``dq`` (``q_next = clip(q - dq)``) from the best iterate's
+        system, on the joints :func:`movable_joints` leaves free."""
         if dense:
-            return _dense_step(system, q, lam, weight, rest, free, primal, static.has_rest)
+            dense_gradient = jnp.einsum("mic,mi->mc", system[..., 1:], system[..., 0])
+            if static.has_rest:
+                dense_gradient = dense_gradient + weight * (q - rest)
+            mask = movable_joints(dense_gradient, q, lower, upper, free).astype(dtype)
+            return _dense_step(system, q, lam, weight, rest, mask, primal, static.has_rest)
         error = [system[i] for i in range(n_rows)]
         jac = [[system[n_rows + i * dof + j] for j in range(dof)] for i in range(n_rows)]
+        gradient = _linalg.transpose_matvec(jac, error)
+        if static.has_rest:
+            gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
+        movable = movable_joints(jnp.stack(gradient, axis=-1), q, lower, upper, free)
+        keep = [movable[:, c].astype(dtype) for c in range(dof)]
+        jac = [[x * keep[c] for c, x in enumerate(row)] for row in jac]
         if primal:
             normal = _linalg.gram(jac, lam + weight)
-            gradient = _linalg.transpose_matvec(jac, error)
-            if static.has_rest:
-                gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
-            step = _linalg.cholesky_solve(normal, gradient)
+            step = _linalg.cholesky_solve(
+                normal, [g * k for g, k in zip(gradient, keep, strict=True)]
+            )
         else:
             transposed = [list(column) for column in zip(*jac, strict=True)]
             dual = _linalg.cholesky_solve(_linalg.gram(transposed, lam), error)
