@@ -57,10 +57,23 @@ Three comparisons, side by side in one process (CPU):
     >= 99.5 % (spray6 <= 0.1 s, panda7 <= 0.25 s), position >= 99.9 %, axis >= 99.5 %,
     compile <= 2 s on spray6.
 
+``task_humanoid_4pose`` (N = 1000 problems)
+    Four pose targets at once on the 32-dof humanoid of the tests (``tests/robots.py``): both
+    gripper tool points and both soles, from the pinocchio FK (``mimic=True`` model) of joint
+    vectors uniform within the limits. ``solve_ik`` defaults on the float32 batch; the
+    pinocchio DLS loop on the four frames stacked (:func:`pinocchio_dls_tree`, float64,
+    ``--quick``: first ``QUICK_SUBSAMPLE``, extrapolated). Success: all four links within
+    ``SUCCESS_POSITION`` / ``SUCCESS_ROTATION`` by pinocchio. Bar: >= 99 % in <= 1 s.
+
+``compile_tree50``
+    The compile of ``solve_ik`` (first call minus a steady call) on a generated 50-joint tree
+    (``random_tree``) with pose targets on its four deepest leaves, beside the ahead-of-time
+    compile of the same tree's full FK. Bar: <= 6 s.
+
 ``compile_s`` of a solver row is its first call minus a steady-state call (trace, lower and XLA
 compile for ``solve_ik``; NLP build, IPOPT set-up and the jitted FK check for the CasADi
 path). The summary checks the bars: batched ``solve_ik`` >= 99.5 % success on 1000 targets in
-<= 0.25 s after compilation with compile <= 5 s; single spray pose ``solve_ik`` <= 0.3 ms;
+<= 0.25 s after compilation with compile <= 5 s; single spray pose ``solve_ik`` <= 0.2 ms;
 ``solve_ik_casadi`` <= 1.2x the hand-written IPOPT time; no false ``converged`` flag.
 """
 
@@ -115,7 +128,7 @@ PIN_EPS = 5e-6
 BAR_SUCCESS = 0.995
 BAR_BATCH_S = 0.25
 BAR_COMPILE_S = 5.0
-BAR_LATENCY_S = 3e-4
+BAR_LATENCY_S = 2e-4
 BAR_CASADI_RATIO = 1.2
 IPOPT_OPTIONS: dict[str, Any] = nlpsol_options("ipopt", 200, 1e-14)
 """The options ``solve_ik_casadi`` gives IPOPT with its defaults (the baseline gets the same)."""
@@ -628,8 +641,8 @@ ROBOTS = {
 """``name: (URDF path, tip link)`` of the arms the task rows run on."""
 TASKS = (("spray6", "pose"), ("panda7", "pose"), ("spray6", "position"), ("spray6", "axis"))
 """``(robot, kind)`` rows of ``task_targets``."""
-TASK_BARS = {"pose": 0.995, "position": 0.999, "axis": 0.995}
-TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25}
+TASK_BARS = {"pose": 0.995, "position": 0.999, "axis": 0.995, "pose x4": 0.99}
+TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25, "humanoid": 1.0}
 AXIS = (0.0, 0.0, 1.0)
 
 
@@ -843,6 +856,240 @@ def _task_rows_for(config: Config, name: str, kind: str) -> list[Row]:
 
 
 # ------------------------------------------------------------------------------------------
+# (e) four pose targets on the humanoid tree; compile of solve_ik on a 50-joint tree
+# ------------------------------------------------------------------------------------------
+
+TREE_LINKS = ("left_gripper_tcp", "right_gripper_tcp", "left_leg_sole", "right_leg_sole")
+"""Both hands (the gripper tool points, on a knuckle that mimics the finger) and both soles."""
+TREE_BAR_SUCCESS = 0.99
+TREE_BAR_S = 1.0
+COMPILE_TREE_JOINTS = 50
+COMPILE_TREE_BAR_S = 6.0
+COMPILE_TREE_N = 16
+
+
+def _test_robots() -> Any:
+    """The fixture robots of the test suite (``tests/robots.py``)."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    tests = str(Path(__file__).resolve().parents[1] / "tests")
+    if tests not in sys.path:
+        sys.path.insert(0, tests)
+    return importlib.import_module("robots")
+
+
+@functools.cache
+def _humanoid() -> tuple[Any, Any, Any, tuple[int, ...]]:
+    """``(tree, pinocchio model (mimic joints as mimic), data, target frame ids)``."""
+    xml = _test_robots().ROBOTS["humanoid"]
+    model = pin.buildModelFromXML(xml, mimic=True)
+    frames = tuple(model.getFrameId(link, pin.BODY) for link in TREE_LINKS)
+    return gs.KinematicTree.from_urdf(xml), model, model.createData(), frames
+
+
+def _tree_to_pin(q: np.ndarray) -> np.ndarray:
+    """Tree joint vectors ``(n, dof)`` as pinocchio configurations (a continuous joint as
+    ``(cos, sin)``; mimic joints have no entries)."""
+    tree, model, _, _ = _humanoid()
+    out = np.zeros((len(q), model.nq))
+    for joint in range(1, model.njoints):
+        if model.nqs[joint] == 0:
+            continue
+        value = q[:, tree.joint_names.index(model.names[joint])]
+        index = model.idx_qs[joint]
+        if model.nqs[joint] == 1:
+            out[:, index] = value
+        else:
+            out[:, index], out[:, index + 1] = np.cos(value), np.sin(value)
+    return out
+
+
+def _tree_fk(q_pin: np.ndarray) -> np.ndarray:
+    """``T_pelvis_link`` of the target links by pinocchio, ``(n, 4, 4, 4)``."""
+    _, model, data, frames = _humanoid()
+    out = np.empty((len(q_pin), len(frames), 4, 4))
+    for i, sample in enumerate(q_pin):
+        pin.framesForwardKinematics(model, data, sample)
+        for k, frame in enumerate(frames):
+            out[i, k] = data.oMf[frame].homogeneous
+    return out
+
+
+def _tree_success(q_pin: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Every target link within SUCCESS_POSITION / SUCCESS_ROTATION (pinocchio's FK)."""
+    achieved = _tree_fk(q_pin)
+    position = np.linalg.norm(achieved[..., :3, 3] - targets[..., :3, 3], axis=-1)
+    relative = np.swapaxes(targets[..., :3, :3], -1, -2) @ achieved[..., :3, :3]
+    rotation = np.array([[np.linalg.norm(pin.log3(r)) for r in row] for row in relative])
+    return np.all((position < SUCCESS_POSITION) & (rotation < SUCCESS_ROTATION), axis=-1)
+
+
+def pinocchio_dls_tree(targets: np.ndarray) -> tuple[np.ndarray, int, bool]:
+    """The DLS loop of :func:`pinocchio_dls` on the four frames at once: the stacked errors
+    ``log6(T_t^-1 T)`` and ``Jlog6 @ computeFrameJacobian(LOCAL)`` rows (24 x 32), one
+    damped step ``v = -J^T (J J^T + damp I)^-1 err`` for all joints, then the angles
+    wrapped and every single-entry joint clipped into its limits."""
+    _, model, data, frames = _humanoid()
+    desired = [pin.SE3(t) for t in targets]
+    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    scalar = np.zeros(model.nq, bool)
+    for joint in range(1, model.njoints):
+        if model.nqs[joint] == 1:
+            scalar[model.idx_qs[joint]] = True
+    q = pin.neutral(model)
+    eye = np.eye(6 * len(frames))
+    for i in range(PIN_IT_MAX):
+        pin.framesForwardKinematics(model, data, q)
+        errors, rows = [], []
+        for frame, want in zip(frames, desired, strict=True):
+            relative = want.actInv(data.oMf[frame])
+            errors.append(pin.log6(relative).vector)
+            jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL)
+            rows.append(pin.Jlog6(relative) @ jacobian)
+        err, jac = np.concatenate(errors), np.concatenate(rows)
+        if np.linalg.norm(err) < PIN_EPS:
+            return q, i, True
+        v = -jac.T @ np.linalg.solve(jac @ jac.T + PIN_DAMP * eye, err)
+        q = pin.integrate(model, q, v * PIN_DT)
+        q[scalar] = _wrap_clip(q[scalar], lower[scalar], upper[scalar])
+    return q, PIN_IT_MAX, False
+
+
+def _tree_targets(q_pin: np.ndarray, dtype: Any) -> list[gs.Pose]:
+    tree = _humanoid()[0]
+    matrices = _tree_fk(q_pin)
+    return [
+        gs.Pose(tree.pose_semantics(link), gs.SE3.from_matrix(jnp.asarray(matrices[:, k], dtype)))
+        for k, link in enumerate(TREE_LINKS)
+    ]
+
+
+def _tree_rows(config: Config) -> list[Row]:
+    """``task_humanoid_4pose``: solve_ik defaults on 1000 four-target problems (float32),
+    and the pinocchio DLS loop over the four frames with limits (float64, a loop)."""
+    tree, model, _, _ = _humanoid()
+    rng = np.random.default_rng(config.seed)
+    lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
+    upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
+    q_pin_true = _tree_to_pin(rng.uniform(lower, upper, (N_TARGETS, tree.dof)))
+    targets = _tree_fk(q_pin_true)
+    op = "task_humanoid_4pose"
+    extra = {"robot": "humanoid", "dof": tree.dof, "links": list(TREE_LINKS)}
+    rows: list[Row] = []
+    with jax.enable_x64(False):
+        poses = jax.block_until_ready(_tree_targets(q_pin_true, jnp.float32))
+        case = Case("solve_ik", functools.partial(solvers.solve_ik, tree, poses), (), jit=False)
+        config.log(f"  {GROUP}.{op}: solve_ik defaults, N={N_TARGETS}")
+        timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
+    solution = timing.output
+    timing = dataclasses.replace(
+        timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
+    )
+    success = _tree_success(_tree_to_pin(np.asarray(solution.q, np.float64)), targets)
+    converged = np.asarray(solution.converged, bool)
+    its = np.asarray(solution.iterations)
+    rows.append(
+        make_row(
+            GROUP,
+            op,
+            "solve_ik",
+            N_TARGETS,
+            "float32",
+            timing,
+            solver="solve_ik defaults",
+            target_kind="pose x4",
+            success_rate=float(np.mean(success)),
+            converged_rate=float(np.mean(converged)),
+            false_converged=int(np.sum(converged & ~success)),
+            iterations_mean=float(np.mean(its)),
+            iterations_max=int(np.max(its)),
+            **extra,
+        )
+    )
+    n = QUICK_SUBSAMPLE if config.quick else N_TARGETS
+    config.log(f"  {GROUP}.{op}: pin_dls_limits, {n} problems in a loop")
+    pinocchio_dls_tree(targets[0])  # warm-up
+    per_call, q, ok = [], [], []
+    start = time.perf_counter()
+    for i in range(n):
+        t0 = time.perf_counter()
+        qi, _, oki = pinocchio_dls_tree(targets[i])
+        per_call.append(time.perf_counter() - t0)
+        q.append(qi)
+        ok.append(oki)
+    total = time.perf_counter() - start
+    success = _tree_success(np.stack(q), targets[:n])
+    loop_extra: dict[str, Any] = {
+        "solver": "pin_dls_limits",
+        "target_kind": "pose x4",
+        "per_target_median_s": float(np.median(per_call)),
+        "success_rate": float(np.mean(success)),
+        "converged_rate": float(np.mean(ok)),
+        "false_converged": int(np.sum(np.asarray(ok) & ~success)),
+        **extra,
+    }
+    if n < N_TARGETS:
+        loop_extra["extrapolated_from"] = n
+    timing = _manual_timing(total * N_TARGETS / n, 0.0, per_call)
+    rows.append(make_row(GROUP, op, "pin_dls_limits", N_TARGETS, "float64", timing, **loop_extra))
+    return rows
+
+
+def _tree_compile_rows(config: Config) -> list[Row]:
+    """``compile_tree50``: the first ``solve_ik`` call on a generated 50-joint tree (four pose
+    targets on its deepest leaves, float32) minus a steady call, beside the compile of the
+    same tree's full FK (``jax.jit(tree.forward_kinematics)``, ahead of time)."""
+    robots = _test_robots()
+    tree = gs.KinematicTree.from_urdf(
+        robots.random_tree(np.random.default_rng(COMPILE_TREE_JOINTS), COMPILE_TREE_JOINTS)
+    )
+    depth = {tree.links[0]: 0}
+    for link in tree.links[1:]:
+        depth[link] = depth[tree.parent_link(link)] + 1
+    leaves = [
+        link for link in tree.links if not any(tree.parent_link(o) == link for o in tree.links)
+    ]
+    links = sorted(leaves, key=lambda link: -depth[link])[:4]
+    rng = np.random.default_rng(config.seed)
+    lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
+    upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
+    with jax.enable_x64(False):
+        q = jnp.asarray(rng.uniform(lower, upper, (COMPILE_TREE_N, tree.dof)), jnp.float32)
+        poses = [tree.pose(q, link) for link in links]
+        poses = jax.block_until_ready(poses)
+        cases = [
+            Case("solve_ik", functools.partial(solvers.solve_ik, tree, poses), (), jit=False),
+            Case("tree_fk", tree.forward_kinematics, (q,)),
+        ]
+        config.log(f"  {GROUP}.compile_tree50: solve_ik, tree_fk (dof {tree.dof})")
+        timings = time_cases(cases, config, COMPILE_TREE_N)
+    rows = []
+    for case in cases:
+        timing = timings[case.impl]
+        if not case.jit:
+            timing = dataclasses.replace(
+                timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median)
+            )
+        rows.append(
+            make_row(
+                GROUP,
+                "compile_tree50",
+                case.impl,
+                COMPILE_TREE_N,
+                "float32",
+                timing,
+                joints=COMPILE_TREE_JOINTS,
+                dof=tree.dof,
+                links=list(links),
+                compile_bar_s=COMPILE_TREE_BAR_S if case.impl == "solve_ik" else None,
+            )
+        )
+    return rows
+
+
+# ------------------------------------------------------------------------------------------
 # The group
 # ------------------------------------------------------------------------------------------
 
@@ -860,6 +1107,10 @@ def ik(config: Config) -> list[Row]:
     if config.wants(GROUP, "spray_pose"):
         rows += _spray_pose_rows(config)
     rows += _task_rows(config)
+    if config.wants(GROUP, "task_humanoid_4pose"):
+        rows += _tree_rows(config)
+    if config.wants(GROUP, "compile_tree50"):
+        rows += _tree_compile_rows(config)
     for row in rows:
         row["loadavg_1min_start"] = round(load, 2)
         row["loadavg_1min_end"] = round(os.getloadavg()[0], 2)
@@ -979,7 +1230,8 @@ def summarize(rows: list[Row], config: Config) -> str:
             bar = ""
             if r["impl"] == "solve_ik":
                 wanted = TASK_BARS[r["target_kind"]]
-                limit = TASK_TIME_BARS.get(r["robot"]) if r["target_kind"] == "pose" else None
+                timed = r["target_kind"] in ("pose", "pose x4")
+                limit = TASK_TIME_BARS.get(r["robot"]) if timed else None
                 ok = r["success_rate"] >= wanted and r["false_converged"] == 0
                 if limit is not None:
                     ok &= r["seconds_median"] <= limit
@@ -1000,6 +1252,16 @@ def summarize(rows: list[Row], config: Config) -> str:
                 f"bar solve_ik compile <= 2 s (6-joint chain): {_verdict(max(compiles) <= 2.0)} "
                 f"({max(compiles):.2f} s, the slowest kind)"
             )
+    compile_tree = {r["impl"]: r for r in mine if r["op"] == "compile_tree50"}
+    if "solve_ik" in compile_tree:
+        ik_compile = compile_tree["solve_ik"]["compile_s"]
+        fk = compile_tree.get("tree_fk", {}).get("compile_s")
+        ratio = f"; {ik_compile / fk:.1f}x the tree's FK compile ({fk:.2f} s)" if fk else ""
+        lines.append(
+            f"bar solve_ik compile <= {COMPILE_TREE_BAR_S:g} s ({COMPILE_TREE_JOINTS}-joint tree, "
+            f"dof {compile_tree['solve_ik']['dof']}, 4 pose targets): "
+            f"{_verdict(ik_compile <= COMPILE_TREE_BAR_S)} ({ik_compile:.2f} s{ratio})"
+        )
     false = sum(r.get("false_converged", 0) for r in mine if r["impl"].startswith("solve_ik"))
     lines.append(
         f"bar converged only when FK-checked: {_verdict(false == 0)} ({false} false flags)"

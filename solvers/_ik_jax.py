@@ -120,7 +120,24 @@ def solve_ik(
         if np.ndim(q0) > 1:
             q0 = batching.shard_like(jnp.asarray(q0), problem.parameters)
         return batching.over_batch_shards(_flat_solver(static), problem.parameters, q0, *numbers)
+    if static.single and static.restart_seeds and not _traced(problem.parameters, q0, key):
+        # One target: the first pass on its own slots, the restarts only if it missed (the
+        # same result as the full kernel's, whose restarts run only for a missed target).
+        first = _solve_flat(_first_pass(static), problem.parameters, q0, *numbers)
+        position, rotation = np.asarray(first.position_error), np.asarray(first.rotation_error)
+        if position <= DONE_FRACTION * tolerances[0] and rotation <= DONE_FRACTION * tolerances[1]:
+            return first
     return _solve_flat(static, problem.parameters, q0, *numbers)
+
+
+@functools.lru_cache(maxsize=64)
+def _first_pass(static: "_Static") -> "_Static":
+    """``static`` without its restart passes."""
+    return dataclasses.replace(static, restart_seeds=())
+
+
+def _traced(*values: Any) -> bool:
+    return any(isinstance(x, jax.core.Tracer) for x in values)
 
 
 @functools.lru_cache(maxsize=64)
@@ -317,13 +334,14 @@ def _restarts(
     schedule_array = jnp.asarray(schedule, jnp.int32)
     target_keys = _target_keys(key, parameters)
     slot_index = jnp.arange(slots)
+    support = jnp.asarray(target_support(static.model, static.specs))
 
     def cond(state: tuple[Any, ...]) -> jax.Array:
         pass_index, pending = state[0], state[1]
         return (pass_index < len(schedule)) & jnp.any(pending)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        pass_index, pending, best_q, best_converged, best_metric, best_iterations = state
+        pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing = state
         seeds = schedule_array[pass_index]
         per_round = slots // seeds
         rank = jnp.cumsum(pending) - 1
@@ -334,10 +352,13 @@ def _restarts(
         slot_valid = group < size
         safe = jnp.minimum(group, size - 1)
         random = _random_starts(limits, target_keys[safe], pass_index * 4096 + seed, dtype)
+        # Restarts keep the best joints so far except those that move a target it missed.
+        redraw = jnp.any(failing[safe][:, :, None] & support, axis=1) | (pass_index == 0)
+        start = jnp.where(redraw, random, best_q[safe])
         use_q0 = (pass_index == 0) & (seed == 0)
-        start = jnp.where(use_q0[:, None], q0[safe], random)
+        start = jnp.where(use_q0[:, None], q0[safe], start)
         start = jnp.where(jnp.asarray(static.locked), q0[safe], start)
-        q, done, cost, iterations = _levenberg_marquardt(
+        q, each_done, cost, iterations = _levenberg_marquardt(
             static,
             limits,
             parameters[safe],
@@ -349,6 +370,7 @@ def _restarts(
             rest,
             size + 1,
         )
+        done = jnp.all(each_done, axis=0)
         # Per target: the converged start nearest q0, else the one of least cost.
         segments = size + 1
         distance = jnp.sum((q - q0[safe]) ** 2, axis=1)
@@ -375,12 +397,13 @@ def _restarts(
         best_q = jnp.where(better[:, None], q[winner], best_q)
         best_iterations = jnp.where(better, iterations[winner], best_iterations)
         best_metric = jnp.where(better, new_metric, best_metric)
+        failing = jnp.where(better[:, None], ~each_done[:, winner].T, failing)
         best_converged = best_converged | (has_winner & new_converged)
         pending = pending & ~selected
         finished_pass = ~jnp.any(pending)
         pass_index = jnp.where(finished_pass, pass_index + 1, pass_index)
         pending = jnp.where(finished_pass, valid & ~best_converged, pending)
-        return pass_index, pending, best_q, best_converged, best_metric, best_iterations
+        return pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing
 
     state = (
         jnp.int32(0),
@@ -389,9 +412,23 @@ def _restarts(
         jnp.zeros(size, bool),
         jnp.full(size, jnp.inf, dtype),
         jnp.full(size, -1, jnp.int32),
+        jnp.ones((size, len(static.specs)), bool),
     )
     state = jax.lax.while_loop(cond, body, state)
     return state[2], state[5]
+
+
+@functools.lru_cache(maxsize=64)
+def target_support(model: Any, specs: tuple[TargetSpec, ...]) -> np.ndarray:
+    """Which joints move each target's link, ``(n_targets, dof)`` bool: the joints of the
+    link's path for a tree (``model.chain(link)``, mimic masters included); every joint of a
+    chain."""
+    names = tuple(model.joint_names)
+    if not hasattr(model, "chain"):
+        return np.ones((len(specs), len(names)), bool)
+    return np.array(
+        [[name in set(model.chain(spec.link).joint_names) for name in names] for spec in specs]
+    )
 
 
 def _pose_and_jacobian(model: Any, q: jax.Array, link: str) -> tuple[gs.Pose, Any]:
@@ -527,19 +564,28 @@ def _dense_step(
     has_rest: bool,
 ) -> jax.Array:
     """The LM step of a dense system ``(M, m, 1 + dof)`` (residual, then Jacobian columns)
-    on the joints ``movable`` ``(M, dof)`` (the others' columns are removed)."""
+    on the joints ``movable`` ``(M, dof)`` (the others' columns are removed):
+    ``(JᵀJ + (λ + w) I) dq = Jᵀr + w (q - rest)`` (primal), or ``dq = Jᵀ (JJᵀ + λ I)⁻¹ r``
+    (dual: fewer rows than joints, no rest)."""
     r, jac = system[..., 0], system[..., 1:] * movable[:, None, :]
-    m, dof = jac.shape[-2:]
     if primal:
         normal = jnp.einsum("mic,mid->mcd", jac, jac)
         gradient = jnp.einsum("mic,mi->mc", jac, r)
         if has_rest:
             gradient = gradient + weight * (q - rest) * movable
-        diagonal = (lam + weight)[:, None, None] * jnp.eye(dof, dtype=q.dtype)
-        return jnp.linalg.solve(normal + diagonal, gradient[..., None])[..., 0]
-    gram = jnp.einsum("mic,mjc->mij", jac, jac) + lam[:, None, None] * jnp.eye(m, dtype=q.dtype)
-    dual = jnp.linalg.solve(gram, r[..., None])[..., 0]
-    return jnp.einsum("mic,mi->mc", jac, dual)
+        return _spd_solve(normal, gradient, lam + weight)
+    gram = jnp.einsum("mic,mjc->mij", jac, jac)
+    return jnp.einsum("mic,mi->mc", jac, _spd_solve(gram, r, lam))
+
+
+def _spd_solve(a: jax.Array, b: jax.Array, damping: jax.Array) -> jax.Array:
+    """``(a + damping I)⁻¹ b`` for symmetric positive semi-definite ``a`` ``(M, n, n)``,
+    ``b`` ``(M, n)``, by batched Cholesky (half the time of LU on CPU). A factorisation that
+    fails (numerically singular at tiny damping) gives a zero step: the iterate is kept and
+    the damping grows."""
+    a = a + damping[:, None, None] * jnp.eye(a.shape[-1], dtype=a.dtype)
+    x = jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(a, lower=True), b[..., None])
+    return jnp.where(jnp.all(jnp.isfinite(x[..., 0]), axis=-1, keepdims=True), x[..., 0], 0.0)
 
 
 def movable_joints(
@@ -565,7 +611,8 @@ def _levenberg_marquardt(
     rest: jax.Array,
     segments: int,
 ) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
-    """LM on ``(M, dof)`` starts; the best iterates, done flags, task costs and iterations.
+    """LM on ``(M, dof)`` starts; the best iterates, their done flags per target
+    ``(n_targets, M)``, task costs and iterations.
 
     ``group`` maps each start to its target (``B`` for an unused slot): a start stops once any
     start of its target is done.
@@ -581,7 +628,8 @@ def _levenberg_marquardt(
     dense = min(n_rows, dof) > UNROLLED_MAX
 
     def evaluate(q: jax.Array) -> tuple[Any, ...]:
-        """``(cost, system, done)``; the system (residual and Jacobian) as one array."""
+        """``(cost, system, each done)``; the system (residual and Jacobian) as one array,
+        the done flags per target ``(n_targets, M)``."""
         if dense:
             r, jac, errors = dense_residual_and_jacobian(static, parameters, q)
             cost = jnp.sum(r * r, axis=-1)
@@ -590,8 +638,8 @@ def _levenberg_marquardt(
             residual, jacobian, errors = residual_and_jacobian(static, parameters, q)
             cost = sum(e * e for e in residual)
             system = jnp.stack([*residual, *(x for row in jacobian for x in row)])
-        done = jnp.all((errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop), axis=0)
-        return cost, system, done
+        each = (errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop)
+        return cost, system, each
 
     lower, upper = limits.inward(dtype)
 
@@ -641,7 +689,7 @@ def _levenberg_marquardt(
         jnp.full((m_slots,), jnp.inf, dtype),  # best task cost
         jnp.zeros((m_slots,), dtype),  # best |q - rest|^2
         jnp.zeros(system_shape, dtype),  # best residual and Jacobian
-        jnp.zeros((m_slots,), bool),  # best is done
+        jnp.zeros((len(static.specs), m_slots), bool),  # best is done, per target
         jnp.full((m_slots,), initial_damping, dtype),
         jnp.zeros((m_slots,), jnp.int32),
         slot_valid,  # active: valid, and no start of its target is done
@@ -654,7 +702,7 @@ def _levenberg_marquardt(
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
         it, candidate, q, cost, rest_distance, packed, done, damping, iterations, active = state
         weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
-        cost_new, system_new, done_new = evaluate(candidate)
+        cost_new, system_new, each_new = evaluate(candidate)
         distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
         total_new = cost_new + weight * distance_new
         accept = active & (total_new < cost + weight * rest_distance)
@@ -668,13 +716,13 @@ def _levenberg_marquardt(
         cost = keep(cost_new, cost)
         if static.has_rest:
             rest_distance = keep(distance_new, rest_distance)
-        done = keep(done_new, done)
+        done = jnp.where(accept, each_new, done)
         grow = jnp.where(accept, jnp.maximum(damping * 0.3, 1e-9), jnp.minimum(damping * 4.0, 1e9))
         damping = jnp.where(active & (it > 0), grow, damping)
         lam = damping * jnp.maximum(cost, 1e-12)
         candidate = limits.apply(q - solve_step(packed, q, lam, weight))
         iterations = iterations + (active & (it > 0)).astype(jnp.int32)
-        active = slot_valid & ~group_done(done)
+        active = slot_valid & ~group_done(jnp.all(done, axis=0))
         return (
             it + 1,
             candidate,

@@ -36,8 +36,9 @@ class IKOptions:
     """Iterations per start: LM steps (``None``: 30) or IPOPT iterations (``None``: 200)."""
     num_seeds: int = 1
     """Starts per target in the first pass: ``q0`` and ``num_seeds - 1`` random joint vectors."""
-    restart_seeds: tuple[int, ...] = (8, 32)
-    """Random starts per *still unconverged* target in each further pass (``()``: none)."""
+    restart_seeds: tuple[int, ...] = (2, 8, 32)
+    """Random starts per *still unconverged* target in each further pass (``()``: none). A
+    restart keeps the best joints so far except those that move a target still missed."""
     position_tolerance: float | None = None
     """Metres; ``None``: by the targets' dtype (:data:`DEFAULT_TOLERANCES`)."""
     rotation_tolerance: float | None = None

@@ -162,6 +162,8 @@ def check_target_values(problem: Problem) -> None:
 
 def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.ndarray]:
     """``(mask, values)`` of ``options.locked_joints`` in the model's joint order."""
+    if not options.locked_joints:
+        return _nothing_locked(model)
     names = tuple(model.joint_names)
     unknown = sorted(set(options.locked_joints) - set(names))
     if unknown:
@@ -179,6 +181,14 @@ def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.
     if outside:
         raise ValueError(f"locked_joints values outside the joint limits for {outside}")
     return mask, values
+
+
+@functools.lru_cache(maxsize=64)
+def _nothing_locked(model: Any) -> tuple[tuple[bool, ...], np.ndarray]:
+    dof = len(model.joint_names)
+    values = np.zeros(dof)
+    values.setflags(write=False)
+    return (False,) * dof, values
 
 
 def rest_values(model: Any, options: IKOptions) -> np.ndarray | None:

@@ -20,6 +20,7 @@ the identity rotation, an Orientation zero translation); ``T`` is the link pose 
 """
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -200,10 +201,10 @@ def link_semantics(model: Any, link: str, relation: type) -> gs.Semantics:
 
 
 def _link_of(model: Any, relation: Any) -> str:
-    kind = type(relation)
-    for link in model.links:
-        if relation.semantics == link_semantics(model, link, kind):
-            return link
+    kind: Any = type(relation)
+    link = _link_named_by(model, kind, relation.semantics)
+    if link is not None:
+        return link
     # No link matches: name the differences from the closest link (the one whose frame label
     # is the target's point or orientation frame, else the default link), then the forms.
     label = getattr(relation.semantics, "point", None) or relation.semantics.orientation_frame
@@ -225,6 +226,15 @@ def _link_of(model: Any, relation: Any) -> str:
     raise gs.SemanticError(
         f"Interface check of {relation.semantics} against the links of the model", (hint,)
     )
+
+
+@functools.lru_cache(maxsize=256)
+def _link_named_by(model: Any, kind: Any, semantics: gs.Semantics) -> str | None:
+    """The link whose ``kind`` target semantics are ``semantics`` (``None``: no link)."""
+    for link in model.links:
+        if semantics == link_semantics(model, link, kind):
+            return link
+    return None
 
 
 def residual(spec: TargetSpec, achieved: gs.SE3, target: gs.SE3) -> Any:
