@@ -432,6 +432,34 @@ def test_buckets_and_traced_options_do_not_recompile() -> None:
     np.testing.assert_allclose(single.q, first.q[3], atol=1e-9)
 
 
+def test_a_single_target_that_needs_restarts_equals_its_batched_solve() -> None:
+    """A batch of one runs a one-slot first pass, then the restart kernel only if it missed:
+    the result is the batched solve's, also when the first pass fails (3 iterations)."""
+    q_true = _random_q(SPRAY, 47, 2)
+    matrices = SPRAY_FK(q_true, "ee_link")
+    batch = solvers.solve_ik(SPRAY, _pose(SPRAY, "ee_link", matrices), max_iterations=3)
+    first_pass = solvers.solve_ik(
+        SPRAY, _pose(SPRAY, "ee_link", matrices[0]), max_iterations=3, restart_seeds=()
+    )
+    assert not bool(first_pass.converged)  # so the single solve below needs its restarts
+    single = solvers.solve_ik(SPRAY, _pose(SPRAY, "ee_link", matrices[0]), max_iterations=3)
+    np.testing.assert_allclose(single.q, batch.q[0], atol=1e-9)
+    assert int(single.iterations) == int(batch.iterations[0])
+    assert bool(single.converged) == bool(batch.converged[0])
+
+
+def test_joints_at_a_limit_pushed_outwards_leave_the_step() -> None:
+    """The projected step's active set: a joint at its lower (upper) limit is frozen exactly
+    when the descent direction ``-gradient`` points below (above) the range."""
+    lower, upper = np.array([-1.0, -1.0, -1.0, -1.0]), np.array([1.0, 1.0, 1.0, 1.0])
+    q = jnp.array([[-1.0, -1.0, 1.0, 1.0], [0.5, -1.0, 1.0, 0.0]])
+    gradient = jnp.array([[2.0, -2.0, -2.0, 2.0], [2.0, 0.0, 0.0, -2.0]])
+    free = np.array([True, True, True, False])
+    movable = _ik_jax.movable_joints(gradient, q, lower, upper, free)
+    expected = [[False, True, False, False], [True, True, True, False]]
+    np.testing.assert_array_equal(np.asarray(movable), expected)
+
+
 def test_chunks_equal_the_unchunked_run() -> None:
     q_true = _random_q(SPRAY, 43, 12)
     target = _pose(SPRAY, "ee_link", SPRAY_FK(q_true, "ee_link"))
@@ -529,9 +557,9 @@ def test_four_targets_on_a_humanoid_tree() -> None:
         np.testing.assert_allclose(solution.target_rotation_errors[:, k], rotation, atol=1e-6)
         within &= (position <= 1e-6) & (rotation <= 1e-6)
     np.testing.assert_array_equal(solution.converged, within)
-    # Measured 19 % at float64's 1e-6 tolerances (55 % in float32): the arms, coupled through
-    # the waist, converge slowest (README, known gaps). A floor, not the issue's 99 % bar.
-    assert np.mean(within) >= 0.1
+    # The projected LM step and the restarts that keep the limbs already met: 16 of 16 at
+    # float64's 1e-6 tolerances (benchmarks/ik.py task_humanoid_4pose: the 99 % bar).
+    assert np.mean(within) >= 0.9
     assert [p.semantics for p in solution.poses] == [tree.pose_semantics(k) for k in HUMANOID_LINKS]
 
 
