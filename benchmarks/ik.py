@@ -781,6 +781,11 @@ def _task_rows_for(config: Config, name: str, kind: str) -> list[Row]:
         timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
     )
     its = np.asarray(solution.iterations)
+    with jax.enable_x64(False):  # the FK of the same chain and batch, compiled ahead of time
+        q_batch = jnp.asarray(q_true, jnp.float32)
+        start = time.perf_counter()
+        jax.jit(lambda q: chain.pose(q).coordinates.parameters()).lower(q_batch).compile()
+        fk_compile = time.perf_counter() - start
     rows.append(
         make_row(
             GROUP,
@@ -789,6 +794,7 @@ def _task_rows_for(config: Config, name: str, kind: str) -> list[Row]:
             N_TARGETS,
             "float32",
             timing,
+            fk_compile_s=fk_compile,
             solver="solve_ik defaults",
             iterations_mean=float(np.mean(its)),
             iterations_max=int(np.max(its)),
@@ -1244,13 +1250,15 @@ def summarize(rows: list[Row], config: Config) -> str:
                 f"{r['false_converged']:>5} {_fmt_s(r['seconds_median']):>9} "
                 f"{_fmt_s(r.get('compile_s')):>8}  {bar}{note}"
             )
-        compiles = [
-            r["compile_s"] for r in tasks if r["impl"] == "solve_ik" and r["robot"] == "spray6"
-        ]
-        if compiles:
+        spray = [r for r in tasks if r["impl"] == "solve_ik" and r["robot"] == "spray6"]
+        if spray:
+            slowest = max(spray, key=lambda r: r["compile_s"])
+            ratio = slowest["compile_s"] / slowest["fk_compile_s"]
             lines.append(
-                f"bar solve_ik compile <= 2 s (6-joint chain): {_verdict(max(compiles) <= 2.0)} "
-                f"({max(compiles):.2f} s, the slowest kind)"
+                f"bar solve_ik compile <= 2 s (6-joint chain): "
+                f"{_verdict(slowest['compile_s'] <= 2.0)} ({slowest['compile_s']:.2f} s, the "
+                f"slowest kind; {ratio:.1f}x the chain's FK compile, "
+                f"{slowest['fk_compile_s']:.2f} s)"
             )
     compile_tree = {r["impl"]: r for r in mine if r["op"] == "compile_tree50"}
     if "solve_ik" in compile_tree:
