@@ -5,18 +5,22 @@ Its Jacobian: ``dr/dq = dr/dξ @ J`` with ``J`` the model's geometric Jacobian o
 (``(v, ω)`` of the link origin in the base frame) and ``dr/dξ`` the derivative of the same
 residual formula under that perturbation, ``T ↦ (exp(δω) R, t + δt)``, by forward-mode
 autodiff. Each iteration solves ``(JᵀJ + λc I) dq = -Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``,
-``dq = -Jᵀy``, when there are fewer residual rows than joints), wraps and clips the step into
-the joint limits and keeps it if the cost fell (λ shrinks) or rejects it (λ grows); ``c`` is the
-current cost.
+``dq = -Jᵀy``, when there are fewer residual rows than joints) on the joints the projected
+step may move (:func:`movable_joints`: not those at a limit that the descent direction pushes
+outwards), wraps and clips the step into the joint limits and keeps it if the cost fell
+(λ shrinks) or rejects it (λ grows); ``c`` is the current cost.
 
 Starts ("slots"): a fixed number ``M`` of LM problems run side by side in one
 ``lax.while_loop``. The first pass gives every target ``num_seeds`` starts (``q0``, then random
 joint vectors within the limits); each further pass gives every target that is still
-unconverged ``restart_seeds[p]`` random starts, in rounds of ``M // restart_seeds[p]`` targets.
+unconverged ``restart_seeds[p]`` starts, in rounds of ``M // restart_seeds[p]`` targets: its
+best joints so far with the joints that move a target it still misses
+(:func:`target_support`) redrawn at random within the limits.
 A target stops as soon as one of its starts converges; among the converged starts of a target
 the one nearest ``q0`` is kept. Random starts are drawn from a key folded with the target's
 own coordinates, so a target's result does not depend on the batch it is solved in (single,
-batched and chunked solves agree).
+batched and chunked solves agree). A single target (batch ``()``, concrete values) first runs
+the first pass alone on its own slots and the restart kernel only if it missed.
 """
 
 import dataclasses
@@ -580,9 +584,9 @@ def _dense_step(
 
 def _spd_solve(a: jax.Array, b: jax.Array, damping: jax.Array) -> jax.Array:
     """``(a + damping I)⁻¹ b`` for symmetric positive semi-definite ``a`` ``(M, n, n)``,
-    ``b`` ``(M, n)``, by batched Cholesky (half the time of LU on CPU). A factorisation that
-    fails (numerically singular at tiny damping) gives a zero step: the iterate is kept and
-    the damping grows."""
+    ``b`` ``(M, n)``, by batched Cholesky (an SPD system: half the flops of LU). A
+    factorisation that fails (numerically singular at tiny damping) gives a zero step: the
+    iterate is kept and the damping grows."""
     a = a + damping[:, None, None] * jnp.eye(a.shape[-1], dtype=a.dtype)
     x = jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(a, lower=True), b[..., None])
     return jnp.where(jnp.all(jnp.isfinite(x[..., 0]), axis=-1, keepdims=True), x[..., 0], 0.0)
