@@ -1,6 +1,7 @@
 """What trees and chains share: labels, semantics, and poses and Jacobians from the model."""
 
 import functools
+import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -15,7 +16,7 @@ from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
-from geosem_jax.kinematics._kernels import materialize
+from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
 from geosem_jax.kinematics._model import IDENTITY, Model
 
@@ -184,8 +185,11 @@ class ModelView:
             frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
         else:
             frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
-        # Several links: their components are materialised arrays, written out by lanes.
-        interleaved = ops.is_jax and len(links) > 1
+        # Several links of a large batch: their components are materialised one by one (see
+        # _kernels), and written out by lanes (row-major at once, no transpose per link).
+        interleaved = (
+            ops.is_jax and len(links) > 1 and math.prod(batch) > STACKED_ANCHORS_MAX_BATCH
+        )
         out = {}
         for link in links:
             semantics = self._semantics_wrt(link, base_pose)
