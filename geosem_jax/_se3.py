@@ -83,20 +83,31 @@ _C3_SERIES = [(-1) ** k * (k + 1) / float(np.prod(np.arange(1.0, 2 * k + 6))) fo
 # (2t - 3 sin t + t cos t) / (2 t⁵)
 
 
+def coefficient_q2(ops: Backend, theta_sq: Any) -> Any:
+    """``(t**2 + 2 cos t - 2) / (2 t**4)``, the ``WWV`` coefficient of Barfoot's ``Q``."""
+
+    def exact(t_sq: Any) -> Any:
+        return (t_sq + 2.0 * ops.cos(ops.sqrt(t_sq)) - 2.0) / (2.0 * t_sq * t_sq)
+
+    return series_or_exact(ops, theta_sq, exact, _C2_SERIES)
+
+
+def coefficient_q3(ops: Backend, theta_sq: Any) -> Any:
+    """``(2t - 3 sin t + t cos t) / (2 t**5)``, the ``WVWW`` coefficient of Barfoot's ``Q``."""
+
+    def exact(t_sq: Any) -> Any:
+        t = ops.sqrt(t_sq)
+        return (2.0 * t - 3.0 * ops.sin(t) + t * ops.cos(t)) / (2.0 * t_sq * t_sq * t)
+
+    return series_or_exact(ops, theta_sq, exact, _C3_SERIES)
+
+
 def _q_block(ops: Backend, v: Vec3, omega: Vec3) -> Rows3:
     """Barfoot's ``Q(v, omega)``, the off-diagonal block of the SE3 left Jacobian."""
     theta_sq = dot(omega, omega)
     c1 = coefficient_b(ops, theta_sq)
-
-    def c2_exact(t_sq: Any) -> Any:
-        return (t_sq + 2.0 * ops.cos(ops.sqrt(t_sq)) - 2.0) / (2.0 * t_sq * t_sq)
-
-    def c3_exact(t_sq: Any) -> Any:
-        t = ops.sqrt(t_sq)
-        return (2.0 * t - 3.0 * ops.sin(t) + t * ops.cos(t)) / (2.0 * t_sq * t_sq * t)
-
-    c2 = series_or_exact(ops, theta_sq, c2_exact, _C2_SERIES)
-    c3 = series_or_exact(ops, theta_sq, c3_exact, _C3_SERIES)
+    c2 = coefficient_q2(ops, theta_sq)
+    c3 = coefficient_q3(ops, theta_sq)
     V, W = hat_rows(v), hat_rows(omega)
     WV, VW = mat_mul(W, V), mat_mul(V, W)
     WVW = mat_mul(WV, W)

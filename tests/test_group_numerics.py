@@ -24,7 +24,10 @@ from lie_cases import (
 )
 
 import geosem_jax as gs
+from geosem_jax._backend import backend_for
 from geosem_jax._numerics import SERIES_THRESHOLD_SQ
+from geosem_jax._se3 import coefficient_q2, coefficient_q3
+from geosem_jax._so3 import coefficient_a, coefficient_b, coefficient_c
 
 # ---------------------------------------------------------------------------------------------
 # Edge cases: NaN-free values and gradients, the small-angle series
@@ -207,6 +210,34 @@ def test_small_angle_float32_matches_float64(group: Any, theta: float, x64: None
     log64 = np64(group.exp(jnp.asarray(xi, jnp.float64)).log())
     assert_close(log64, xi, f64.series)
     assert np.abs(log32 - xi).max() <= f32.series * np.abs(xi).max(), log32 - xi
+
+
+_COEFFICIENTS: dict[str, tuple[Callable[..., Any], Callable[[np.ndarray], np.ndarray]]] = {
+    "a": (coefficient_a, lambda t: (1.0 - np.cos(t)) / t**2),
+    "b": (coefficient_b, lambda t: (t - np.sin(t)) / t**3),
+    "c": (coefficient_c, lambda t: (1.0 - 0.5 * t / np.tan(0.5 * t)) / t**2),
+    "q2": (coefficient_q2, lambda t: (t**2 + 2.0 * np.cos(t) - 2.0) / (2.0 * t**4)),
+    "q3": (coefficient_q3, lambda t: (2.0 * t - 3.0 * np.sin(t) + t * np.cos(t)) / (2.0 * t**5)),
+}
+"""Each series coefficient of the kernels and its exact formula, written here in NumPy."""
+FIXED_THETA_SQ = np.array([0.3, 0.5, 1.0, 1.9, 2.1, 3.0, 5.0])
+"""Fixed ``t**2`` on both sides of the float32 threshold, *not* derived from it: in float32
+the exact formulas of ``c``, ``q2`` and ``q3`` lose up to 3e-5 relative to cancellation
+below ``t**2 = 1``, so a threshold moved down (2.0 -> 0.2) shows up here."""
+
+
+@pytest.mark.parametrize("name", list(_COEFFICIENTS))
+def test_series_coefficients_float32_at_fixed_arguments(name: str) -> None:
+    """Each coefficient in float32 matches its exact formula in float64 to ``series``
+    (relative) at fixed ``t**2`` below and above the float32 series threshold."""
+    ours, exact = _COEFFICIENTS[name]
+    ops = backend_for(jnp.zeros(()))
+    got = np64(ours(ops, jnp.asarray(FIXED_THETA_SQ, jnp.float32)))
+    expected = exact(np.sqrt(FIXED_THETA_SQ))
+    error = np.abs(got - expected) / np.abs(expected)
+    assert error.max() <= tolerance(np.float32).series, dict(
+        zip(FIXED_THETA_SQ, error, strict=True)
+    )
 
 
 # ---------------------------------------------------------------------------------------------
