@@ -24,7 +24,7 @@ from geosem_jax._errors import (
     report,
     set_checks,
 )
-from geosem_jax._kinds import KINDS
+from geosem_jax._kinds import KINDS, Kind, class_of, register
 from geosem_jax._labels import is_valid_label, validate_label
 from geosem_jax._semantics import (
     SEMANTICS_CLASSES,
@@ -1114,6 +1114,28 @@ def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
         PoseSemantics("a", "a", "C", "b", "b")  # type: ignore[call-arg]
     with pytest.raises(TypeError, match="unexpected keyword argument 'frame'"):
         TwistSemantics("e", "C", "D", frame="r")  # type: ignore[call-arg]
+
+
+def test_a_kind_with_an_unknown_operation_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match=r"^Spin: unknown operations \['spin', 'twirl'\]$"):
+        Kind("Spin", ("body",), "{body}", ("body",), ("body",), "vector", 3, ("twirl", "spin"))
+
+
+def test_a_second_class_for_a_kind_and_level_is_refused() -> None:
+    with pytest.raises(
+        TypeError, match=r"^PoseSemantics: \('Pose', False\) already has the class PoseSemantics$"
+    ):
+        register(PoseSemantics)
+    assert class_of("Pose", False) is PoseSemantics
+
+
+def test_an_unknown_kind_is_refused_with_the_kinds_listed() -> None:
+    expected = ", ".join(KINDS)
+    assert expected.startswith("Position, Orientation, Pose, ")
+    with pytest.raises(
+        ValueError, match=f"^unknown relation kind 'Spin'; expected one of {expected}$"
+    ):
+        class_of("Spin", True)
 
 
 def _package_imports() -> dict[str, set[str]]:
