@@ -4,6 +4,7 @@ small-angle series against float64, float32 kept float32 under x64.
 The grid, samplers and fixtures are shared through ``lie_cases.py`` (see its docstring).
 """
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -14,6 +15,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from lie_cases import (
     FLAT_BATCH,
     JAC_KINDS,
@@ -25,7 +28,12 @@ from lie_cases import (
 
 import geosem_jax as gs
 from geosem_jax._backend import backend_for
-from geosem_jax._numerics import SERIES_THRESHOLD_SQ
+from geosem_jax._numerics import (
+    SERIES_THRESHOLD_SQ,
+    alternating_series,
+    horner,
+    sum_of_products,
+)
 from geosem_jax._se3 import coefficient_q2, coefficient_q3
 from geosem_jax._so3 import coefficient_a, coefficient_b, coefficient_c
 
@@ -238,6 +246,93 @@ def test_series_coefficients_float32_at_fixed_arguments(name: str) -> None:
     assert error.max() <= tolerance(np.float32).series, dict(
         zip(FIXED_THETA_SQ, error, strict=True)
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# Constant-aware arithmetic of the kernels (_numerics.sum_of_products, horner, series)
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Counted:
+    """A number that counts the arithmetic done to build it (a stand-in for a traced array)."""
+
+    value: float
+    mul: int = 0
+    add: int = 0
+    neg: int = 0
+
+    def _join(self, other: Any, value: float, op: str) -> "Counted":
+        o = other if isinstance(other, Counted) else Counted(float(other))
+        counts = {k: getattr(self, k) + getattr(o, k) for k in ("mul", "add", "neg")}
+        counts[op] += 1
+        return Counted(value, **counts)
+
+    def __mul__(self, other: Any) -> "Counted":
+        return self._join(other, self.value * float(getattr(other, "value", other)), "mul")
+
+    __rmul__ = __mul__
+
+    def __add__(self, other: Any) -> "Counted":
+        return self._join(other, self.value + float(getattr(other, "value", other)), "add")
+
+    __radd__ = __add__
+
+    def __sub__(self, other: Any) -> "Counted":
+        return self._join(other, self.value - float(getattr(other, "value", other)), "add")
+
+    def __rsub__(self, other: Any) -> "Counted":
+        return self._join(other, float(getattr(other, "value", other)) - self.value, "add")
+
+    def __neg__(self) -> "Counted":
+        return Counted(-self.value, self.mul, self.add, self.neg + 1)
+
+
+_CONSTANTS = [0.0, 1.0, -1.0, 2.5, -0.5, 3.0]
+TERM = st.lists(st.one_of(st.sampled_from(_CONSTANTS), st.integers(0, 3)), min_size=1, max_size=4)
+"""A term of ``sum_of_products``: Python-float constants and indices of array factors."""
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.lists(TERM, min_size=1, max_size=5))
+def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[Any]]) -> None:
+    """``sum_of_products`` equals the plain sum of products, does one multiplication per
+    array factor beyond the first (plus one for a coefficient other than +-1), one addition
+    between non-zero terms (and the constant, if non-zero), a negation only when every term
+    is negative and there is no constant, and gives a Python float when no array is left."""
+    xs = [Counted(v) for v in (0.7, -1.3, 2.1, 0.4)]
+    factors = [tuple(xs[f] if isinstance(f, int) else f for f in term) for term in terms]
+    got = sum_of_products(*factors)
+    expected = sum(math.prod(getattr(f, "value", f) for f in t) for t in factors)
+    coefficients = [math.prod(f for f in t if isinstance(f, float)) for t in factors]
+    arrays = [sum(isinstance(f, Counted) for f in t) for t in factors]
+    live = [(c, n) for c, n in zip(coefficients, arrays, strict=True) if c != 0.0 and n > 0]
+    constant = sum(c for c, n in zip(coefficients, arrays, strict=True) if n == 0)
+    if not live:
+        assert isinstance(got, float) and got == pytest.approx(expected, abs=1e-12)
+        return
+    assert isinstance(got, Counted)
+    assert got.value == pytest.approx(expected, abs=1e-12)
+    assert got.mul == sum(n - 1 + (abs(c) != 1.0) for c, n in live)
+    assert got.add == len(live) - 1 + (constant != 0.0)
+    assert got.neg == int(all(c < 0.0 for c, _ in live) and constant == 0.0)
+
+
+def test_horner_and_the_alternating_series() -> None:
+    """``horner`` is ``sum(c_k x**k)``; ``alternating_series(d, sign)`` is
+    ``sign (-1)**k / (2k + d)!``, whose Horner sum in ``t**2`` is ``(t - sin t) / t**3`` for
+    ``d = 3`` (and ``(1 - cos t) / t**2`` for ``d = 2``) to the truncation error."""
+    coefficients = [0.5, -2.0, 3.0, 0.25]
+    for x in (0.0, 0.3, -1.7):
+        assert horner(x, coefficients) == pytest.approx(
+            sum(c * x**k for k, c in enumerate(coefficients)), rel=1e-15
+        )
+    assert alternating_series(3, terms=3) == [1 / 6, -1 / 120, 1 / 5040]
+    assert alternating_series(0, sign=-1, terms=3) == [-1.0, 0.5, -1 / 24]
+    assert len(alternating_series(1)) == 7
+    t = 0.4
+    assert horner(t * t, alternating_series(3)) == pytest.approx((t - np.sin(t)) / t**3, rel=1e-14)
+    assert horner(t * t, alternating_series(2)) == pytest.approx((1 - np.cos(t)) / t**2, rel=1e-14)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -244,7 +244,8 @@ def cover_import_time_functions(
 
 def _mutmut(folder: Path, seconds: float) -> None:
     """``nice -n 19 mutmut run --max-children 1`` in ``folder``, stopped after ``seconds``
-    (SIGINT: mutmut keeps every verdict it has)."""
+    (SIGTERM to its process group: mutmut has saved every verdict as it came; SIGINT would
+    be ignored when this tool runs in the background)."""
     mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
     with open(folder / "run.log", "a", encoding="utf-8") as log:
         process = subprocess.Popen(
@@ -258,9 +259,9 @@ def _mutmut(folder: Path, seconds: float) -> None:
         try:
             process.wait(timeout=max(seconds, 1.0))
         except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGINT)
+            os.killpg(process.pid, signal.SIGTERM)
             try:
-                process.wait(timeout=60)
+                process.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
@@ -371,6 +372,12 @@ def _mutant_key(name: str) -> tuple[str, int]:
     return head, int(number) if number.isdigit() else 0
 
 
+def _load_report() -> dict[str, Any]:
+    report = json.loads(REPORT_JSON.read_text("utf-8")) if REPORT_JSON.exists() else {}
+    report.setdefault("modules", {})
+    return report
+
+
 def write_report(report: Mapping[str, Any]) -> None:
     REPORT_JSON.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n", "utf-8")
     REPORT_MD.write_text(render(report, load_equivalents()), "utf-8")
@@ -393,8 +400,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     unknown = [m for m in modules if m not in tests]
     if unknown:
         raise MutationToolError(f"not core modules (see [tool.mutmut] only_mutate): {unknown}")
-    report = json.loads(REPORT_JSON.read_text("utf-8")) if REPORT_JSON.exists() else {}
-    report.setdefault("modules", {})
     if not args.report_only:
         for module in modules:
             wall = None
@@ -403,12 +408,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                     module, tests[module], args.budget or tool["mutation"]["budget_s"]
                 )
             entry = collect_module(module, wall)
+            report = _load_report()  # afresh: another module's run may have written it
             if wall is None:
                 entry["wall_s"] = report["modules"].get(module, {}).get("wall_s")
             report["modules"][module] = entry
             write_report(report)
-            s = summarize(report["modules"][module]["statuses"], {}, {})
-            print(f"{module}: {s['total']} mutants, score before equivalents {s['score']:.1%}")
+            s = summarize(entry["statuses"], entry["diffs"], load_equivalents())
+            print(f"{module}: {s['total']} mutants, score {s['score']:.1%}")
+    report = _load_report()
     write_report(report)
     return 0
 
