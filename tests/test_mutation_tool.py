@@ -71,25 +71,32 @@ def test_equivalents_file_needs_name_line_and_reason(tmp_path: Path) -> None:
 
 def test_import_time_functions_get_every_test_and_their_verdicts_are_reset() -> None:
     stats = {
-        "tests_by_mangled_function_name": {"m.x_called": ["t1"], "m.x_empty": []},
+        "tests_by_mangled_function_name": {
+            "m.x_called": ["t1"],
+            "m.x_empty": [],
+            "m.x_known": ["t1"],
+        },
         "duration_by_test": {"t1": 1.0, "t2": 2.0},
     }
     meta = {
-        "hash_by_function_name": {"x_called": "h", "x_empty": "h", "x_import": "h"},
+        "hash_by_function_name": dict.fromkeys(("x_called", "x_empty", "x_import", "x_known"), "h"),
         "exit_code_by_key": {
-            "m.x_called__mutmut_1": 33,
+            "m.x_called__mutmut_1": 0,
             "m.x_empty__mutmut_1": 33,
             "m.x_import__mutmut_1": 33,
             "m.x_import__mutmut_2": 1,
+            "m.x_known__mutmut_1": 0,
         },
     }
-    reset = mutation.cover_import_time_functions(stats, meta, "m.py")
-    assert sorted(reset) == ["m.x_empty__mutmut_1", "m.x_import__mutmut_1"]
+    functions, reset = mutation.cover_import_time_functions(stats, meta, "m.py", ["m.x_known"])
+    assert functions == ["m.x_empty", "m.x_import", "m.x_known"]
+    assert sorted(reset) == ["m.x_empty__mutmut_1", "m.x_import__mutmut_1", "m.x_known__mutmut_1"]
     by_function = stats["tests_by_mangled_function_name"]
-    assert by_function["m.x_import"] == by_function["m.x_empty"] == ["t1", "t2"]
+    assert all(by_function[f] == ["t1", "t2"] for f in functions)
     assert by_function["m.x_called"] == ["t1"]
-    assert meta["exit_code_by_key"]["m.x_called__mutmut_1"] == 33
-    assert meta["exit_code_by_key"]["m.x_import__mutmut_2"] == 1
+    codes = meta["exit_code_by_key"]
+    assert codes["m.x_called__mutmut_1"] == 0 and codes["m.x_import__mutmut_2"] == 1
+    assert mutation.cover_import_time_functions(stats, meta, "m.py", functions)[1] == []
 
 
 def test_read_meta_refuses_a_file_that_is_not_mutmuts(tmp_path: Path) -> None:

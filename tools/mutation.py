@@ -176,12 +176,12 @@ def _config() -> dict[str, Any]:
     return tool
 
 
-def _work_folder(module: str, tests: Sequence[str]) -> Path:
+def _work_folder(module: str, tests: Sequence[str], deselect: Sequence[str] = ()) -> Path:
     """``mutants/<module>/``: links to the sources and tests, a pyproject restricted to one
     module and its tests."""
     folder = WORK / module.removesuffix(".py").replace("/", ".")
     folder.mkdir(parents=True, exist_ok=True)
-    for name in ("geosem_jax", "solvers", "tests"):
+    for name in ("geosem_jax", "solvers", "tests", "examples"):
         link = folder / name
         if not link.is_symlink():
             link.symlink_to(ROOT / name)
@@ -190,7 +190,8 @@ def _work_folder(module: str, tests: Sequence[str]) -> Path:
     text, found = re.subn(
         r"(?ms)^only_mutate = \[.*?^\]\n",
         f"only_mutate = [{json.dumps(module)}]\n"
-        f"pytest_add_cli_args_test_selection = {json.dumps(list(tests))}\n",
+        "pytest_add_cli_args_test_selection = "
+        f"{json.dumps([*tests, *(a for t in deselect for a in ('--deselect', t))])}\n",
         text,
         count=1,
     )
@@ -213,33 +214,41 @@ def _environment() -> dict[str, str]:
 
 
 def cover_import_time_functions(
-    stats: dict[str, Any], meta: dict[str, Any], module: str
-) -> list[str]:
+    stats: dict[str, Any], meta: dict[str, Any], module: str, known: Sequence[str] = ()
+) -> tuple[list[str], list[str]]:
     """Give every test of the selection to the functions of ``module`` that no test called.
 
     mutmut maps a function to the tests during which it ran; a function that runs only while
     the module is imported (a table built at import, a dataclass ``__post_init__`` of a module
     constant) gets none, and its mutants would be reported "no tests". Each test's child
-    process imports the mutated module afresh, so every test of the selection runs it. Resets
-    those mutants' verdicts so that mutmut checks them; returns their names.
+    process imports the mutated module afresh, so every test of the selection runs it.
+    ``known``: such functions found by an earlier run (after a test file changes, mutmut maps
+    them to the tests of the unchanged files only). Resets the verdicts of their mutants that
+    were not detected, so that mutmut checks them again; returns ``(functions, reset)``.
     """
     prefix = module.removesuffix(".py").replace("/", ".") + "."
     by_function = stats["tests_by_mangled_function_name"]
     every_test = sorted(stats["duration_by_test"])
-    uncovered = {
-        prefix + f for f in meta.get("hash_by_function_name", {}) if not by_function.get(prefix + f)
-    }
-    for function in uncovered:
+    functions = sorted(
+        {
+            prefix + f
+            for f in meta.get("hash_by_function_name", {})
+            if not by_function.get(prefix + f)
+        }
+        | set(known)
+    )
+    patched = [f for f in functions if by_function.get(f) != every_test]
+    for function in functions:
         by_function[function] = every_test
     codes = meta["exit_code_by_key"]
     reset = [
         name
         for name, code in codes.items()
-        if status_of(code) == "no tests" and name.rpartition("__mutmut_")[0] in uncovered
+        if name.rpartition("__mutmut_")[0] in patched and status_of(code) not in DETECTED
     ]
     for name in reset:
         codes[name] = None
-    return reset
+    return functions, reset
 
 
 def _mutmut(folder: Path, seconds: float) -> None:
@@ -267,22 +276,28 @@ def _mutmut(folder: Path, seconds: float) -> None:
                 process.wait()
 
 
-def run_module(module: str, tests: Sequence[str], budget_s: float) -> float:
+def run_module(
+    module: str, tests: Sequence[str], budget_s: float, deselect: Sequence[str] = ()
+) -> float:
     """Mutation testing of one module in its work folder within ``budget_s`` seconds: a first
     ``mutmut run``, then (see :func:`cover_import_time_functions`) a second one for the mutants
     of import-time functions. Returns the wall time."""
-    folder = _work_folder(module, tests)
+    folder = _work_folder(module, tests, deselect)
     (folder / "run.log").write_text("", "utf-8")
     start = time.monotonic()
     _mutmut(folder, budget_s)
     stats_path = folder / "mutants" / "mutmut-stats.json"
     meta_path = folder / "mutants" / (module + ".meta")
     left = budget_s - (time.monotonic() - start)
+    known_path = folder / "import_time_functions.json"
     if left > 0 and stats_path.exists() and meta_path.exists():
         stats = json.loads(stats_path.read_text("utf-8"))
         meta = json.loads(meta_path.read_text("utf-8"))
-        if cover_import_time_functions(stats, meta, module):
-            stats_path.write_text(json.dumps(stats), "utf-8")
+        known = json.loads(known_path.read_text("utf-8")) if known_path.exists() else []
+        functions, reset = cover_import_time_functions(stats, meta, module, known)
+        known_path.write_text(json.dumps(functions), "utf-8")
+        stats_path.write_text(json.dumps(stats), "utf-8")
+        if reset:
             meta_path.write_text(json.dumps(meta, indent=4), "utf-8")
             _mutmut(folder, left)
     return time.monotonic() - start
