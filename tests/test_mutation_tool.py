@@ -115,6 +115,8 @@ def test_the_committed_report_is_the_rendering_of_its_json() -> None:
     report = json.loads(mutation.REPORT_JSON.read_text("utf-8"))
     equivalents = mutation.load_equivalents()
     assert mutation.REPORT_MD.read_text("utf-8") == mutation.render(report, equivalents)
+    readme = mutation.README.read_text("utf-8")
+    assert mutation.with_table(readme, mutation.render_table(report, equivalents)) == readme
     core = set(mutation._config()["mutmut"]["only_mutate"])
     assert set(report["modules"]) <= core
     for entry in report["modules"].values():

@@ -547,3 +547,40 @@ def test_power_refuses_each_label_difference_on_its_own(label: str) -> None:
     twist = gs.Twist(gs.TwistCoordinatesSemantics(*other.values()), np.ones(6))
     with pytest.raises(gs.SemanticError):
         gs.power(wrench, twist)
+
+
+def test_str_shows_the_coordinates_of_one_concrete_relation_only() -> None:
+    """KDL-style numbers for one concrete relation (vector, native SE3, or foreign SE3
+    converted first); the batch shape for a batch or a traced relation."""
+    twist = gs.Twist(
+        gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    )
+    assert str(twist) == "Twist(e|C,D,[r]) with coordinates:[1,2,3,4,5,6]"
+    jaxlie = pytest.importorskip("jaxlie")
+    foreign = gs.Pose(POSE(*A_B), jaxlie.SE3.from_translation(jnp.array([1.0, 2.0, 3.0])))
+    assert str(foreign) == (
+        "Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates:[[1,0,0;0,1,0;0,0,1][1,2,3]]"
+    )
+    batch = gs.Pose(POSE(*A_B), gs.SE3.identity((2,)))
+    assert str(batch) == "Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates of batch shape (2,)"
+    printed = []
+
+    def traced(x: gs.SE3) -> jax.Array:
+        printed.append(str(gs.Pose(POSE(*A_B), x)))
+        return x.parameters()
+
+    jax.jit(traced)(gs.SE3.identity())
+    assert printed == ["Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates of batch shape ()"]
+
+
+def test_pose_from_position_orientation_refuses_each_wrong_argument_on_its_own() -> None:
+    position = gs.Position(
+        gs.PositionCoordinatesSemantics("e", "C", "f", "D", "f"), jnp.array([1.0, 2.0, 3.0])
+    )
+    orientation = gs.Orientation(
+        gs.OrientationCoordinatesSemantics("e", "C", "f", "D", "f"), gs.SO3.identity()
+    )
+    message = "^from_position_orientation needs a Position and an Orientation$"
+    for args in ((position, position), (orientation, orientation)):
+        with pytest.raises(TypeError, match=message):
+            gs.Pose.from_position_orientation(*args)

@@ -333,11 +333,29 @@ def collect_module(module: str, wall_s: float | None) -> dict[str, Any]:
     folder = WORK / module.removesuffix(".py").replace("/", ".")
     meta = folder / "mutants" / (module + ".meta")
     statuses = read_meta(meta)
-    diffs = _diffs(folder, module, [n for n, st in sorted(statuses.items()) if st not in DETECTED])
+    listed = [n for n, st in sorted(statuses.items()) if st not in (*DETECTED, "not checked")]
+    diffs = _diffs(folder, module, listed)
     return {"statuses": statuses, "diffs": diffs, "wall_s": wall_s, "finished": time.time()}
 
 
 # ------------------------------------------------------------------------------ report
+
+
+def render_table(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> str:
+    """The per-module table of the report (also in the README's *Testing* section)."""
+    lines = [
+        "| module | mutants | killed | timeout | survived | no tests | not checked | "
+        "equivalent | score |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for module, entry in sorted(report.get("modules", {}).items()):
+        s = summarize(entry["statuses"], entry["diffs"], equivalents)
+        mark = "" if s["score"] >= TARGET_SCORE and not s["not checked"] else " ✗"
+        lines.append(
+            f"| `{module}` | {s['total']} | {s['killed']} | {s['timeout']} | {s['survived']} | "
+            f"{s['no tests']} | {s['not checked']} | {s['equivalent']} | {s['score']:.1%}{mark} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def render(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> str:
@@ -347,26 +365,24 @@ def render(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> 
         "",
         "Written by `python -m tools.mutation` (see README, *Testing*); do not edit by hand.",
         "Score = (killed + timeout) / (mutants - equivalent); target "
-        f"{TARGET_SCORE:.0%} per module.",
+        f"{TARGET_SCORE:.0%} per module; ✗: below it, or mutants left unchecked.",
         "",
-        "| module | mutants | killed | timeout | survived | no tests | not checked | "
-        "equivalent | score | wall (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        render_table(report, equivalents).rstrip("\n"),
+        "",
+        "Wall time of each module's last run (s): "
+        + ", ".join(
+            f"`{m}` {round(e['wall_s'])}"
+            for m, e in sorted(report.get("modules", {}).items())
+            if e.get("wall_s") is not None
+        )
+        + ".",
     ]
     details = []
     for module, entry in sorted(report.get("modules", {}).items()):
-        s = summarize(entry["statuses"], entry["diffs"], equivalents)
-        wall = entry.get("wall_s")
-        mark = "" if s["score"] >= TARGET_SCORE and not s["not checked"] else " ✗"
-        lines.append(
-            f"| `{module}` | {s['total']} | {s['killed']} | {s['timeout']} | {s['survived']} | "
-            f"{s['no tests']} | {s['not checked']} | {s['equivalent']} | "
-            f"{s['score']:.1%}{mark} | {'' if wall is None else round(wall)} |"
-        )
         undetected = [
             n
             for n, st in sorted(entry["statuses"].items(), key=lambda kv: _mutant_key(kv[0]))
-            if st not in DETECTED
+            if st not in (*DETECTED, "not checked")
         ]
         if not undetected:
             continue
@@ -382,6 +398,19 @@ def render(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> 
     return "\n".join(lines + details).rstrip() + "\n"
 
 
+README = ROOT / "README.md"
+TABLE_START, TABLE_END = "<!-- mutation-table -->", "<!-- /mutation-table -->"
+
+
+def with_table(readme: str, table: str) -> str:
+    """``readme`` with the text between the table markers replaced by ``table``."""
+    head, start, rest = readme.partition(TABLE_START)
+    _, end, tail = rest.partition(TABLE_END)
+    if not start or not end:
+        raise MutationToolError(f"README.md lacks the markers {TABLE_START} ... {TABLE_END}")
+    return f"{head}{TABLE_START}\n{table}{TABLE_END}{tail}"
+
+
 def _mutant_key(name: str) -> tuple[str, int]:
     head, _, number = name.rpartition("__mutmut_")
     return head, int(number) if number.isdigit() else 0
@@ -394,8 +423,13 @@ def _load_report() -> dict[str, Any]:
 
 
 def write_report(report: Mapping[str, Any]) -> None:
+    """The JSON and markdown reports, and the table in the README."""
+    equivalents = load_equivalents()
     REPORT_JSON.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n", "utf-8")
-    REPORT_MD.write_text(render(report, load_equivalents()), "utf-8")
+    REPORT_MD.write_text(render(report, equivalents), "utf-8")
+    README.write_text(
+        with_table(README.read_text("utf-8"), render_table(report, equivalents)), "utf-8"
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
