@@ -330,6 +330,10 @@ def test_horner_and_the_alternating_series() -> None:
     assert alternating_series(3, terms=3) == [1 / 6, -1 / 120, 1 / 5040]
     assert alternating_series(0, sign=-1, terms=3) == [-1.0, 0.5, -1 / 24]
     assert len(alternating_series(1)) == 7
+    # Factorials beyond the int64 range (21! > 2**63) are computed in floating point.
+    assert alternating_series(21, terms=2) == pytest.approx(
+        [1 / math.factorial(21), -1 / math.factorial(23)], rel=1e-14
+    )
     t = 0.4
     assert horner(t * t, alternating_series(3)) == pytest.approx((t - np.sin(t)) / t**3, rel=1e-14)
     assert horner(t * t, alternating_series(2)) == pytest.approx((1 - np.cos(t)) / t**2, rel=1e-14)

@@ -167,6 +167,28 @@ def test_change_point_of_twists_and_wrenches(side: Any) -> None:
     np.testing.assert_allclose(_vec(side.value(power)), [oracle], atol=1e-12)
 
 
+@pytest.mark.parametrize("symbolic", ["twist", "position"])
+def test_change_point_refuses_operands_on_two_backends(symbolic: str) -> None:
+    """A JAX operand with a CasADi one is refused, whichever of the two is symbolic: the
+    backend is chosen from both operands (CasADi), and it takes CasADi vectors only."""
+    jax_side, casadi_side = JaxSide(), CasadiSide()
+    twist_side = casadi_side if symbolic == "twist" else jax_side
+    offset_side = casadi_side if symbolic == "position" else jax_side
+    f_wrt_e = gs.Position(
+        gs.PositionCoordinatesSemantics("f", "C", "e", "C", "r"), offset_side.vector(OFFSET)
+    )
+    twist = gs.Twist.of("e", "C", "D", twist_side.vector(TWIST), coordinate_frame="r")
+    size = 6 if symbolic == "position" else 3
+    with pytest.raises(ValueError, match=f"^expected a CasADi {size}-vector, got shape"):
+        twist.change_point(f_wrt_e)
+
+
+def test_change_point_needs_a_position() -> None:
+    twist = gs.Twist.of("e", "C", "D", jnp.asarray(TWIST), coordinate_frame="r")
+    with pytest.raises(TypeError, match="^change_point needs a Position, got Twist$"):
+        twist.change_point(twist)
+
+
 def test_integrate(side: Any) -> None:
     twist = gs.Twist.of("e", "C", "D", side.vector(TWIST))
     pose = twist.integrate(0.5)
