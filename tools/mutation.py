@@ -276,15 +276,38 @@ def _mutmut(folder: Path, seconds: float) -> None:
                 process.wait()
 
 
+_ACCEPT_TEST_FILES = """
+import json
+from mutmut.__main__ import _hash_files
+path = "mutants/mutmut-stats.json"
+stats = json.load(open(path, encoding="utf-8"))
+stats["test_file_hashes"] = _hash_files(sorted(stats["test_file_hashes"]))
+json.dump(stats, open(path, "w", encoding="utf-8"))
+"""
+
+
 def run_module(
-    module: str, tests: Sequence[str], budget_s: float, deselect: Sequence[str] = ()
+    module: str,
+    tests: Sequence[str],
+    budget_s: float,
+    deselect: Sequence[str] = (),
+    tests_added_only: bool = False,
 ) -> float:
     """Mutation testing of one module in its work folder within ``budget_s`` seconds: a first
     ``mutmut run``, then (see :func:`cover_import_time_functions`) a second one for the mutants
-    of import-time functions. Returns the wall time."""
+    of import-time functions. Returns the wall time.
+
+    ``tests_added_only``: the test files changed since the last run only by *added* tests.
+    mutmut re-checks every mutant a changed file covers (an edited test may be weaker); here
+    the files are accepted as they are, so that mutmut collects the new tests only and
+    re-checks the mutants they reach that were not detected."""
     folder = _work_folder(module, tests, deselect)
     (folder / "run.log").write_text("", "utf-8")
     start = time.monotonic()
+    if tests_added_only and (folder / "mutants" / "mutmut-stats.json").exists():
+        subprocess.run(
+            [sys.executable, "-c", _ACCEPT_TEST_FILES], cwd=folder, env=_environment(), check=True
+        )
     _mutmut(folder, budget_s)
     stats_path = folder / "mutants" / "mutmut-stats.json"
     meta_path = folder / "mutants" / (module + ".meta")
@@ -440,6 +463,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--collect-only", action="store_true", help="read the work folders, run nothing"
     )
+    parser.add_argument(
+        "--tests-added-only",
+        action="store_true",
+        help="the test files changed only by added tests: keep the verdicts of the old tests",
+    )
     args = parser.parse_args(argv)
     tool = _config()
     tests = tool["mutation"]["tests"]
@@ -454,7 +482,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             wall = None
             if not args.collect_only:
                 wall = run_module(
-                    module, tests[module], args.budget or tool["mutation"]["budget_s"]
+                    module,
+                    tests[module],
+                    args.budget or tool["mutation"]["budget_s"],
+                    tool["mutation"].get("deselect", {}).get(module, ()),
+                    args.tests_added_only,
                 )
             entry = collect_module(module, wall)
             report = _load_report()  # afresh: another module's run may have written it
