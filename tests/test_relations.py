@@ -584,3 +584,53 @@ def test_pose_from_position_orientation_refuses_each_wrong_argument_on_its_own()
     for args in ((position, position), (orientation, orientation)):
         with pytest.raises(TypeError, match=message):
             gs.Pose.from_position_orientation(*args)
+
+
+def test_the_parts_of_a_pose_keep_its_labels_and_split_its_coordinates() -> None:
+    """``Pose.position()`` / ``.orientation()``: the translation and rotation of the pose,
+    with the pose's point / orientation frame, bodies and coordinate frame."""
+    labels = ("p", "p", "B", "q", "q", "C", "q")
+    pose = gs.Pose(POSE(*labels), gs.SE3.sample_uniform(jax.random.PRNGKey(3), (2,)))
+    position, orientation = pose.position(), pose.orientation()
+    assert position.semantics == gs.PositionCoordinatesSemantics("p", "B", "q", "C", "q")
+    assert orientation.semantics == gs.OrientationCoordinatesSemantics("p", "B", "q", "C", "q")
+    matrix = np.asarray(pose.coordinates.as_matrix())
+    np.testing.assert_allclose(position.coordinates, matrix[..., :3, 3], atol=1e-12)
+    np.testing.assert_allclose(orientation.coordinates.as_matrix(), matrix[..., :3, :3], atol=1e-12)
+    assert repr(orientation) == (
+        "Orientation(OrientationCoordinatesSemantics('p', 'B', 'q', 'C', 'q'), batch_axes=(2,))"
+    )
+
+
+def test_change_coordinate_frame_by_a_foreign_orientation_rotates_each_block() -> None:
+    """A jaxlie ``SO3`` orientation rotates a twist block by block, like its matrix."""
+    jaxlie = pytest.importorskip("jaxlie")
+    rotation = jaxlie.SO3.from_rpy_radians(0.1, 0.2, 0.3)
+    r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
+    xi = jnp.arange(6.0)
+    moved = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), xi).change_coordinate_frame(
+        r_s
+    )
+    matrix = np.asarray(rotation.as_matrix())
+    expected = np.concatenate([matrix @ np.arange(3.0), matrix @ np.arange(3.0, 6.0)])
+    np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
+    assert str(moved.semantics) == "Twist(e|C,D,[s])"
+
+
+def test_change_coordinate_frame_needs_an_orientation() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    with pytest.raises(
+        TypeError, match="^change_coordinate_frame needs an Orientation, got Twist$"
+    ):
+        twist.change_coordinate_frame(twist)
+
+
+def test_asarray_of_a_vector_relation_and_of_a_group_relation() -> None:
+    """A vector relation converts to its coordinates (in the dtype asked for); a Pose or an
+    Orientation is refused by name, with the two ways to get numbers."""
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.arange(6.0))
+    as_float32 = np.asarray(twist, dtype=np.float32)
+    assert as_float32.dtype == np.float32
+    np.testing.assert_array_equal(as_float32, np.arange(6.0, dtype=np.float32))
+    with pytest.raises(TypeError, match=r"^np.asarray of a Pose is ambiguous: take x\.coordinates"):
+        np.asarray(gs.Pose(POSE(*A_B), gs.SE3.identity()))

@@ -183,6 +183,26 @@ def test_change_point_refuses_operands_on_two_backends(symbolic: str) -> None:
         twist.change_point(f_wrt_e)
 
 
+def test_change_coordinate_frame_of_a_symbolic_vector_by_a_numeric_rotation() -> None:
+    """A CasADi twist rotated by a JAX orientation is a CasADi expression of ``R @ v`` per
+    block (the backend is chosen from both operands); the converse is refused."""
+    casadi_side = CasadiSide()
+    rotation = gs.SO3.exp(jnp.asarray(OMEGA))
+    r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
+    twist = gs.Twist.of("e", "C", "D", casadi_side.vector(TWIST), coordinate_frame="r")
+    moved = twist.change_coordinate_frame(r_s)
+    r = pin.exp3(OMEGA)
+    expected = np.concatenate([r @ TWIST[:3], r @ TWIST[3:]])
+    np.testing.assert_allclose(_vec(casadi_side.value(moved.coordinates)), expected, atol=1e-12)
+    symbolic_r_s = gs.Orientation(
+        gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"),
+        CasadiSide().so3(OMEGA),
+    )
+    numeric = gs.Twist.of("e", "C", "D", jnp.asarray(TWIST), coordinate_frame="r")
+    with pytest.raises(ValueError, match="^expected a CasADi 6-vector, got shape"):
+        numeric.change_coordinate_frame(symbolic_r_s)
+
+
 def test_change_point_needs_a_position() -> None:
     twist = gs.Twist.of("e", "C", "D", jnp.asarray(TWIST), coordinate_frame="r")
     with pytest.raises(TypeError, match="^change_point needs a Position, got Twist$"):
