@@ -603,16 +603,17 @@ def test_the_parts_of_a_pose_keep_its_labels_and_split_its_coordinates() -> None
 
 
 def test_change_coordinate_frame_by_a_foreign_orientation_rotates_each_block() -> None:
-    """A jaxlie ``SO3`` orientation rotates a twist block by block, like its matrix."""
+    """A jaxlie ``SO3`` orientation rotates a batch of twists block by block, like its
+    matrix."""
     jaxlie = pytest.importorskip("jaxlie")
     rotation = jaxlie.SO3.from_rpy_radians(0.1, 0.2, 0.3)
     r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
-    xi = jnp.arange(6.0)
-    moved = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), xi).change_coordinate_frame(
-        r_s
-    )
+    xi = np.arange(12.0).reshape(2, 6)
+    moved = gs.Twist(
+        gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(xi)
+    ).change_coordinate_frame(r_s)
     matrix = np.asarray(rotation.as_matrix())
-    expected = np.concatenate([matrix @ np.arange(3.0), matrix @ np.arange(3.0, 6.0)])
+    expected = np.concatenate([xi[:, :3] @ matrix.T, xi[:, 3:] @ matrix.T], axis=-1)
     np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
     assert str(moved.semantics) == "Twist(e|C,D,[s])"
 
