@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from lie_cases import (
     FLAT_BATCH,
@@ -295,6 +295,9 @@ TERM = st.lists(st.one_of(st.sampled_from(_CONSTANTS), st.integers(0, 3)), min_s
 
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(st.lists(TERM, min_size=1, max_size=5))
+@example([[2.5], [-1.0, 0]])  # only negative terms and a constant: the constant starts
+@example([[-1.0, 0], [-0.5, 1, 2]])  # only negative terms: one negation
+@example([[0.0, 1], [3.0], [1.0, 2]])  # a zero term dropped
 def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[Any]]) -> None:
     """``sum_of_products`` equals the plain sum of products, does one multiplication per
     array factor beyond the first (plus one for a coefficient other than +-1), one addition

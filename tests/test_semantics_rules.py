@@ -875,6 +875,15 @@ def test_expect_semantics() -> None:
         expect(POSE_O1_B, C_POSE_O1_B)
 
 
+def test_expect_semantics_refuses_a_non_semantics_argument_by_name() -> None:
+    for args, got in (((1.0, POSE_O1_B), "float"), ((POSE_O1_B, "Pose"), "str")):
+        with pytest.raises(
+            TypeError,
+            match=f"^expect expects semantics objects \\(e.g. PoseSemantics\\), got {got}$",
+        ):
+            rules.expect_semantics(*args)
+
+
 # --------------------------------------------------------------------------- check modes
 
 
