@@ -8,6 +8,7 @@ import re
 import threading
 import warnings
 from pathlib import Path
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -882,6 +883,31 @@ def test_expect_semantics_refuses_a_non_semantics_argument_by_name() -> None:
             match=f"^expect expects semantics objects \\(e.g. PoseSemantics\\), got {got}$",
         ):
             rules.expect_semantics(*args)
+
+
+def _coordinate_free_violations() -> dict[str, Any]:
+    pose_ab = PoseSemantics("a", "a", "A", "b", "b", "B")
+    pose_cd = PoseSemantics("c", "c", "C", "d", "d", "D")
+    return {
+        "compose": lambda: rules.compose_semantics(pose_ab, pose_cd),
+        "matmul": lambda: rules.matmul_semantics(pose_ab, pose_cd),
+        "change_point": lambda: rules.change_point_semantics(
+            TwistSemantics("e", "C", "D"), PositionSemantics("f", "X", "g", "Y")
+        ),
+        "power": lambda: rules.power_semantics(
+            WrenchSemantics("e", "C", "D"), TwistSemantics("f", "C", "D")
+        ),
+        "pose_from_position_orientation": lambda: rules.pose_from_position_orientation_semantics(
+            PositionSemantics("a", "A", "b", "B"), OrientationSemantics("c", "C", "d", "D")
+        ),
+    }
+
+
+@pytest.mark.parametrize("rule", list(_coordinate_free_violations()))
+def test_a_coordinate_free_violation_is_reported_at_the_semantic_level(rule: str) -> None:
+    with pytest.raises(SemanticError) as exc:
+        _coordinate_free_violations()[rule]()
+    assert exc.value.level == "Semantic"
 
 
 # --------------------------------------------------------------------------- check modes
