@@ -910,6 +910,200 @@ def test_a_coordinate_free_violation_is_reported_at_the_semantic_level(rule: str
     assert exc.value.level == "Semantic"
 
 
+_RULES = {
+    "compose": rules.compose_semantics,
+    "matmul": rules.matmul_semantics,
+    "inverse": rules.inverse_semantics,
+    "change_coordinate_frame": rules.change_coordinate_frame_semantics,
+    "change_point": rules.change_point_semantics,
+    "integrate": rules.integrate_semantics,
+    "power": rules.power_semantics,
+    "pose_from_position_orientation": rules.pose_from_position_orientation_semantics,
+}
+_ARGUMENTS = {
+    "1.0": 1.0,
+    "pose": PoseSemantics("a", "a", "A", "b", "b", "B"),
+    "pose_c": PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "b"),
+    "twist": TwistSemantics("e", "C", "D"),
+    "twist_c": TwistCoordinatesSemantics("e", "C", "D", "r"),
+    "wrench": WrenchSemantics("e", "C", "D"),
+    "wrench_c": WrenchCoordinatesSemantics("e", "C", "D", "r"),
+    "orient": OrientationSemantics("r", "D", "s", "D"),
+    "orient_c": OrientationCoordinatesSemantics("r", "D", "s", "D", "s"),
+    "pos": PositionSemantics("f", "C", "e", "C"),
+    "pos_c": PositionCoordinatesSemantics("f", "C", "e", "C", "r"),
+    "lin": LinearVelocitySemantics("e", "C", "D"),
+}
+REFUSALS = [
+    (
+        "compose",
+        ("1.0", "pose"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "compose",
+        ("pose", "1.0"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "compose",
+        ("twist", "pose"),
+        (
+            "Composition of TwistSemantics and PoseSemantics: both arguments must be "
+            "semantics of the same relation type"
+        ),
+    ),
+    (
+        "matmul",
+        ("1.0", "pose"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "matmul",
+        ("twist", "twist"),
+        "Composition is not defined for TwistSemantics (defined for: Orientation, Pose)",
+    ),
+    (
+        "inverse",
+        ("1.0",),
+        "inverse expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "change_coordinate_frame",
+        ("1.0", "orient_c"),
+        ("change_coordinate_frame expects semantics objects (e.g. PoseSemantics), got float"),
+    ),
+    (
+        "change_coordinate_frame",
+        ("twist_c", "1.0"),
+        (
+            "change_coordinate_frame expects the orientation to be a "
+            "OrientationCoordinatesSemantics, got float"
+        ),
+    ),
+    (
+        "change_coordinate_frame",
+        ("twist", "orient_c"),
+        (
+            "change_coordinate_frame needs coordinate semantics: TwistSemantics has no "
+            "coordinate frame (use TwistCoordinatesSemantics)"
+        ),
+    ),
+    (
+        "change_coordinate_frame",
+        ("pose_c", "orient_c"),
+        (
+            "change_coordinate_frame is not defined for PoseCoordinatesSemantics (defined "
+            "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench)"
+        ),
+    ),
+    (
+        "change_point",
+        ("1.0", "pos"),
+        "change_point expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "change_point",
+        ("twist", "1.0"),
+        "change_point expects the position to be a PositionSemantics, got float",
+    ),
+    (
+        "change_point",
+        ("lin", "pos"),
+        ("change_point is not defined for LinearVelocitySemantics (defined for: Twist, Wrench)"),
+    ),
+    (
+        "integrate",
+        ("1.0",),
+        "integrate expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "integrate",
+        ("pose_c",),
+        "integrate is not defined for PoseCoordinatesSemantics (defined for: Twist)",
+    ),
+    (
+        "integrate",
+        ("twist",),
+        (
+            "integrate needs coordinate semantics: TwistSemantics has no coordinate frame "
+            "(use TwistCoordinatesSemantics)"
+        ),
+    ),
+    (
+        "power",
+        ("1.0", "twist"),
+        "Power expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "power",
+        ("wrench", "1.0"),
+        "Power expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "power",
+        ("wrench_c", "twist"),
+        (
+            "Power of WrenchCoordinatesSemantics and TwistSemantics: both arguments must be "
+            "at the same level (both coordinate-free semantics or both coordinate semantics)"
+        ),
+    ),
+    (
+        "power",
+        ("twist", "wrench"),
+        (
+            "Power of TwistSemantics and WrenchSemantics is not defined (defined for: "
+            "(Wrench, Twist), (Force, LinearVelocity), (Torque, AngularVelocity))"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("1.0", "orient"),
+        "Pose construction expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos", "1.0"),
+        "Pose construction expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "pose_from_position_orientation",
+        ("orient", "orient"),
+        (
+            "Pose construction (position argument) is not defined for OrientationSemantics "
+            "(defined for: Position)"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos", "pos"),
+        (
+            "Pose construction (orientation argument) is not defined for PositionSemantics "
+            "(defined for: Orientation)"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos_c", "orient"),
+        (
+            "Pose construction of PositionCoordinatesSemantics and OrientationSemantics: both"
+            " arguments must be at the same level (both coordinate-free semantics or both "
+            "coordinate semantics)"
+        ),
+    ),
+]
+"""Each argument check of each rule: the arguments (names of ``_ARGUMENTS``), the message."""
+
+
+@pytest.mark.parametrize(("rule", "arguments", "message"), REFUSALS)
+def test_each_argument_check_of_each_rule_names_the_operation(
+    rule: str, arguments: tuple[str, ...], message: str
+) -> None:
+    with pytest.raises(TypeError) as exc:
+        _RULES[rule](*(_ARGUMENTS[a] for a in arguments))
+    assert str(exc.value) == message
+
+
 # --------------------------------------------------------------------------- check modes
 
 
