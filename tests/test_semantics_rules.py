@@ -1104,6 +1104,116 @@ def test_each_argument_check_of_each_rule_names_the_operation(
     assert str(exc.value) == message
 
 
+VIOLATIONS: dict[str, tuple[Any, str, str]] = {
+    "change_point": (
+        lambda: rules.change_point_semantics(
+            TwistCoordinatesSemantics("e", "C", "D", "r"),
+            PositionCoordinatesSemantics("f", "C", "e", "C", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).change_point(Position(f|C,e|C,[s])) is NOK since:\n"
+            "* Coordinate frame of Twist(e|C,D,[r]) != coordinate frame of "
+            "Position(f|C,e|C,[s])"
+        ),
+    ),
+    "change_coordinate_frame": (
+        lambda: rules.change_coordinate_frame_semantics(
+            TwistCoordinatesSemantics("e", "C", "D", "r"),
+            OrientationCoordinatesSemantics("q", "D", "s", "D", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).change_coordinate_frame(Orientation([q]|D,[s]|D,[s])) is "
+            "NOK since:\n"
+            "* The orientation frame [q] of Orientation([q]|D,[s]|D,[s]) has to be equal "
+            "to the coordinate frame [r] of Twist(e|C,D,[r])"
+        ),
+    ),
+    "integrate": (
+        lambda: rules.integrate_semantics(TwistCoordinatesSemantics("e", "C", "D", "r")),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).integrate() is NOK since:\n"
+            "* Coordinate frame of Twist(e|C,D,[r]) != point of Twist(e|C,D,[r])"
+        ),
+    ),
+    "power": (
+        lambda: rules.power_semantics(
+            WrenchCoordinatesSemantics("e", "C", "D", "r"),
+            TwistCoordinatesSemantics("e", "C", "D", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Power of Wrench(e|C,D,[r]) and Twist(e|C,D,[s]) is NOK since:\n"
+            "* Coordinate frame of Wrench(e|C,D,[r]) != coordinate frame of "
+            "Twist(e|C,D,[s])"
+        ),
+    ),
+    "compose": (
+        lambda: rules.compose_semantics(
+            PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "a"),
+            PoseCoordinatesSemantics("b", "b", "B", "c", "c", "C", "c"),
+        ),
+        "CoordSemantic",
+        (
+            "Composition of Pose((a,[a])|A,(b,[b])|B,[a]) and "
+            "Pose((b,[b])|B,(c,[c])|C,[c]) is NOK since:\n"
+            "* Coordinate frame of Pose((a,[a])|A,(b,[b])|B,[a]) != reference orientation"
+            " frame of Pose((a,[a])|A,(b,[b])|B,[a])"
+        ),
+    ),
+    "inverse": (
+        lambda: rules.inverse_semantics(
+            PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "a")
+        ),
+        "CoordSemantic",
+        (
+            "Pose((a,[a])|A,(b,[b])|B,[a]).inverse() is NOK since:\n"
+            "* Coordinate frame of Pose((a,[a])|A,(b,[b])|B,[a]) != reference orientation"
+            " frame of Pose((a,[a])|A,(b,[b])|B,[a])"
+        ),
+    ),
+    "pose_from_position_orientation": (
+        lambda: rules.pose_from_position_orientation_semantics(
+            PositionCoordinatesSemantics("a", "A", "b", "B", "r"),
+            OrientationCoordinatesSemantics("a", "A", "b", "B", "b"),
+        ),
+        "CoordSemantic",
+        (
+            "Construction of a Pose from Position(a|A,b|B,[r]) and "
+            "Orientation([a]|A,[b]|B,[b]) is NOK since:\n"
+            "* Coordinate frame of Position(a|A,b|B,[r]) != coordinate frame of "
+            "Orientation([a]|A,[b]|B,[b])"
+        ),
+    ),
+    "pose_from_position_orientation_free": (
+        lambda: rules.pose_from_position_orientation_semantics(
+            PositionSemantics("a", "A", "b", "B"), OrientationSemantics("a", "C", "b", "D")
+        ),
+        "Semantic",
+        (
+            "Construction of a Pose from Position(a|A,b|B) and Orientation([a]|C,[b]|D) "
+            "is NOK since:\n"
+            "* The body of Position(a|A,b|B) and Orientation([a]|C,[b]|D) have to be "
+            "equal.\n"
+            "* The reference body of Position(a|A,b|B) and Orientation([a]|C,[b]|D) have "
+            "to be equal."
+        ),
+    ),
+}
+"""A violation of each rule at the coordinate level (and one coordinate-free): the call, the
+verdict level and the whole message (subject, "is NOK since:", the reasons)."""
+
+
+@pytest.mark.parametrize("rule", list(VIOLATIONS))
+def test_each_violation_has_its_whole_message_and_level(rule: str) -> None:
+    call, level, message = VIOLATIONS[rule]
+    with pytest.raises(SemanticError) as exc:
+        call()
+    assert (exc.value.level, str(exc.value)) == (level, message)
+
+
 # --------------------------------------------------------------------------- check modes
 
 
