@@ -32,7 +32,8 @@ from urdf_cases import (
 
 import geosem_jax as gs
 from geosem_jax import _scene
-from geosem_jax.kinematics import JointJacobian, KinematicChain
+from geosem_jax.kinematics import JointJacobian, KinematicChain, _model
+from geosem_jax.kinematics._joints import JOINT_TYPES
 from geosem_jax.kinematics._urdf import parse_urdf
 
 F64 = tolerance(np.float64)
@@ -143,6 +144,41 @@ def test_link_poses_and_jacobians_match_pinocchio(case_name: str, rng: np.random
         jacobian = chain.jacobian(q, link)
         chex.assert_shape(jacobian.matrix, (N_CONFIGS, 6, chain.dof))
         _close(jacobian.matrix, expected_jacobians[link], F64.oracle)
+
+
+@pytest.mark.usefixtures("x64")
+def test_vectorised_evaluation_matches_pinocchio(
+    case_name: str, rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The vectorised kernel (used above ``UNROLL_MAX_JOINTS`` moving joints), forced on these
+    small chains: its one formula for every joint type, ``a cos(v/2) + b sin(v/2)`` and
+    ``t0 + v d``, needs the unused constants of each type to be exact zeros."""
+    monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
+    chain = _chain(case_name)
+    q = _configurations(chain, rng, 2)
+    expected_poses, _ = _pinocchio(CASES[case_name], chain, q)
+    poses = chain.forward_kinematics(q)
+    for link in chain.links:
+        _close(_matrix(poses[link]), expected_poses[link], F64.oracle)
+
+
+def test_joint_type_columns_written_by_hand() -> None:
+    """The Jacobian column of each joint type: ``(axis x (point - origin), axis)`` for an
+    angle, ``(axis, 0)`` for a prismatic joint, zero for a fixed joint."""
+    axis, origin, point = (0.0, 0.6, 0.8), (1.0, -2.0, 0.5), (0.5, 1.0, 2.0)
+    lever = np.subtract(point, origin)
+    angular = (*np.cross(axis, lever), *axis)
+    expected = {
+        "revolute": angular,
+        "continuous": angular,
+        "prismatic": (*axis, 0.0, 0.0, 0.0),
+        "fixed": (0.0,) * 6,
+    }
+    assert set(expected) == set(JOINT_TYPES)
+    for name, column in expected.items():
+        np.testing.assert_allclose(
+            JOINT_TYPES[name].column(axis, origin, point), column, atol=1e-15
+        )
 
 
 @pytest.mark.usefixtures("x64")
