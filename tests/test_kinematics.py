@@ -33,7 +33,7 @@ from urdf_cases import (
 import geosem_jax as gs
 from geosem_jax import _scene
 from geosem_jax.kinematics import JointJacobian, KinematicChain, _model
-from geosem_jax.kinematics._joints import JOINT_TYPES
+from geosem_jax.kinematics._joints import JOINT_TYPES, SNAP, snap
 from geosem_jax.kinematics._urdf import parse_urdf
 
 F64 = tolerance(np.float64)
@@ -160,6 +160,25 @@ def test_vectorised_evaluation_matches_pinocchio(
     poses = chain.forward_kinematics(q)
     for link in chain.links:
         _close(_matrix(poses[link]), expected_poses[link], F64.oracle)
+
+
+def test_snap_rounds_only_round_off_near_zero_and_plus_minus_one() -> None:
+    """Folding rounds float64 round-off (up to and including ``SNAP``) near ``0`` and ``+-1``
+    to the exact value and leaves every other value as it is."""
+    tiny = SNAP / 10
+    cases = {
+        tiny: 0.0,
+        -tiny: 0.0,
+        SNAP: 0.0,
+        1.0 - tiny: 1.0,
+        -1.0 + tiny: -1.0,
+        10 * SNAP: 10 * SNAP,
+        2.0 - tiny: 2.0 - tiny,
+        -2.0 + tiny: -2.0 + tiny,
+        0.5: 0.5,
+    }
+    for value, expected in cases.items():
+        assert snap(value) == expected, (value, snap(value), expected)
 
 
 def test_joint_type_columns_written_by_hand() -> None:
