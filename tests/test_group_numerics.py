@@ -32,6 +32,7 @@ from geosem_jax._numerics import (
     SERIES_THRESHOLD_SQ,
     alternating_series,
     horner,
+    safe_norm,
     sum_of_products,
 )
 from geosem_jax._se3 import coefficient_q2, coefficient_q3
@@ -319,6 +320,26 @@ def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[A
     assert got.mul == sum(n - 1 + (abs(c) != 1.0) for c, n in live)
     assert got.add == len(live) - 1 + (constant != 0.0)
     assert got.neg == int(all(c < 0.0 for c, _ in live) and constant == 0.0)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["float32", "float64"])
+def test_safe_norm_is_exact_where_the_square_overflows(dtype: Any, x64: None) -> None:
+    """``|v|`` from ``v . v``: the plain root, the safe ``1`` in the series region, and the
+    exact norm where ``v . v`` overflows (entries up to the largest finite value), in each
+    dtype (float32 kept float32 under x64); a CasADi vector gets the plain root."""
+    big = float(np.finfo(dtype).max) / 2
+    rows = np.array([[3.0, 4.0, 0.0], [1e-3, 0.0, 0.0], [big, big, 0.0], [0.0, 0.0, -big]])
+    v = [jnp.asarray(rows[:, k], dtype) for k in range(3)]
+    v_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    small = jnp.asarray([False, True, False, False])
+    got = safe_norm(backend_for(v_sq), v, v_sq, small)
+    assert got.dtype == dtype
+    expected = np.array([5.0, 1.0, big * np.sqrt(2.0), big])
+    np.testing.assert_allclose(np64(got), expected, rtol=tolerance(dtype).value)
+    casadi = pytest.importorskip("casadi")
+    w = [casadi.DM(3.0), casadi.DM(4.0), casadi.DM(0.0)]
+    ops = backend_for(w[0])
+    assert float(safe_norm(ops, w, w[0] * w[0] + w[1] * w[1], casadi.DM(0.0))) == 5.0
 
 
 def test_horner_and_the_alternating_series() -> None:
