@@ -1214,6 +1214,49 @@ def test_each_violation_has_its_whole_message_and_level(rule: str) -> None:
     assert (exc.value.level, str(exc.value)) == (level, message)
 
 
+def test_composition_and_representation_refusals_name_the_operation() -> None:
+    pose = _ARGUMENTS["pose"]
+    pose_c = _ARGUMENTS["pose_c"]
+    with pytest.raises(TypeError) as exc:
+        rules.compose_semantics(pose, pose_c)
+    assert str(exc.value) == (
+        "Composition of PoseSemantics and PoseCoordinatesSemantics: both arguments must be at "
+        "the same level (both coordinate-free semantics or both coordinate semantics)"
+    )
+    check = rules.representation_semantics_check
+    refusals = [
+        (
+            (1.0, "SE3"),
+            "representation check expects semantics objects (e.g. PoseSemantics), got float",
+        ),
+        (
+            (pose, "SE3"),
+            "representation check needs coordinate semantics: PoseSemantics has no coordinate "
+            "frame (use PoseCoordinatesSemantics)",
+        ),
+    ]
+    for args, message in refusals:
+        with pytest.raises(TypeError) as exc:
+            check(*args)
+        assert str(exc.value) == message
+    with pytest.raises(ValueError) as value_error:
+        check(pose_c, "SE4")
+    assert str(value_error.value) == (
+        "unknown coordinate representation 'SE4'; expected one of 'SO3', 'SE3', 'vector', "
+        "'vector3', 'vector6'"
+    )
+
+
+def test_an_ambiguous_composition_has_no_hint() -> None:
+    """Only a composition that chains in neither order says which label differs."""
+    with pytest.raises(SemanticError) as exc:
+        rules.compose_semantics(
+            PoseSemantics("a", "a", "A", "b", "b", "B"), PoseSemantics("b", "b", "B", "a", "a", "A")
+        )
+    assert exc.value.hint is None
+    assert "is ambiguous: both orders chain" in str(exc.value)
+
+
 # --------------------------------------------------------------------------- check modes
 
 
