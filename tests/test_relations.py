@@ -635,3 +635,25 @@ def test_asarray_of_a_vector_relation_and_of_a_group_relation() -> None:
     np.testing.assert_array_equal(as_float32, np.arange(6.0, dtype=np.float32))
     with pytest.raises(TypeError, match=r"^np.asarray of a Pose is ambiguous: take x\.coordinates"):
         np.asarray(gs.Pose(POSE(*A_B), gs.SE3.identity()))
+
+
+def test_power_of_batches_is_one_dot_product_per_element() -> None:
+    """``f . v + tau . omega`` per batch element (broadcast), refused with both shapes named
+    when the batches do not broadcast, and refused by type name for non-relations."""
+    rng = np.random.default_rng(7)
+    w, t = rng.normal(size=(2, 6)), rng.normal(size=(2, 6))
+    wrench = gs.Wrench(gs.WrenchCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(w))
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(t))
+    np.testing.assert_allclose(gs.power(wrench, twist), np.einsum("bi,bi->b", w, t), atol=1e-12)
+    one = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(t[0]))
+    np.testing.assert_allclose(gs.power(wrench, one), w @ t[0], atol=1e-12)
+    three = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((3, 6)))
+    with pytest.raises(ValueError) as exc:
+        gs.power(wrench, three)
+    assert str(exc.value) == (
+        "Power of Wrench(e|C,D,[r]) and Twist(e|C,D,[r]): batch shapes (2,) and (3,) do not "
+        "broadcast"
+    )
+    for args, got in (((1.0, twist), "float and Twist"), ((wrench, 1.0), "Wrench and float")):
+        with pytest.raises(TypeError, match=f"AngularVelocity\\), got {got}$"):
+            gs.power(*args)
