@@ -1257,6 +1257,39 @@ def test_an_ambiguous_composition_has_no_hint() -> None:
     assert "is ambiguous: both orders chain" in str(exc.value)
 
 
+def test_labels_by_name_are_refused_with_what_is_missing_and_unexpected() -> None:
+    cases = {
+        (("point", "e"), ("body", "C")): "; missing ref_body",
+        (("point", "e"), ("body", "C"), ("ref_body", "D"), ("frame", "r")): "; unexpected frame",
+        (("point", "e"), ("frame", "r")): "; missing body, ref_body; unexpected frame",
+    }
+    for labels, tail in cases.items():
+        with pytest.raises(TypeError) as exc:
+            TwistSemantics.from_labels(dict(labels))
+        assert str(exc.value) == "TwistSemantics takes the labels point, body, ref_body" + tail
+    twist = TwistSemantics("e", "C", "D")
+    with pytest.raises(TypeError) as exc:
+        twist.replace(frame="r", colour="x")
+    assert str(exc.value) == "TwistSemantics has no label frame, colour"
+    with pytest.raises(AttributeError) as attribute_error:
+        delattr(twist, "point")
+    assert str(attribute_error.value) == "TwistSemantics is frozen: cannot delete 'point'"
+
+
+def test_matmul_of_semantics_is_left_to_python_outside_its_kinds() -> None:
+    """``@`` is defined for Pose and Orientation semantics with semantics only; anything else
+    is Python's own "unsupported operand" refusal."""
+    twist = TwistSemantics("e", "C", "D")
+    pose = PoseSemantics("a", "a", "A", "b", "b", "B")
+    for x, y, names in (
+        (twist, twist, "'TwistSemantics' and 'TwistSemantics'"),
+        (pose, 1.0, "'PoseSemantics' and 'float'"),
+    ):
+        with pytest.raises(TypeError) as exc:
+            x @ y  # noqa: B018
+        assert str(exc.value) == f"unsupported operand type(s) for @: {names}"
+
+
 # --------------------------------------------------------------------------- check modes
 
 
