@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
-from hypothesis import example, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from lie_cases import (
     FLAT_BATCH,
@@ -34,6 +34,7 @@ from geosem_jax._numerics import (
     horner,
     safe_norm,
     sum_of_products,
+    threshold_sq,
 )
 from geosem_jax._se3 import coefficient_q2, coefficient_q3
 from geosem_jax._so3 import coefficient_a, coefficient_b, coefficient_c
@@ -296,14 +297,27 @@ TERM = st.lists(st.one_of(st.sampled_from(_CONSTANTS), st.integers(0, 3)), min_s
 
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(st.lists(TERM, min_size=1, max_size=5))
-@example([[2.5], [-1.0, 0]])  # only negative terms and a constant: the constant starts
-@example([[-1.0, 0], [-0.5, 1, 2]])  # only negative terms: one negation
-@example([[0.0, 1], [3.0], [1.0, 2]])  # a zero term dropped
 def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[Any]]) -> None:
     """``sum_of_products`` equals the plain sum of products, does one multiplication per
     array factor beyond the first (plus one for a coefficient other than +-1), one addition
     between non-zero terms (and the constant, if non-zero), a negation only when every term
     is negative and there is no constant, and gives a Python float when no array is left."""
+    _check_sum_of_products(terms)
+
+
+@pytest.mark.parametrize(
+    "terms",
+    [
+        [[2.5], [-1.0, 0]],  # only negative terms and a constant: the constant starts
+        [[-1.0, 0], [-0.5, 1, 2]],  # only negative terms: one negation
+        [[0.0, 1], [3.0], [1.0, 2]],  # a zero term dropped
+    ],
+)
+def test_sum_of_products_edge_cases(terms: list[list[Any]]) -> None:
+    _check_sum_of_products(terms)
+
+
+def _check_sum_of_products(terms: list[list[Any]]) -> None:
     xs = [Counted(v) for v in (0.7, -1.3, 2.1, 0.4)]
     factors = [tuple(xs[f] if isinstance(f, int) else f for f in term) for term in terms]
     got = sum_of_products(*factors)
@@ -320,6 +334,29 @@ def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[A
     assert got.mul == sum(n - 1 + (abs(c) != 1.0) for c, n in live)
     assert got.add == len(live) - 1 + (constant != 0.0)
     assert got.neg == int(all(c < 0.0 for c, _ in live) and constant == 0.0)
+
+
+@pytest.mark.parametrize("name", list(_COEFFICIENTS))
+def test_series_coefficients_float32_under_x64(name: str, x64: None) -> None:
+    """With x64 on, a float32 ``t**2`` still gets the float32 threshold (from its own dtype,
+    not the default one): the same accuracy as without x64."""
+    ours, exact = _COEFFICIENTS[name]
+    ops = backend_for(jnp.zeros(()))
+    got = ours(ops, jnp.asarray(FIXED_THETA_SQ, jnp.float32))
+    assert got.dtype == jnp.float32
+    expected = exact(np.sqrt(FIXED_THETA_SQ))
+    error = np.abs(np64(got) - expected) / np.abs(expected)
+    assert error.max() <= tolerance(np.float32).series, dict(
+        zip(FIXED_THETA_SQ, error, strict=True)
+    )
+
+
+def test_threshold_of_each_dtype() -> None:
+    """float32 and float64 have their own thresholds; any other dtype (which the groups
+    refuse, but a kernel may be handed) the conservative float64 one."""
+    ops = backend_for(jnp.zeros(()))
+    for dtype, expected in ((np.float32, 2.0), (np.float16, 0.05)):
+        assert threshold_sq(ops, np.zeros((), dtype)) == expected
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["float32", "float64"])
@@ -342,6 +379,13 @@ def test_safe_norm_is_exact_where_the_square_overflows(dtype: Any, x64: None) ->
     assert float(safe_norm(ops, w, w[0] * w[0] + w[1] * w[1], casadi.DM(0.0))) == 5.0
 
 
+def test_series_coefficients_past_the_int64_factorials() -> None:
+    """Factorials beyond the int64 range (21! > 2**63) are computed in floating point."""
+    got = alternating_series(21, terms=2)
+    expected = [1 / math.factorial(21), -1 / math.factorial(23)]
+    assert got == pytest.approx(expected, rel=1e-14, abs=0.0)
+
+
 def test_horner_and_the_alternating_series() -> None:
     """``horner`` is ``sum(c_k x**k)``; ``alternating_series(d, sign)`` is
     ``sign (-1)**k / (2k + d)!``, whose Horner sum in ``t**2`` is ``(t - sin t) / t**3`` for
@@ -354,10 +398,6 @@ def test_horner_and_the_alternating_series() -> None:
     assert alternating_series(3, terms=3) == [1 / 6, -1 / 120, 1 / 5040]
     assert alternating_series(0, sign=-1, terms=3) == [-1.0, 0.5, -1 / 24]
     assert len(alternating_series(1)) == 7
-    # Factorials beyond the int64 range (21! > 2**63) are computed in floating point.
-    assert alternating_series(21, terms=2) == pytest.approx(
-        [1 / math.factorial(21), -1 / math.factorial(23)], rel=1e-14
-    )
     t = 0.4
     assert horner(t * t, alternating_series(3)) == pytest.approx((t - np.sin(t)) / t**3, rel=1e-14)
     assert horner(t * t, alternating_series(2)) == pytest.approx((1 - np.cos(t)) / t**2, rel=1e-14)
