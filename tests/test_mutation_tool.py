@@ -114,11 +114,13 @@ def test_the_committed_report_is_the_rendering_of_its_json() -> None:
     the configured core modules."""
     report = json.loads(mutation.REPORT_JSON.read_text("utf-8"))
     equivalents = mutation.load_equivalents()
-    assert mutation.REPORT_MD.read_text("utf-8") == mutation.render(report, equivalents)
+    core = mutation._config()["mutmut"]["only_mutate"]
+    assert mutation.REPORT_MD.read_text("utf-8") == mutation.render(report, equivalents, core)
     readme = mutation.README.read_text("utf-8")
-    assert mutation.with_table(readme, mutation.render_table(report, equivalents)) == readme
-    core = set(mutation._config()["mutmut"]["only_mutate"])
-    assert set(report["modules"]) <= core
+    table = mutation.render_table(report, equivalents, core)
+    assert mutation.with_table(readme, table) == readme
+    assert all(f"`{module}`" in table for module in core)
+    assert set(report["modules"]) <= set(core)
     for entry in report["modules"].values():
         s = mutation.summarize(entry["statuses"], entry["diffs"], equivalents)
         assert s["stale_equivalents"] == [], s["stale_equivalents"]

@@ -364,8 +364,11 @@ def collect_module(module: str, wall_s: float | None) -> dict[str, Any]:
 # ------------------------------------------------------------------------------ report
 
 
-def render_table(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> str:
-    """The per-module table of the report (also in the README's *Testing* section)."""
+def render_table(
+    report: Mapping[str, Any], equivalents: Mapping[str, Equivalent], core: Sequence[str] = ()
+) -> str:
+    """The per-module table of the report (also in the README's *Testing* section); a core
+    module never run gets a row that says so."""
     lines = [
         "| module | mutants | killed | timeout | survived | no tests | not checked | "
         "equivalent | score |",
@@ -378,10 +381,14 @@ def render_table(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent
             f"| `{module}` | {s['total']} | {s['killed']} | {s['timeout']} | {s['survived']} | "
             f"{s['no tests']} | {s['not checked']} | {s['equivalent']} | {s['score']:.1%}{mark} |"
         )
+    for module in sorted(set(core) - set(report.get("modules", {}))):
+        lines.append(f"| `{module}` | – | – | – | – | – | – | – | not run ✗ |")
     return "\n".join(lines) + "\n"
 
 
-def render(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> str:
+def render(
+    report: Mapping[str, Any], equivalents: Mapping[str, Equivalent], core: Sequence[str] = ()
+) -> str:
     """The markdown report from the JSON one."""
     lines = [
         "# Mutation testing: last result",
@@ -390,7 +397,7 @@ def render(report: Mapping[str, Any], equivalents: Mapping[str, Equivalent]) -> 
         "Score = (killed + timeout) / (mutants - equivalent); target "
         f"{TARGET_SCORE:.0%} per module; ✗: below it, or mutants left unchecked.",
         "",
-        render_table(report, equivalents).rstrip("\n"),
+        render_table(report, equivalents, core).rstrip("\n"),
         "",
         "Wall time of each module's last run (s): "
         + ", ".join(
@@ -448,10 +455,11 @@ def _load_report() -> dict[str, Any]:
 def write_report(report: Mapping[str, Any]) -> None:
     """The JSON and markdown reports, and the table in the README."""
     equivalents = load_equivalents()
+    core = _config()["mutmut"]["only_mutate"]
     REPORT_JSON.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n", "utf-8")
-    REPORT_MD.write_text(render(report, equivalents), "utf-8")
+    REPORT_MD.write_text(render(report, equivalents, core), "utf-8")
     README.write_text(
-        with_table(README.read_text("utf-8"), render_table(report, equivalents)), "utf-8"
+        with_table(README.read_text("utf-8"), render_table(report, equivalents, core)), "utf-8"
     )
 
 
