@@ -657,3 +657,42 @@ def test_power_of_batches_is_one_dot_product_per_element() -> None:
     for args, got in (((1.0, twist), "float and Twist"), ((wrench, 1.0), "Wrench and float")):
         with pytest.raises(TypeError, match=f"AngularVelocity\\), got {got}$"):
             gs.power(*args)
+
+
+def test_indexing_length_and_short_form_refusals_name_the_relation() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    batch = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((2, 6)))
+    refusals = [
+        (lambda: gs.Twist.of(), TypeError, "Twist.of needs the labels and then the coordinates"),
+        (lambda: twist[0], IndexError, "cannot index an unbatched Twist"),
+        (lambda: len(twist), TypeError, "len() of an unbatched Twist"),
+        (
+            lambda: batch[5],
+            IndexError,
+            "index 5 is out of range for a Twist of batch shape (2,): index 5 is out of bounds "
+            "for axis 0 with size 2",
+        ),
+        (
+            lambda: gs.Pose(POSE(*A_B), gs.SE3.identity()).change_point(None),
+            TypeError,
+            "change_point is not defined for Pose (defined for: Twist, Wrench)",
+        ),
+    ]
+    for call, error, message in refusals:
+        with pytest.raises(error) as exc:
+            call()
+        assert str(exc.value) == message
+
+
+def test_change_coordinate_frame_by_a_foreign_orientation_keeps_a_2d_batch() -> None:
+    """The blocks are joined along the last axis, whatever the number of batch axes."""
+    jaxlie = pytest.importorskip("jaxlie")
+    rotation = jaxlie.SO3.from_rpy_radians(0.3, -0.2, 0.1)
+    r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
+    xi = np.arange(24.0).reshape(2, 2, 6)
+    moved = gs.Wrench(
+        gs.WrenchCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(xi)
+    ).change_coordinate_frame(r_s)
+    matrix = np.asarray(rotation.as_matrix())
+    expected = np.concatenate([xi[..., :3] @ matrix.T, xi[..., 3:] @ matrix.T], axis=-1)
+    np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
