@@ -26,6 +26,7 @@ def test_exit_codes_map_to_statuses() -> None:
     assert mutation.status_of(36) == "timeout"
     assert mutation.status_of(-24) == "timeout"
     assert mutation.status_of(None) == "not checked"
+    assert mutation.status_of(35) == "error"
     assert mutation.status_of(12345) == "suspicious"
 
 
@@ -37,14 +38,15 @@ def test_score_counts_timeouts_as_detected_and_leaves_equivalents_out() -> None:
         "m.x_f__mutmut_4": "survived",
         "m.x_f__mutmut_5": "no tests",
         "m.x_f__mutmut_6": "not checked",
+        "m.x_f__mutmut_7": "error",
     }
     equivalent = {
         "m.x_f__mutmut_4": mutation.Equivalent("m.x_f__mutmut_4", "zero = 0.0 * w[1]", "r")
     }
     s = mutation.summarize(statuses, {"m.x_f__mutmut_4": DIFF}, equivalent)
-    assert (s["total"], s["killed"], s["timeout"], s["survived"]) == (6, 1, 1, 1)
+    assert (s["total"], s["killed"], s["timeout"], s["survived"], s["error"]) == (7, 1, 1, 1, 1)
     assert (s["equivalent"], s["no tests"], s["not checked"]) == (1, 1, 1)
-    assert s["score"] == pytest.approx(2 / 5)
+    assert s["score"] == pytest.approx(3 / 6)
     assert s["stale_equivalents"] == []
 
 

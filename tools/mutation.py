@@ -10,9 +10,11 @@ survivors) and ``tools/mutation_report.md`` (the table, the survivors, the equiv
 of ``tools/equivalent_mutants.toml`` with their arguments). ``--report-only`` rewrites the
 report from the JSON without running anything.
 
-Score of a module: ``detected / (mutants - equivalent)``, ``detected`` = killed + timed out
-(a mutant that makes its tests hang is caught, as Stryker counts it); a mutant no test
-reaches, or not checked within the budget, counts as not detected.
+Score of a module: ``detected / (mutants - equivalent)``, ``detected`` = killed + error +
+timed out (a mutant that makes its tests hang is caught, as Stryker counts it; "error": the
+test run itself failed, e.g. the package no longer imports, which mutmut calls
+"suspicious"); a mutant no test reaches, or not checked within the budget, counts as not
+detected.
 """
 
 import argparse
@@ -45,7 +47,7 @@ STATUS_BY_EXIT_CODE: dict[int | None, str] = {
     5: "no tests",
     33: "no tests",
     34: "skipped",
-    35: "suspicious",
+    35: "error",  # mutmut's "suspicious": the test run raised (the mutant breaks the import)
     36: "timeout",
     37: "killed",  # caught by the type checker (not configured here)
     2: "interrupted",
@@ -60,6 +62,7 @@ STATUS_BY_EXIT_CODE: dict[int | None, str] = {
 """mutmut 3's exit codes of a mutant's test run (``mutmut.stats.status_by_exit_code``)."""
 STATUSES = (
     "killed",
+    "error",
     "timeout",
     "survived",
     "no tests",
@@ -69,7 +72,7 @@ STATUSES = (
     "skipped",
     "interrupted",
 )
-DETECTED = ("killed", "timeout")
+DETECTED = ("killed", "error", "timeout")
 TARGET_SCORE = 0.95
 
 
@@ -370,19 +373,20 @@ def render_table(
     """The per-module table of the report (also in the README's *Testing* section); a core
     module never run gets a row that says so."""
     lines = [
-        "| module | mutants | killed | timeout | survived | no tests | not checked | "
+        "| module | mutants | killed | error | timeout | survived | no tests | not checked | "
         "equivalent | score |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for module, entry in sorted(report.get("modules", {}).items()):
         s = summarize(entry["statuses"], entry["diffs"], equivalents)
         mark = "" if s["score"] >= TARGET_SCORE and not s["not checked"] else " ✗"
         lines.append(
-            f"| `{module}` | {s['total']} | {s['killed']} | {s['timeout']} | {s['survived']} | "
+            f"| `{module}` | {s['total']} | {s['killed']} | {s['error']} | {s['timeout']} | "
+            f"{s['survived']} | "
             f"{s['no tests']} | {s['not checked']} | {s['equivalent']} | {s['score']:.1%}{mark} |"
         )
     for module in sorted(set(core) - set(report.get("modules", {}))):
-        lines.append(f"| `{module}` | – | – | – | – | – | – | – | not run ✗ |")
+        lines.append(f"| `{module}` | – | – | – | – | – | – | – | – | not run ✗ |")
     return "\n".join(lines) + "\n"
 
 
@@ -394,7 +398,7 @@ def render(
         "# Mutation testing: last result",
         "",
         "Written by `python -m tools.mutation` (see README, *Testing*); do not edit by hand.",
-        "Score = (killed + timeout) / (mutants - equivalent); target "
+        "Score = (killed + error + timeout) / (mutants - equivalent); target "
         f"{TARGET_SCORE:.0%} per module; ✗: below it, or mutants left unchecked.",
         "",
         render_table(report, equivalents, core).rstrip("\n"),
