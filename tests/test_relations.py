@@ -1,5 +1,6 @@
 """Full relations: coordinates computed with the semantics, through every JAX transform."""
 
+import io
 import warnings
 
 import chex
@@ -696,3 +697,38 @@ def test_change_coordinate_frame_by_a_foreign_orientation_keeps_a_2d_batch() -> 
     matrix = np.asarray(rotation.as_matrix())
     expected = np.concatenate([xi[..., :3] @ matrix.T, xi[..., 3:] @ matrix.T], axis=-1)
     np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
+
+
+def test_construction_and_composition_refusals_name_the_relations() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    pose = gs.Pose(POSE(*A_B), gs.SE3.identity())
+    refusals = [
+        (
+            lambda: gs.Twist(gs.TwistSemantics("e", "C", "D"), jnp.zeros(6)),
+            "Twist needs a TwistCoordinatesSemantics (the semantics with a coordinate frame), "
+            "got TwistSemantics: Twist(e|C,D)",
+        ),
+        (lambda: gs.compose(pose, twist), "cannot compose a Pose with a Twist"),
+        (
+            lambda: gs.Pose(POSE(*A_B), gs.SO3.identity()),
+            "Pose coordinates must be an SE3 (or a type registered with "
+            "geosem_jax.interop.register_coordinates for SE3), got SO3",
+        ),
+    ]
+    for call, message in refusals:
+        with pytest.raises(TypeError) as exc:
+            call()
+        assert str(exc.value) == message
+
+
+def test_only_group_relations_report_a_representation_check_when_built() -> None:
+    """Building a Pose checks (and, under ``print_checks``, prints) its representation
+    constraints; a vector relation has none and reports nothing."""
+    stream = io.StringIO()
+    with gs.print_checks(stream):
+        gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+        assert stream.getvalue() == ""
+        gs.Pose(POSE(*A_B), gs.SE3.identity())
+    assert stream.getvalue() == (
+        "CoordSemantic output: Pose((a,[a])|A,(b,[b])|B,[b]) with SE3 coordinates is OK.\n"
+    )
