@@ -1276,6 +1276,15 @@ def test_labels_by_name_are_refused_with_what_is_missing_and_unexpected() -> Non
     assert str(attribute_error.value) == "TwistSemantics is frozen: cannot delete 'point'"
 
 
+def test_several_unexpected_labels_are_all_named() -> None:
+    labels = {"point": "e", "body": "C", "ref_body": "D", "frame": "r", "colour": "x"}
+    with pytest.raises(TypeError) as exc:
+        TwistSemantics.from_labels(labels)
+    assert str(exc.value) == (
+        "TwistSemantics takes the labels point, body, ref_body; unexpected frame, colour"
+    )
+
+
 def test_matmul_of_semantics_is_left_to_python_outside_its_kinds() -> None:
     """``@`` is defined for Pose and Orientation semantics with semantics only; anything else
     is Python's own "unsupported operand" refusal."""
