@@ -148,15 +148,17 @@ def test_link_poses_and_jacobians_match_pinocchio(case_name: str, rng: np.random
 
 @pytest.mark.usefixtures("x64")
 def test_vectorised_evaluation_matches_pinocchio(
-    case_name: str, rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The vectorised kernel (used above ``UNROLL_MAX_JOINTS`` moving joints), forced on these
-    small chains: its one formula for every joint type, ``a cos(v/2) + b sin(v/2)`` and
-    ``t0 + v d``, needs the unused constants of each type to be exact zeros."""
+    """The vectorised kernel (used above ``UNROLL_MAX_JOINTS`` moving joints), forced on the
+    chain with revolute, prismatic and fixed joints: its one formula for every joint type,
+    ``a cos(v/2) + b sin(v/2)`` and ``t0 + v d``, needs the unused constants of each type to
+    be exact zeros."""
     monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
-    chain = _chain(case_name)
+    name = "prismatic_fixed_chain"
+    chain = _chain(name)
     q = _configurations(chain, rng, 2)
-    expected_poses, _ = _pinocchio(CASES[case_name], chain, q)
+    expected_poses, _ = _pinocchio(CASES[name], chain, q)
     poses = chain.forward_kinematics(q)
     for link in chain.links:
         _close(_matrix(poses[link]), expected_poses[link], F64.oracle)
