@@ -504,3 +504,41 @@ def test_origin_rpy_is_rz_ry_rx_written_by_hand():
     matrix = np.asarray(tree.pose(np.zeros(0), "b").coordinates.as_matrix())
     np.testing.assert_allclose(matrix[:3, :3], rz @ ry @ rx, atol=1e-6)
     np.testing.assert_allclose(matrix[:3, 3], [0.1, -0.2, 0.3], atol=1e-6)
+
+
+def _two_joints(first: str, second_type: str = "revolute", second: str = "") -> str:
+    return (
+        '<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
+        '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/>'
+        f"{first}</joint>"
+        f'<joint name="j2" type="{second_type}"><parent link="b"/><child link="c"/>'
+        f"{second}</joint></robot>"
+    )
+
+
+def test_limit_and_mimic_defaults_and_refusals_by_message():
+    """``<limit>``: lower and upper default to 0, ``lower == upper`` is allowed; ``<mimic>``:
+    multiplier and offset default to 1 and 0; a bad velocity or a mimicking fixed joint is
+    refused naming the joint."""
+    model = parse_urdf(
+        _two_joints(
+            '<limit lower="-1"/>', second='<limit lower="0.5" upper="0.5"/><mimic joint="j1"/>'
+        )
+    )
+    j1, j2 = model.joints
+    assert (j1.lower, j1.upper) == (-1.0, 0.0)
+    assert (j2.lower, j2.upper) == (0.5, 0.5)
+    assert (j2.mimic.joint, j2.mimic.multiplier, j2.mimic.offset) == ("j1", 1.0, 0.0)
+    refusals = {
+        _two_joints('<limit lower="-1" velocity="fast"/>', "fixed"): (
+            "joint 'j1': <limit velocity='fast'>: 'fast' is not a finite number"
+        ),
+        _two_joints('<limit lower="-1"/>', "fixed", '<mimic joint="j1"/>'): (
+            "joint 'j2' of type 'fixed' has a <mimic>, but a joint that does not move cannot "
+            "mimic another"
+        ),
+    }
+    for xml, message in refusals.items():
+        with pytest.raises(UrdfError) as exc:
+            parse_urdf(xml)
+        assert str(exc.value) == message
