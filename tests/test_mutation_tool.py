@@ -7,6 +7,9 @@ from pathlib import Path
 
 import pytest
 
+pytest.importorskip(
+    "tomllib", reason="the mutation tool reads pyproject.toml with Python 3.11's tomllib"
+)
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from tools import mutation  # noqa: E402
 
