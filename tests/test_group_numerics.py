@@ -4,6 +4,7 @@ small-angle series against float64, float32 kept float32 under x64.
 The grid, samplers and fixtures are shared through ``lie_cases.py`` (see its docstring).
 """
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -14,6 +15,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 from _tolerances import Tolerance, tolerance
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from lie_cases import (
     FLAT_BATCH,
     JAC_KINDS,
@@ -24,7 +27,17 @@ from lie_cases import (
 )
 
 import geosem_jax as gs
-from geosem_jax._numerics import SERIES_THRESHOLD_SQ
+from geosem_jax._backend import backend_for
+from geosem_jax._numerics import (
+    SERIES_THRESHOLD_SQ,
+    alternating_series,
+    horner,
+    safe_norm,
+    sum_of_products,
+    threshold_sq,
+)
+from geosem_jax._se3 import coefficient_q2, coefficient_q3
+from geosem_jax._so3 import coefficient_a, coefficient_b, coefficient_c
 
 # ---------------------------------------------------------------------------------------------
 # Edge cases: NaN-free values and gradients, the small-angle series
@@ -207,6 +220,187 @@ def test_small_angle_float32_matches_float64(group: Any, theta: float, x64: None
     log64 = np64(group.exp(jnp.asarray(xi, jnp.float64)).log())
     assert_close(log64, xi, f64.series)
     assert np.abs(log32 - xi).max() <= f32.series * np.abs(xi).max(), log32 - xi
+
+
+_COEFFICIENTS: dict[str, tuple[Callable[..., Any], Callable[[np.ndarray], np.ndarray]]] = {
+    "a": (coefficient_a, lambda t: (1.0 - np.cos(t)) / t**2),
+    "b": (coefficient_b, lambda t: (t - np.sin(t)) / t**3),
+    "c": (coefficient_c, lambda t: (1.0 - 0.5 * t / np.tan(0.5 * t)) / t**2),
+    "q2": (coefficient_q2, lambda t: (t**2 + 2.0 * np.cos(t) - 2.0) / (2.0 * t**4)),
+    "q3": (coefficient_q3, lambda t: (2.0 * t - 3.0 * np.sin(t) + t * np.cos(t)) / (2.0 * t**5)),
+}
+"""Each series coefficient of the kernels and its exact formula, written here in NumPy."""
+FIXED_THETA_SQ = np.array([0.3, 0.5, 1.0, 1.9, 2.1, 3.0, 5.0])
+"""Fixed ``t**2`` on both sides of the float32 threshold, *not* derived from it: in float32
+the exact formulas of ``c``, ``q2`` and ``q3`` lose up to 3e-5 relative to cancellation
+below ``t**2 = 1``, so a threshold moved down (2.0 -> 0.2) shows up here."""
+
+
+@pytest.mark.parametrize("name", list(_COEFFICIENTS))
+def test_series_coefficients_float32_at_fixed_arguments(name: str) -> None:
+    """Each coefficient in float32 matches its exact formula in float64 to ``series``
+    (relative) at fixed ``t**2`` below and above the float32 series threshold."""
+    ours, exact = _COEFFICIENTS[name]
+    ops = backend_for(jnp.zeros(()))
+    got = np64(ours(ops, jnp.asarray(FIXED_THETA_SQ, jnp.float32)))
+    expected = exact(np.sqrt(FIXED_THETA_SQ))
+    error = np.abs(got - expected) / np.abs(expected)
+    assert error.max() <= tolerance(np.float32).series, dict(
+        zip(FIXED_THETA_SQ, error, strict=True)
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# Constant-aware arithmetic of the kernels (_numerics.sum_of_products, horner, series)
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Counted:
+    """A number that counts the arithmetic done to build it (a stand-in for a traced array)."""
+
+    value: float
+    mul: int = 0
+    add: int = 0
+    neg: int = 0
+
+    def _join(self, other: Any, value: float, op: str) -> "Counted":
+        o = other if isinstance(other, Counted) else Counted(float(other))
+        counts = {k: getattr(self, k) + getattr(o, k) for k in ("mul", "add", "neg")}
+        counts[op] += 1
+        return Counted(value, **counts)
+
+    def __mul__(self, other: Any) -> "Counted":
+        return self._join(other, self.value * float(getattr(other, "value", other)), "mul")
+
+    __rmul__ = __mul__
+
+    def __add__(self, other: Any) -> "Counted":
+        return self._join(other, self.value + float(getattr(other, "value", other)), "add")
+
+    __radd__ = __add__
+
+    def __sub__(self, other: Any) -> "Counted":
+        return self._join(other, self.value - float(getattr(other, "value", other)), "add")
+
+    def __rsub__(self, other: Any) -> "Counted":
+        return self._join(other, float(getattr(other, "value", other)) - self.value, "add")
+
+    def __neg__(self) -> "Counted":
+        return Counted(-self.value, self.mul, self.add, self.neg + 1)
+
+
+_CONSTANTS = [0.0, 1.0, -1.0, 2.5, -0.5, 3.0]
+TERM = st.lists(st.one_of(st.sampled_from(_CONSTANTS), st.integers(0, 3)), min_size=1, max_size=4)
+"""A term of ``sum_of_products``: Python-float constants and indices of array factors."""
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(st.lists(TERM, min_size=1, max_size=5))
+def test_sum_of_products_is_the_sum_with_the_constants_folded(terms: list[list[Any]]) -> None:
+    """``sum_of_products`` equals the plain sum of products, does one multiplication per
+    array factor beyond the first (plus one for a coefficient other than +-1), one addition
+    between non-zero terms (and the constant, if non-zero), a negation only when every term
+    is negative and there is no constant, and gives a Python float when no array is left."""
+    _check_sum_of_products(terms)
+
+
+@pytest.mark.parametrize(
+    "terms",
+    [
+        [[2.5], [-1.0, 0]],  # only negative terms and a constant: the constant starts
+        [[-1.0, 0], [-0.5, 1, 2]],  # only negative terms: one negation
+        [[0.0, 1], [3.0], [1.0, 2]],  # a zero term dropped
+    ],
+)
+def test_sum_of_products_edge_cases(terms: list[list[Any]]) -> None:
+    _check_sum_of_products(terms)
+
+
+def _check_sum_of_products(terms: list[list[Any]]) -> None:
+    xs = [Counted(v) for v in (0.7, -1.3, 2.1, 0.4)]
+    factors = [tuple(xs[f] if isinstance(f, int) else f for f in term) for term in terms]
+    got = sum_of_products(*factors)
+    expected = sum(math.prod(getattr(f, "value", f) for f in t) for t in factors)
+    coefficients = [math.prod(f for f in t if isinstance(f, float)) for t in factors]
+    arrays = [sum(isinstance(f, Counted) for f in t) for t in factors]
+    live = [(c, n) for c, n in zip(coefficients, arrays, strict=True) if c != 0.0 and n > 0]
+    constant = sum(c for c, n in zip(coefficients, arrays, strict=True) if n == 0)
+    if not live:
+        assert isinstance(got, float) and got == pytest.approx(expected, abs=1e-12)
+        return
+    assert isinstance(got, Counted)
+    assert got.value == pytest.approx(expected, abs=1e-12)
+    assert got.mul == sum(n - 1 + (abs(c) != 1.0) for c, n in live)
+    assert got.add == len(live) - 1 + (constant != 0.0)
+    assert got.neg == int(all(c < 0.0 for c, _ in live) and constant == 0.0)
+
+
+@pytest.mark.parametrize("name", list(_COEFFICIENTS))
+def test_series_coefficients_float32_under_x64(name: str, x64: None) -> None:
+    """With x64 on, a float32 ``t**2`` still gets the float32 threshold (from its own dtype,
+    not the default one): the same accuracy as without x64."""
+    ours, exact = _COEFFICIENTS[name]
+    ops = backend_for(jnp.zeros(()))
+    got = ours(ops, jnp.asarray(FIXED_THETA_SQ, jnp.float32))
+    assert got.dtype == jnp.float32
+    expected = exact(np.sqrt(FIXED_THETA_SQ))
+    error = np.abs(np64(got) - expected) / np.abs(expected)
+    assert error.max() <= tolerance(np.float32).series, dict(
+        zip(FIXED_THETA_SQ, error, strict=True)
+    )
+
+
+def test_threshold_of_each_dtype() -> None:
+    """float32 and float64 have their own thresholds; any other dtype (which the groups
+    refuse, but a kernel may be handed) the conservative float64 one."""
+    ops = backend_for(jnp.zeros(()))
+    for dtype, expected in ((np.float32, 2.0), (np.float16, 0.05)):
+        assert threshold_sq(ops, np.zeros((), dtype)) == expected
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64], ids=["float32", "float64"])
+def test_safe_norm_is_exact_where_the_square_overflows(dtype: Any, x64: None) -> None:
+    """``|v|`` from ``v . v``: the plain root, the safe ``1`` in the series region, and the
+    exact norm where ``v . v`` overflows (entries up to the largest finite value), in each
+    dtype (float32 kept float32 under x64); a CasADi vector gets the plain root."""
+    big = float(np.finfo(dtype).max) / 2
+    rows = np.array([[3.0, 4.0, 0.0], [1e-3, 0.0, 0.0], [big, big, 0.0], [0.0, 0.0, -big]])
+    v = [jnp.asarray(rows[:, k], dtype) for k in range(3)]
+    v_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    small = jnp.asarray([False, True, False, False])
+    got = safe_norm(backend_for(v_sq), v, v_sq, small)
+    assert got.dtype == dtype
+    expected = np.array([5.0, 1.0, big * np.sqrt(2.0), big])
+    np.testing.assert_allclose(np64(got), expected, rtol=tolerance(dtype).value)
+    casadi = pytest.importorskip("casadi")
+    w = [casadi.DM(3.0), casadi.DM(4.0), casadi.DM(0.0)]
+    ops = backend_for(w[0])
+    assert float(safe_norm(ops, w, w[0] * w[0] + w[1] * w[1], casadi.DM(0.0))) == 5.0
+
+
+def test_series_coefficients_past_the_int64_factorials() -> None:
+    """Factorials beyond the int64 range (21! > 2**63) are computed in floating point."""
+    got = alternating_series(21, terms=2)
+    expected = [1 / math.factorial(21), -1 / math.factorial(23)]
+    assert got == pytest.approx(expected, rel=1e-14, abs=0.0)
+
+
+def test_horner_and_the_alternating_series() -> None:
+    """``horner`` is ``sum(c_k x**k)``; ``alternating_series(d, sign)`` is
+    ``sign (-1)**k / (2k + d)!``, whose Horner sum in ``t**2`` is ``(t - sin t) / t**3`` for
+    ``d = 3`` (and ``(1 - cos t) / t**2`` for ``d = 2``) to the truncation error."""
+    coefficients = [0.5, -2.0, 3.0, 0.25]
+    for x in (0.0, 0.3, -1.7):
+        assert horner(x, coefficients) == pytest.approx(
+            sum(c * x**k for k, c in enumerate(coefficients)), rel=1e-15
+        )
+    assert alternating_series(3, terms=3) == [1 / 6, -1 / 120, 1 / 5040]
+    assert alternating_series(0, sign=-1, terms=3) == [-1.0, 0.5, -1 / 24]
+    assert len(alternating_series(1)) == 7
+    t = 0.4
+    assert horner(t * t, alternating_series(3)) == pytest.approx((t - np.sin(t)) / t**3, rel=1e-14)
+    assert horner(t * t, alternating_series(2)) == pytest.approx((1 - np.cos(t)) / t**2, rel=1e-14)
 
 
 # ---------------------------------------------------------------------------------------------

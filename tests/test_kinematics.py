@@ -32,7 +32,8 @@ from urdf_cases import (
 
 import geosem_jax as gs
 from geosem_jax import _scene
-from geosem_jax.kinematics import JointJacobian, KinematicChain
+from geosem_jax.kinematics import JointJacobian, KinematicChain, _model
+from geosem_jax.kinematics._joints import JOINT_TYPES, SNAP, snap
 from geosem_jax.kinematics._urdf import parse_urdf
 
 F64 = tolerance(np.float64)
@@ -143,6 +144,62 @@ def test_link_poses_and_jacobians_match_pinocchio(case_name: str, rng: np.random
         jacobian = chain.jacobian(q, link)
         chex.assert_shape(jacobian.matrix, (N_CONFIGS, 6, chain.dof))
         _close(jacobian.matrix, expected_jacobians[link], F64.oracle)
+
+
+@pytest.mark.usefixtures("x64")
+def test_vectorised_evaluation_matches_pinocchio(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The vectorised kernel (used above ``UNROLL_MAX_JOINTS`` moving joints), forced on the
+    chain with revolute, prismatic and fixed joints: its one formula for every joint type,
+    ``a cos(v/2) + b sin(v/2)`` and ``t0 + v d``, needs the unused constants of each type to
+    be exact zeros."""
+    monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
+    name = "prismatic_fixed_chain"
+    chain = _chain(name)
+    q = _configurations(chain, rng, 2)
+    expected_poses, _ = _pinocchio(CASES[name], chain, q)
+    poses = chain.forward_kinematics(q)
+    for link in chain.links:
+        _close(_matrix(poses[link]), expected_poses[link], F64.oracle)
+
+
+def test_snap_rounds_only_round_off_near_zero_and_plus_minus_one() -> None:
+    """Folding rounds float64 round-off (up to and including ``SNAP``) near ``0`` and ``+-1``
+    to the exact value and leaves every other value as it is."""
+    tiny = SNAP / 10
+    cases = {
+        tiny: 0.0,
+        -tiny: 0.0,
+        SNAP: 0.0,
+        1.0 - tiny: 1.0,
+        -1.0 + tiny: -1.0,
+        10 * SNAP: 10 * SNAP,
+        2.0 - tiny: 2.0 - tiny,
+        -2.0 + tiny: -2.0 + tiny,
+        0.5: 0.5,
+    }
+    for value, expected in cases.items():
+        assert snap(value) == expected, (value, snap(value), expected)
+
+
+def test_joint_type_columns_written_by_hand() -> None:
+    """The Jacobian column of each joint type: ``(axis x (point - origin), axis)`` for an
+    angle, ``(axis, 0)`` for a prismatic joint, zero for a fixed joint."""
+    axis, origin, point = (0.0, 0.6, 0.8), (1.0, -2.0, 0.5), (0.5, 1.0, 2.0)
+    lever = np.subtract(point, origin)
+    angular = (*np.cross(axis, lever), *axis)
+    expected = {
+        "revolute": angular,
+        "continuous": angular,
+        "prismatic": (*axis, 0.0, 0.0, 0.0),
+        "fixed": (0.0,) * 6,
+    }
+    assert set(expected) == set(JOINT_TYPES)
+    for name, column in expected.items():
+        np.testing.assert_allclose(
+            JOINT_TYPES[name].column(axis, origin, point), column, atol=1e-15
+        )
 
 
 @pytest.mark.usefixtures("x64")

@@ -1,5 +1,6 @@
 """Full relations: coordinates computed with the semantics, through every JAX transform."""
 
+import io
 import warnings
 
 import chex
@@ -547,3 +548,187 @@ def test_power_refuses_each_label_difference_on_its_own(label: str) -> None:
     twist = gs.Twist(gs.TwistCoordinatesSemantics(*other.values()), np.ones(6))
     with pytest.raises(gs.SemanticError):
         gs.power(wrench, twist)
+
+
+def test_str_shows_the_coordinates_of_one_concrete_relation_only() -> None:
+    """KDL-style numbers for one concrete relation (vector, native SE3, or foreign SE3
+    converted first); the batch shape for a batch or a traced relation."""
+    twist = gs.Twist(
+        gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    )
+    assert str(twist) == "Twist(e|C,D,[r]) with coordinates:[1,2,3,4,5,6]"
+    jaxlie = pytest.importorskip("jaxlie")
+    foreign = gs.Pose(POSE(*A_B), jaxlie.SE3.from_translation(jnp.array([1.0, 2.0, 3.0])))
+    assert str(foreign) == (
+        "Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates:[[1,0,0;0,1,0;0,0,1][1,2,3]]"
+    )
+    batch = gs.Pose(POSE(*A_B), gs.SE3.identity((2,)))
+    assert str(batch) == "Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates of batch shape (2,)"
+    printed = []
+
+    def traced(x: gs.SE3) -> jax.Array:
+        printed.append(str(gs.Pose(POSE(*A_B), x)))
+        return x.parameters()
+
+    jax.jit(traced)(gs.SE3.identity())
+    assert printed == ["Pose((a,[a])|A,(b,[b])|B,[b]) with coordinates of batch shape ()"]
+
+
+def test_pose_from_position_orientation_refuses_each_wrong_argument_on_its_own() -> None:
+    position = gs.Position(
+        gs.PositionCoordinatesSemantics("e", "C", "f", "D", "f"), jnp.array([1.0, 2.0, 3.0])
+    )
+    orientation = gs.Orientation(
+        gs.OrientationCoordinatesSemantics("e", "C", "f", "D", "f"), gs.SO3.identity()
+    )
+    message = "^from_position_orientation needs a Position and an Orientation$"
+    for args in ((position, position), (orientation, orientation)):
+        with pytest.raises(TypeError, match=message):
+            gs.Pose.from_position_orientation(*args)
+
+
+def test_the_parts_of_a_pose_keep_its_labels_and_split_its_coordinates() -> None:
+    """``Pose.position()`` / ``.orientation()``: the translation and rotation of the pose,
+    with the pose's point / orientation frame, bodies and coordinate frame."""
+    labels = ("p", "p", "B", "q", "q", "C", "q")
+    pose = gs.Pose(POSE(*labels), gs.SE3.sample_uniform(jax.random.PRNGKey(3), (2,)))
+    position, orientation = pose.position(), pose.orientation()
+    assert position.semantics == gs.PositionCoordinatesSemantics("p", "B", "q", "C", "q")
+    assert orientation.semantics == gs.OrientationCoordinatesSemantics("p", "B", "q", "C", "q")
+    matrix = np.asarray(pose.coordinates.as_matrix())
+    np.testing.assert_allclose(position.coordinates, matrix[..., :3, 3], atol=1e-12)
+    np.testing.assert_allclose(orientation.coordinates.as_matrix(), matrix[..., :3, :3], atol=1e-12)
+    assert repr(orientation) == (
+        "Orientation(OrientationCoordinatesSemantics('p', 'B', 'q', 'C', 'q'), batch_axes=(2,))"
+    )
+
+
+def test_change_coordinate_frame_by_a_foreign_orientation_rotates_each_block() -> None:
+    """A jaxlie ``SO3`` orientation rotates a batch of twists block by block, like its
+    matrix."""
+    jaxlie = pytest.importorskip("jaxlie")
+    rotation = jaxlie.SO3.from_rpy_radians(0.1, 0.2, 0.3)
+    r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
+    xi = np.arange(12.0).reshape(2, 6)
+    moved = gs.Twist(
+        gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(xi)
+    ).change_coordinate_frame(r_s)
+    matrix = np.asarray(rotation.as_matrix())
+    expected = np.concatenate([xi[:, :3] @ matrix.T, xi[:, 3:] @ matrix.T], axis=-1)
+    np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
+    assert str(moved.semantics) == "Twist(e|C,D,[s])"
+
+
+def test_change_coordinate_frame_needs_an_orientation() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    with pytest.raises(
+        TypeError, match="^change_coordinate_frame needs an Orientation, got Twist$"
+    ):
+        twist.change_coordinate_frame(twist)
+
+
+def test_asarray_of_a_vector_relation_and_of_a_group_relation() -> None:
+    """A vector relation converts to its coordinates (in the dtype asked for); a Pose or an
+    Orientation is refused by name, with the two ways to get numbers."""
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.arange(6.0))
+    as_float32 = np.asarray(twist, dtype=np.float32)
+    assert as_float32.dtype == np.float32
+    np.testing.assert_array_equal(as_float32, np.arange(6.0, dtype=np.float32))
+    with pytest.raises(TypeError, match=r"^np.asarray of a Pose is ambiguous: take x\.coordinates"):
+        np.asarray(gs.Pose(POSE(*A_B), gs.SE3.identity()))
+
+
+def test_power_of_batches_is_one_dot_product_per_element() -> None:
+    """``f . v + tau . omega`` per batch element (broadcast), refused with both shapes named
+    when the batches do not broadcast, and refused by type name for non-relations."""
+    rng = np.random.default_rng(7)
+    w, t = rng.normal(size=(2, 6)), rng.normal(size=(2, 6))
+    wrench = gs.Wrench(gs.WrenchCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(w))
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(t))
+    np.testing.assert_allclose(gs.power(wrench, twist), np.einsum("bi,bi->b", w, t), atol=1e-12)
+    one = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(t[0]))
+    np.testing.assert_allclose(gs.power(wrench, one), w @ t[0], atol=1e-12)
+    three = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((3, 6)))
+    with pytest.raises(ValueError) as exc:
+        gs.power(wrench, three)
+    assert str(exc.value) == (
+        "Power of Wrench(e|C,D,[r]) and Twist(e|C,D,[r]): batch shapes (2,) and (3,) do not "
+        "broadcast"
+    )
+    for args, got in (((1.0, twist), "float and Twist"), ((wrench, 1.0), "Wrench and float")):
+        with pytest.raises(TypeError, match=f"AngularVelocity\\), got {got}$"):
+            gs.power(*args)
+
+
+def test_indexing_length_and_short_form_refusals_name_the_relation() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    batch = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros((2, 6)))
+    refusals = [
+        (lambda: gs.Twist.of(), TypeError, "Twist.of needs the labels and then the coordinates"),
+        (lambda: twist[0], IndexError, "cannot index an unbatched Twist"),
+        (lambda: len(twist), TypeError, "len() of an unbatched Twist"),
+        (
+            lambda: batch[5],
+            IndexError,
+            "index 5 is out of range for a Twist of batch shape (2,): index 5 is out of bounds "
+            "for axis 0 with size 2",
+        ),
+        (
+            lambda: gs.Pose(POSE(*A_B), gs.SE3.identity()).change_point(None),
+            TypeError,
+            "change_point is not defined for Pose (defined for: Twist, Wrench)",
+        ),
+    ]
+    for call, error, message in refusals:
+        with pytest.raises(error) as exc:
+            call()
+        assert str(exc.value) == message
+
+
+def test_change_coordinate_frame_by_a_foreign_orientation_keeps_a_2d_batch() -> None:
+    """The blocks are joined along the last axis, whatever the number of batch axes."""
+    jaxlie = pytest.importorskip("jaxlie")
+    rotation = jaxlie.SO3.from_rpy_radians(0.3, -0.2, 0.1)
+    r_s = gs.Orientation(gs.OrientationCoordinatesSemantics("r", "D", "s", "D", "s"), rotation)
+    xi = np.arange(24.0).reshape(2, 2, 6)
+    moved = gs.Wrench(
+        gs.WrenchCoordinatesSemantics("e", "C", "D", "r"), jnp.asarray(xi)
+    ).change_coordinate_frame(r_s)
+    matrix = np.asarray(rotation.as_matrix())
+    expected = np.concatenate([xi[..., :3] @ matrix.T, xi[..., 3:] @ matrix.T], axis=-1)
+    np.testing.assert_allclose(moved.coordinates, expected, atol=1e-12)
+
+
+def test_construction_and_composition_refusals_name_the_relations() -> None:
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+    pose = gs.Pose(POSE(*A_B), gs.SE3.identity())
+    refusals = [
+        (
+            lambda: gs.Twist(gs.TwistSemantics("e", "C", "D"), jnp.zeros(6)),
+            "Twist needs a TwistCoordinatesSemantics (the semantics with a coordinate frame), "
+            "got TwistSemantics: Twist(e|C,D)",
+        ),
+        (lambda: gs.compose(pose, twist), "cannot compose a Pose with a Twist"),
+        (
+            lambda: gs.Pose(POSE(*A_B), gs.SO3.identity()),
+            "Pose coordinates must be an SE3 (or a type registered with "
+            "geosem_jax.interop.register_coordinates for SE3), got SO3",
+        ),
+    ]
+    for call, message in refusals:
+        with pytest.raises(TypeError) as exc:
+            call()
+        assert str(exc.value) == message
+
+
+def test_only_group_relations_report_a_representation_check_when_built() -> None:
+    """Building a Pose checks (and, under ``print_checks``, prints) its representation
+    constraints; a vector relation has none and reports nothing."""
+    stream = io.StringIO()
+    with gs.print_checks(stream):
+        gs.Twist(gs.TwistCoordinatesSemantics("e", "C", "D", "r"), jnp.zeros(6))
+        assert stream.getvalue() == ""
+        gs.Pose(POSE(*A_B), gs.SE3.identity())
+    assert stream.getvalue() == (
+        "CoordSemantic output: Pose((a,[a])|A,(b,[b])|B,[b]) with SE3 coordinates is OK.\n"
+    )

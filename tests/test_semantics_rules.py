@@ -8,6 +8,7 @@ import re
 import threading
 import warnings
 from pathlib import Path
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -24,7 +25,7 @@ from geosem_jax._errors import (
     report,
     set_checks,
 )
-from geosem_jax._kinds import KINDS
+from geosem_jax._kinds import KINDS, Kind, class_of, register
 from geosem_jax._labels import is_valid_label, validate_label
 from geosem_jax._semantics import (
     SEMANTICS_CLASSES,
@@ -875,6 +876,429 @@ def test_expect_semantics() -> None:
         expect(POSE_O1_B, C_POSE_O1_B)
 
 
+def test_expect_semantics_refuses_a_non_semantics_argument_by_name() -> None:
+    for args, got in (((1.0, POSE_O1_B), "float"), ((POSE_O1_B, "Pose"), "str")):
+        with pytest.raises(
+            TypeError,
+            match=f"^expect expects semantics objects \\(e.g. PoseSemantics\\), got {got}$",
+        ):
+            rules.expect_semantics(*args)
+
+
+def _coordinate_free_violations() -> dict[str, Any]:
+    pose_ab = PoseSemantics("a", "a", "A", "b", "b", "B")
+    pose_cd = PoseSemantics("c", "c", "C", "d", "d", "D")
+    return {
+        "compose": lambda: rules.compose_semantics(pose_ab, pose_cd),
+        "matmul": lambda: rules.matmul_semantics(pose_ab, pose_cd),
+        "change_point": lambda: rules.change_point_semantics(
+            TwistSemantics("e", "C", "D"), PositionSemantics("f", "X", "g", "Y")
+        ),
+        "power": lambda: rules.power_semantics(
+            WrenchSemantics("e", "C", "D"), TwistSemantics("f", "C", "D")
+        ),
+        "pose_from_position_orientation": lambda: rules.pose_from_position_orientation_semantics(
+            PositionSemantics("a", "A", "b", "B"), OrientationSemantics("c", "C", "d", "D")
+        ),
+    }
+
+
+@pytest.mark.parametrize("rule", list(_coordinate_free_violations()))
+def test_a_coordinate_free_violation_is_reported_at_the_semantic_level(rule: str) -> None:
+    with pytest.raises(SemanticError) as exc:
+        _coordinate_free_violations()[rule]()
+    assert exc.value.level == "Semantic"
+
+
+_RULES = {
+    "compose": rules.compose_semantics,
+    "matmul": rules.matmul_semantics,
+    "inverse": rules.inverse_semantics,
+    "change_coordinate_frame": rules.change_coordinate_frame_semantics,
+    "change_point": rules.change_point_semantics,
+    "integrate": rules.integrate_semantics,
+    "power": rules.power_semantics,
+    "pose_from_position_orientation": rules.pose_from_position_orientation_semantics,
+}
+_ARGUMENTS = {
+    "1.0": 1.0,
+    "pose": PoseSemantics("a", "a", "A", "b", "b", "B"),
+    "pose_c": PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "b"),
+    "twist": TwistSemantics("e", "C", "D"),
+    "twist_c": TwistCoordinatesSemantics("e", "C", "D", "r"),
+    "wrench": WrenchSemantics("e", "C", "D"),
+    "wrench_c": WrenchCoordinatesSemantics("e", "C", "D", "r"),
+    "orient": OrientationSemantics("r", "D", "s", "D"),
+    "orient_c": OrientationCoordinatesSemantics("r", "D", "s", "D", "s"),
+    "pos": PositionSemantics("f", "C", "e", "C"),
+    "pos_c": PositionCoordinatesSemantics("f", "C", "e", "C", "r"),
+    "lin": LinearVelocitySemantics("e", "C", "D"),
+}
+REFUSALS = [
+    (
+        "compose",
+        ("1.0", "pose"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "compose",
+        ("pose", "1.0"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "compose",
+        ("twist", "pose"),
+        (
+            "Composition of TwistSemantics and PoseSemantics: both arguments must be "
+            "semantics of the same relation type"
+        ),
+    ),
+    (
+        "matmul",
+        ("1.0", "pose"),
+        "Composition expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "matmul",
+        ("twist", "twist"),
+        "Composition is not defined for TwistSemantics (defined for: Orientation, Pose)",
+    ),
+    (
+        "inverse",
+        ("1.0",),
+        "inverse expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "change_coordinate_frame",
+        ("1.0", "orient_c"),
+        ("change_coordinate_frame expects semantics objects (e.g. PoseSemantics), got float"),
+    ),
+    (
+        "change_coordinate_frame",
+        ("twist_c", "1.0"),
+        (
+            "change_coordinate_frame expects the orientation to be a "
+            "OrientationCoordinatesSemantics, got float"
+        ),
+    ),
+    (
+        "change_coordinate_frame",
+        ("twist", "orient_c"),
+        (
+            "change_coordinate_frame needs coordinate semantics: TwistSemantics has no "
+            "coordinate frame (use TwistCoordinatesSemantics)"
+        ),
+    ),
+    (
+        "change_coordinate_frame",
+        ("pose_c", "orient_c"),
+        (
+            "change_coordinate_frame is not defined for PoseCoordinatesSemantics (defined "
+            "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench)"
+        ),
+    ),
+    (
+        "change_point",
+        ("1.0", "pos"),
+        "change_point expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "change_point",
+        ("twist", "1.0"),
+        "change_point expects the position to be a PositionSemantics, got float",
+    ),
+    (
+        "change_point",
+        ("lin", "pos"),
+        ("change_point is not defined for LinearVelocitySemantics (defined for: Twist, Wrench)"),
+    ),
+    (
+        "integrate",
+        ("1.0",),
+        "integrate expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "integrate",
+        ("pose_c",),
+        "integrate is not defined for PoseCoordinatesSemantics (defined for: Twist)",
+    ),
+    (
+        "integrate",
+        ("twist",),
+        (
+            "integrate needs coordinate semantics: TwistSemantics has no coordinate frame "
+            "(use TwistCoordinatesSemantics)"
+        ),
+    ),
+    (
+        "power",
+        ("1.0", "twist"),
+        "Power expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "power",
+        ("wrench", "1.0"),
+        "Power expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "power",
+        ("wrench_c", "twist"),
+        (
+            "Power of WrenchCoordinatesSemantics and TwistSemantics: both arguments must be "
+            "at the same level (both coordinate-free semantics or both coordinate semantics)"
+        ),
+    ),
+    (
+        "power",
+        ("twist", "wrench"),
+        (
+            "Power of TwistSemantics and WrenchSemantics is not defined (defined for: "
+            "(Wrench, Twist), (Force, LinearVelocity), (Torque, AngularVelocity))"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("1.0", "orient"),
+        "Pose construction expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos", "1.0"),
+        "Pose construction expects semantics objects (e.g. PoseSemantics), got float",
+    ),
+    (
+        "pose_from_position_orientation",
+        ("orient", "orient"),
+        (
+            "Pose construction (position argument) is not defined for OrientationSemantics "
+            "(defined for: Position)"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos", "pos"),
+        (
+            "Pose construction (orientation argument) is not defined for PositionSemantics "
+            "(defined for: Orientation)"
+        ),
+    ),
+    (
+        "pose_from_position_orientation",
+        ("pos_c", "orient"),
+        (
+            "Pose construction of PositionCoordinatesSemantics and OrientationSemantics: both"
+            " arguments must be at the same level (both coordinate-free semantics or both "
+            "coordinate semantics)"
+        ),
+    ),
+]
+"""Each argument check of each rule: the arguments (names of ``_ARGUMENTS``), the message."""
+
+
+@pytest.mark.parametrize(("rule", "arguments", "message"), REFUSALS)
+def test_each_argument_check_of_each_rule_names_the_operation(
+    rule: str, arguments: tuple[str, ...], message: str
+) -> None:
+    with pytest.raises(TypeError) as exc:
+        _RULES[rule](*(_ARGUMENTS[a] for a in arguments))
+    assert str(exc.value) == message
+
+
+VIOLATIONS: dict[str, tuple[Any, str, str]] = {
+    "change_point": (
+        lambda: rules.change_point_semantics(
+            TwistCoordinatesSemantics("e", "C", "D", "r"),
+            PositionCoordinatesSemantics("f", "C", "e", "C", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).change_point(Position(f|C,e|C,[s])) is NOK since:\n"
+            "* Coordinate frame of Twist(e|C,D,[r]) != coordinate frame of "
+            "Position(f|C,e|C,[s])"
+        ),
+    ),
+    "change_coordinate_frame": (
+        lambda: rules.change_coordinate_frame_semantics(
+            TwistCoordinatesSemantics("e", "C", "D", "r"),
+            OrientationCoordinatesSemantics("q", "D", "s", "D", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).change_coordinate_frame(Orientation([q]|D,[s]|D,[s])) is "
+            "NOK since:\n"
+            "* The orientation frame [q] of Orientation([q]|D,[s]|D,[s]) has to be equal "
+            "to the coordinate frame [r] of Twist(e|C,D,[r])"
+        ),
+    ),
+    "integrate": (
+        lambda: rules.integrate_semantics(TwistCoordinatesSemantics("e", "C", "D", "r")),
+        "CoordSemantic",
+        (
+            "Twist(e|C,D,[r]).integrate() is NOK since:\n"
+            "* Coordinate frame of Twist(e|C,D,[r]) != point of Twist(e|C,D,[r])"
+        ),
+    ),
+    "power": (
+        lambda: rules.power_semantics(
+            WrenchCoordinatesSemantics("e", "C", "D", "r"),
+            TwistCoordinatesSemantics("e", "C", "D", "s"),
+        ),
+        "CoordSemantic",
+        (
+            "Power of Wrench(e|C,D,[r]) and Twist(e|C,D,[s]) is NOK since:\n"
+            "* Coordinate frame of Wrench(e|C,D,[r]) != coordinate frame of "
+            "Twist(e|C,D,[s])"
+        ),
+    ),
+    "compose": (
+        lambda: rules.compose_semantics(
+            PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "a"),
+            PoseCoordinatesSemantics("b", "b", "B", "c", "c", "C", "c"),
+        ),
+        "CoordSemantic",
+        (
+            "Composition of Pose((a,[a])|A,(b,[b])|B,[a]) and "
+            "Pose((b,[b])|B,(c,[c])|C,[c]) is NOK since:\n"
+            "* Coordinate frame of Pose((a,[a])|A,(b,[b])|B,[a]) != reference orientation"
+            " frame of Pose((a,[a])|A,(b,[b])|B,[a])"
+        ),
+    ),
+    "inverse": (
+        lambda: rules.inverse_semantics(
+            PoseCoordinatesSemantics("a", "a", "A", "b", "b", "B", "a")
+        ),
+        "CoordSemantic",
+        (
+            "Pose((a,[a])|A,(b,[b])|B,[a]).inverse() is NOK since:\n"
+            "* Coordinate frame of Pose((a,[a])|A,(b,[b])|B,[a]) != reference orientation"
+            " frame of Pose((a,[a])|A,(b,[b])|B,[a])"
+        ),
+    ),
+    "pose_from_position_orientation": (
+        lambda: rules.pose_from_position_orientation_semantics(
+            PositionCoordinatesSemantics("a", "A", "b", "B", "r"),
+            OrientationCoordinatesSemantics("a", "A", "b", "B", "b"),
+        ),
+        "CoordSemantic",
+        (
+            "Construction of a Pose from Position(a|A,b|B,[r]) and "
+            "Orientation([a]|A,[b]|B,[b]) is NOK since:\n"
+            "* Coordinate frame of Position(a|A,b|B,[r]) != coordinate frame of "
+            "Orientation([a]|A,[b]|B,[b])"
+        ),
+    ),
+    "pose_from_position_orientation_free": (
+        lambda: rules.pose_from_position_orientation_semantics(
+            PositionSemantics("a", "A", "b", "B"), OrientationSemantics("a", "C", "b", "D")
+        ),
+        "Semantic",
+        (
+            "Construction of a Pose from Position(a|A,b|B) and Orientation([a]|C,[b]|D) "
+            "is NOK since:\n"
+            "* The body of Position(a|A,b|B) and Orientation([a]|C,[b]|D) have to be "
+            "equal.\n"
+            "* The reference body of Position(a|A,b|B) and Orientation([a]|C,[b]|D) have "
+            "to be equal."
+        ),
+    ),
+}
+"""A violation of each rule at the coordinate level (and one coordinate-free): the call, the
+verdict level and the whole message (subject, "is NOK since:", the reasons)."""
+
+
+@pytest.mark.parametrize("rule", list(VIOLATIONS))
+def test_each_violation_has_its_whole_message_and_level(rule: str) -> None:
+    call, level, message = VIOLATIONS[rule]
+    with pytest.raises(SemanticError) as exc:
+        call()
+    assert (exc.value.level, str(exc.value)) == (level, message)
+
+
+def test_composition_and_representation_refusals_name_the_operation() -> None:
+    pose = _ARGUMENTS["pose"]
+    pose_c = _ARGUMENTS["pose_c"]
+    with pytest.raises(TypeError) as exc:
+        rules.compose_semantics(pose, pose_c)
+    assert str(exc.value) == (
+        "Composition of PoseSemantics and PoseCoordinatesSemantics: both arguments must be at "
+        "the same level (both coordinate-free semantics or both coordinate semantics)"
+    )
+    check = rules.representation_semantics_check
+    refusals = [
+        (
+            (1.0, "SE3"),
+            "representation check expects semantics objects (e.g. PoseSemantics), got float",
+        ),
+        (
+            (pose, "SE3"),
+            "representation check needs coordinate semantics: PoseSemantics has no coordinate "
+            "frame (use PoseCoordinatesSemantics)",
+        ),
+    ]
+    for args, message in refusals:
+        with pytest.raises(TypeError) as exc:
+            check(*args)
+        assert str(exc.value) == message
+    with pytest.raises(ValueError) as value_error:
+        check(pose_c, "SE4")
+    assert str(value_error.value) == (
+        "unknown coordinate representation 'SE4'; expected one of 'SO3', 'SE3', 'vector', "
+        "'vector3', 'vector6'"
+    )
+
+
+def test_an_ambiguous_composition_has_no_hint() -> None:
+    """Only a composition that chains in neither order says which label differs."""
+    with pytest.raises(SemanticError) as exc:
+        rules.compose_semantics(
+            PoseSemantics("a", "a", "A", "b", "b", "B"), PoseSemantics("b", "b", "B", "a", "a", "A")
+        )
+    assert exc.value.hint is None
+    assert "is ambiguous: both orders chain" in str(exc.value)
+
+
+def test_labels_by_name_are_refused_with_what_is_missing_and_unexpected() -> None:
+    cases = {
+        (("point", "e"), ("body", "C")): "; missing ref_body",
+        (("point", "e"), ("body", "C"), ("ref_body", "D"), ("frame", "r")): "; unexpected frame",
+        (("point", "e"), ("frame", "r")): "; missing body, ref_body; unexpected frame",
+    }
+    for labels, tail in cases.items():
+        with pytest.raises(TypeError) as exc:
+            TwistSemantics.from_labels(dict(labels))
+        assert str(exc.value) == "TwistSemantics takes the labels point, body, ref_body" + tail
+    twist = TwistSemantics("e", "C", "D")
+    with pytest.raises(TypeError) as exc:
+        twist.replace(frame="r", colour="x")
+    assert str(exc.value) == "TwistSemantics has no label frame, colour"
+    with pytest.raises(AttributeError) as attribute_error:
+        delattr(twist, "point")
+    assert str(attribute_error.value) == "TwistSemantics is frozen: cannot delete 'point'"
+
+
+def test_several_unexpected_labels_are_all_named() -> None:
+    labels = {"point": "e", "body": "C", "ref_body": "D", "frame": "r", "colour": "x"}
+    with pytest.raises(TypeError) as exc:
+        TwistSemantics.from_labels(labels)
+    assert str(exc.value) == (
+        "TwistSemantics takes the labels point, body, ref_body; unexpected frame, colour"
+    )
+
+
+def test_matmul_of_semantics_is_left_to_python_outside_its_kinds() -> None:
+    """``@`` is defined for Pose and Orientation semantics with semantics only; anything else
+    is Python's own "unsupported operand" refusal."""
+    twist = TwistSemantics("e", "C", "D")
+    pose = PoseSemantics("a", "a", "A", "b", "b", "B")
+    for x, y, names in (
+        (twist, twist, "'TwistSemantics' and 'TwistSemantics'"),
+        (pose, 1.0, "'PoseSemantics' and 'float'"),
+    ):
+        with pytest.raises(TypeError) as exc:
+            x @ y  # noqa: B018
+        assert str(exc.value) == f"unsupported operand type(s) for @: {names}"
+
+
 # --------------------------------------------------------------------------- check modes
 
 
@@ -1114,6 +1538,28 @@ def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
         PoseSemantics("a", "a", "C", "b", "b")  # type: ignore[call-arg]
     with pytest.raises(TypeError, match="unexpected keyword argument 'frame'"):
         TwistSemantics("e", "C", "D", frame="r")  # type: ignore[call-arg]
+
+
+def test_a_kind_with_an_unknown_operation_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match=r"^Spin: unknown operations \['spin', 'twirl'\]$"):
+        Kind("Spin", ("body",), "{body}", ("body",), ("body",), "vector", 3, ("twirl", "spin"))
+
+
+def test_a_second_class_for_a_kind_and_level_is_refused() -> None:
+    with pytest.raises(
+        TypeError, match=r"^PoseSemantics: \('Pose', False\) already has the class PoseSemantics$"
+    ):
+        register(PoseSemantics)
+    assert class_of("Pose", False) is PoseSemantics
+
+
+def test_an_unknown_kind_is_refused_with_the_kinds_listed() -> None:
+    expected = ", ".join(KINDS)
+    assert expected.startswith("Position, Orientation, Pose, ")
+    with pytest.raises(
+        ValueError, match=f"^unknown relation kind 'Spin'; expected one of {expected}$"
+    ):
+        class_of("Spin", True)
 
 
 def _package_imports() -> dict[str, set[str]]:
