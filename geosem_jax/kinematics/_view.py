@@ -187,9 +187,7 @@ class ModelView:
             frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
         # Several links of a large batch: their components are materialised one by one (see
         # _kernels), and written out by lanes (row-major at once, no transpose per link).
-        interleaved = (
-            ops.is_jax and len(links) > 1 and math.prod(batch) > STACKED_ANCHORS_MAX_BATCH
-        )
+        interleaved = ops.is_jax and len(links) > 1 and math.prod(batch) > STACKED_ANCHORS_MAX_BATCH
         out = {}
         for link in links:
             semantics = self._semantics_wrt(link, base_pose)
