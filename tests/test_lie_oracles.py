@@ -244,3 +244,45 @@ def test_exp_matches_matrix_exponential(regime: str, rng: np.random.Generator) -
     assert_close(flat(gs.SE3.exp(jnp.asarray(xi)).as_matrix(), 2), expected, "SE3.exp vs expm")
     so3 = flat(gs.SO3.exp(jnp.asarray(xi[..., 3:])).as_matrix(), 2)
     assert_close(so3, expected[:, :3, :3], "SO3.exp vs expm")
+
+
+def test_non_unit_quaternions_are_normalised_as_scipy_does(rng: np.random.Generator) -> None:
+    """``from_quaternion_wxyz(normalize=True)`` of ``s q`` (``s`` far from 1) is scipy's
+    ``Rotation.from_quat``, which divides by the norm: the quaternion is ``q / |q|``."""
+    xyzw = Rotation.random(math.prod(BATCH), random_state=rng.integers(2**31)).as_quat()
+    scale = rng.uniform(0.2, 5.0, (len(xyzw), 1))
+    scaled = np.roll(xyzw * scale, 1, axis=-1).reshape(*BATCH, 4)
+    x = gs.SO3.from_quaternion_wxyz(jnp.asarray(scaled), normalize=True)
+    oracle = Rotation.from_quat(xyzw * scale)
+    assert_same_quaternion(x.as_quaternion_xyzw(), oracle.as_quat(), "normalize=True vs scipy")
+    assert_close(flat(x.as_matrix(), 2), oracle.as_matrix(), "normalised matrix vs scipy")
+
+
+@pytest.mark.parametrize("branch", ["w", "x", "y", "z", "balanced"])
+def test_matrix_to_quaternion_kernel_in_each_pivot_branch(
+    branch: str, rng: np.random.Generator
+) -> None:
+    """The kernel behind ``from_matrix`` (before its final normalisation) returns the unit
+    quaternion of the matrix with ``w >= 0`` in each of its four pivot branches: rotations by
+    small angles (``w`` largest), by angles near pi about axes near ±x, ±y and ±z (the
+    pivot's candidate then has ``w < 0`` for half of them), and near-balanced quaternions
+    (all ``|q_i|`` near 1/2: the smallest pivots, ``4 q_i² ≈ 1``)."""
+    from geosem_jax._backend import JAX
+    from geosem_jax._quaternion import quat_from_matrix_rows
+
+    n = 16
+    if branch == "w":
+        oracle = Rotation.from_rotvec(rng.normal(size=(n, 3)) * 0.3)
+    elif branch == "balanced":
+        signs = rng.choice([-1.0, 1.0], size=(n, 4))
+        oracle = Rotation.from_quat(0.5 * signs + 0.02 * rng.normal(size=(n, 4)))
+    else:
+        axis = np.eye(3)["xyz".index(branch)] + 0.1 * rng.normal(size=(n, 3))
+        axis *= rng.choice([-1.0, 1.0], size=(n, 1)) / np.linalg.norm(axis, axis=-1, keepdims=True)
+        oracle = Rotation.from_rotvec(axis * rng.uniform(2.6, 3.1, (n, 1)))
+    matrices = oracle.as_matrix()
+    rows = tuple(tuple(jnp.asarray(matrices[:, i, j]) for j in range(3)) for i in range(3))
+    wxyz = np.stack([np.asarray(c, np.float64) for c in quat_from_matrix_rows(JAX, rows)], -1)
+    expected = np.roll(oracle.as_quat(), 1, axis=-1)
+    expected *= np.where(expected[:, :1] < 0, -1.0, 1.0)  # w >= 0, as the kernel promises
+    np.testing.assert_allclose(wxyz, expected, rtol=1e-6, atol=1e-6, err_msg=branch)
