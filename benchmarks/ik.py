@@ -347,8 +347,15 @@ def _wrap_clip(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarra
 def pinocchio_dls(target: np.ndarray, limits: bool) -> tuple[np.ndarray, int, bool]:
     """The classic pinocchio IK loop for ee_link at ``target`` (4x4): ``(q, iterations, ok)``."""
     model, data, frame_id, joint_id = _pinocchio()
+    return _dls_pose_loop(model, data, frame_id, joint_id, target, limits)
+
+
+def _dls_pose_loop(
+    model: Any, data: Any, frame_id: int, joint_id: int, target: np.ndarray, limits: bool
+) -> tuple[np.ndarray, int, bool]:
+    """Damped least squares on ``log6`` of joint ``joint_id``'s placement that puts frame
+    ``frame_id`` (fixed on it) at ``target``; angles wrapped and clipped if ``limits``."""
     lower, upper = model.lowerPositionLimit, model.upperPositionLimit
-    # The wrist_3 placement that puts ee_link (a fixed frame on it) at the target.
     oMdes = pin.SE3(target) * model.frames[frame_id].placement.inverse()
     q = pin.neutral(model)
     eye = np.eye(6)
@@ -737,22 +744,7 @@ def pinocchio_dls_pose(name: str, target: np.ndarray) -> tuple[np.ndarray, int, 
     """:func:`pinocchio_dls` (with limits) on any of ``ROBOTS``: the tip frame's parent joint
     placed so that the tip frame is on the target."""
     _, model, data, frame = _robot(name)
-    joint_id = model.frames[frame].parentJoint
-    oMdes = pin.SE3(target) * model.frames[frame].placement.inverse()
-    q = pin.neutral(model)
-    eye = np.eye(6)
-    for i in range(PIN_IT_MAX):
-        pin.forwardKinematics(model, data, q)
-        dMi = oMdes.actInv(data.oMi[joint_id])
-        err = pin.log6(dMi).vector
-        if np.linalg.norm(err) < PIN_EPS:
-            return q, i, True
-        J = pin.Jlog6(dMi) @ pin.computeJointJacobian(model, data, q, joint_id)
-        v = -J.T @ np.linalg.solve(J @ J.T + PIN_DAMP * eye, err)
-        q = _wrap_clip(
-            pin.integrate(model, q, v * PIN_DT), model.lowerPositionLimit, model.upperPositionLimit
-        )
-    return q, PIN_IT_MAX, False
+    return _dls_pose_loop(model, data, frame, model.frames[frame].parentJoint, target, True)
 
 
 def _task_rows(config: Config) -> list[Row]:
