@@ -175,7 +175,7 @@ def _solve_flat(
     if size > n:  # pad with copies of the last target (never solved: see ``valid``)
         parameters = xp.concatenate([parameters, xp.repeat(parameters[-1:], size - n, 0)])
         starts = xp.concatenate([starts, xp.repeat(starts[-1:], size - n, 0)])
-    solution = _kernel(static)(
+    solution = _kernel(static, not traced and _top_level())(
         parameters.astype(dtype),
         starts.astype(dtype),
         key,
@@ -227,8 +227,20 @@ class _Static:
     """One target (batch ``()``): the kernel returns its result unbatched."""
 
 
+def _top_level() -> bool:
+    """Whether JAX traces nothing around this call (then a kernel may carry its own compile
+    options; JAX refuses them on a jit nested in another trace). Read from JAX's private
+    trace state; without it, ``False`` (XLA's default options)."""
+    try:
+        from jax._src.core import trace_state_clean
+    except ImportError:
+        return False
+    return bool(trace_state_clean())
+
+
 @functools.lru_cache(maxsize=64)
-def _kernel(static: _Static) -> Any:
+def _kernel(static: _Static, top_level: bool) -> Any:
+    """The jitted solver for ``static``; with :func:`compiler_options` when ``top_level``."""
     model = static.model
     limits = JointLimits.of(model)
     free = np.logical_not(np.array(static.locked, bool))
@@ -282,7 +294,27 @@ def _kernel(static: _Static) -> Any:
         problem = Problem(model, static.specs, parameters, batch, parameters.dtype)
         return build_solution(problem, q, iterations, (scalars[0], scalars[1]))
 
-    return jax.jit(solve)
+    return jax.jit(solve, compiler_options=compiler_options() if top_level else None)
+
+
+CPU_COMPILER_OPTIONS = {"xla_cpu_use_fusion_emitters": False}
+"""XLA options of the solver kernels on CPU: the elemental loop emitter instead of the newer
+fusion emitters. The LM kernels are hundreds of small loop fusions; with these options they
+compile in about 0.6x the time and a single solve runs faster (measurements:
+``benchmarks/README.md``)."""
+
+
+@functools.lru_cache(maxsize=1)
+def compiler_options() -> dict[str, Any] | None:
+    """:data:`CPU_COMPILER_OPTIONS` when JAX's default backend is the CPU and its XLA knows
+    them (probed once by compiling a one-op program), else ``None`` (XLA's defaults)."""
+    if jax.default_backend() != "cpu":
+        return None
+    try:
+        jax.jit(lambda x: x + 1).lower(np.float32(0)).compile(dict(CPU_COMPILER_OPTIONS))
+    except Exception:  # an XLA without the option: "No such compile option"
+        return None
+    return dict(CPU_COMPILER_OPTIONS)
 
 
 def _hash32(x: jax.Array) -> jax.Array:
@@ -335,6 +367,13 @@ def _restarts(
     dtype = q0.dtype
     schedule = (static.num_seeds, *static.restart_seeds)
     slots = max(size * static.num_seeds, *schedule)
+    if slots == 1:  # one target, one start, no restarts: the pass loop would run LM once
+        group = jnp.zeros(1, jnp.int32)
+        q, each_done, cost, iterations = _levenberg_marquardt(
+            static, limits, parameters, q0, group, valid, scalars, max_iterations, rest, 1
+        )
+        kept = valid & (jnp.all(each_done, axis=0) | (cost < jnp.inf))
+        return jnp.where(kept[:, None], q, q0), jnp.where(kept, iterations, -1)
     schedule_array = jnp.asarray(schedule, jnp.int32)
     target_keys = _target_keys(key, parameters)
     slot_index = jnp.arange(slots)
