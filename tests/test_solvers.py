@@ -542,6 +542,19 @@ def test_solve_ik_under_jit_never_raises() -> None:
     assert_honest(NARROW, results[1], unreachable)
 
 
+def test_kernels_carry_their_cpu_compile_options_only_at_top_level() -> None:
+    """On the CPU the solver kernels are compiled with :data:`CPU_COMPILER_OPTIONS` (this XLA
+    knows them: the probe must not fall back silently); inside a trace, without them (JAX
+    refuses compile options on a nested jit) — the test above runs that path."""
+    if jax.default_backend() != "cpu":
+        pytest.skip("the options are CPU options")
+    assert _ik_jax.compiler_options() == _ik_jax.CPU_COMPILER_OPTIONS
+    assert _ik_jax._top_level()
+    seen = []
+    jax.eval_shape(lambda x: seen.append(_ik_jax._top_level()) or x, 1.0)
+    assert seen == [False]
+
+
 def test_float32_target_with_x64_on() -> None:
     matrix = _fk_of(NARROW)(np.array([0.1, 0.4, 0.05]))
     target = gs.Pose(NARROW.pose_semantics(), gs.SE3.from_matrix(jnp.asarray(matrix, jnp.float32)))
