@@ -254,7 +254,7 @@ def _kernel(static: _Static, top_level: bool) -> Any:
         max_iterations: jax.Array,
         locked: jax.Array,
         rest: jax.Array,
-    ) -> tuple[jax.Array, jax.Array]:
+    ) -> tuple[jax.Array, jax.Array, tuple[gs.SE3, ...]]:
         q0 = limits.apply(jnp.where(free, q0, locked))
         return _restarts(static, limits, parameters, q0, valid, key, scalars, max_iterations, rest)
 
@@ -272,14 +272,14 @@ def _kernel(static: _Static, top_level: bool) -> Any:
         valid = jnp.arange(size) < n
         common = (key, scalars, max_iterations, locked, rest)
         if static.chunk is None:
-            q, iterations = solve_batch(parameters, q0, valid, *common)
+            q, iterations, poses = solve_batch(parameters, q0, valid, *common)
         else:
             chunks = size // static.chunk
 
-            def one(xs: tuple[jax.Array, ...]) -> tuple[jax.Array, jax.Array]:
+            def one(xs: tuple[jax.Array, ...]) -> tuple[Any, ...]:
                 return solve_batch(xs[0], xs[1], xs[2], *common)
 
-            q, iterations = jax.lax.map(
+            q, iterations, poses = jax.lax.map(
                 one,
                 (
                     parameters.reshape(chunks, static.chunk, *parameters.shape[1:]),
@@ -288,11 +288,14 @@ def _kernel(static: _Static, top_level: bool) -> Any:
                 ),
             )
             q, iterations = q.reshape(size, dof), iterations.reshape(size)
+            poses = jax.tree.map(lambda x: x.reshape(size, *x.shape[2:]), poses)
         if static.single:
             parameters, q, iterations = parameters[0], q[0], iterations[0]
+            poses = take_rows(poses, 0)
         batch = () if static.single else (size,)
         problem = Problem(model, static.specs, parameters, batch, parameters.dtype)
-        return build_solution(problem, q, iterations, (scalars[0], scalars[1]))
+        # The links' poses at q are those the iterations evaluated q by (its FK check).
+        return build_solution(problem, q, iterations, (scalars[0], scalars[1]), poses)
 
     return jax.jit(solve, compiler_options=compiler_options() if top_level else None)
 
@@ -361,19 +364,21 @@ def _restarts(
     scalars: jax.Array,
     max_iterations: jax.Array,
     rest: jax.Array,
-) -> tuple[jax.Array, jax.Array]:
-    """Best joints and their iteration counts for ``(B, n_targets, 7)`` target parameters."""
+) -> tuple[jax.Array, jax.Array, tuple[gs.SE3, ...]]:
+    """Best joints, their iteration counts and the target links' poses at them (batch
+    ``(B,)``) for ``(B, n_targets, 7)`` target parameters."""
     size, dof = q0.shape
     dtype = q0.dtype
     schedule = (static.num_seeds, *static.restart_seeds)
     slots = max(size * static.num_seeds, *schedule)
     if slots == 1:  # one target, one start, no restarts: the pass loop would run LM once
         group = jnp.zeros(1, jnp.int32)
-        q, each_done, cost, iterations = _levenberg_marquardt(
+        q, each_done, cost, iterations, poses = _levenberg_marquardt(
             static, limits, parameters, q0, group, valid, scalars, max_iterations, rest, 1
         )
+        # Not kept (a NaN or infinite cost): q is the evaluated start, q0 within the limits.
         kept = valid & (jnp.all(each_done, axis=0) | (cost < jnp.inf))
-        return jnp.where(kept[:, None], q, q0), jnp.where(kept, iterations, -1)
+        return q, jnp.where(kept, iterations, -1), poses
     schedule_array = jnp.asarray(schedule, jnp.int32)
     target_keys = _target_keys(key, parameters)
     slot_index = jnp.arange(slots)
@@ -384,7 +389,10 @@ def _restarts(
         return (pass_index < len(schedule)) & jnp.any(pending)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing = state
+        pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing = state[
+            :7
+        ]
+        best_poses = state[7]
         seeds = schedule_array[pass_index]
         per_round = slots // seeds
         rank = jnp.cumsum(pending) - 1
@@ -401,7 +409,7 @@ def _restarts(
         use_q0 = (pass_index == 0) & (seed == 0)
         start = jnp.where(use_q0[:, None], q0[safe], start)
         start = jnp.where(jnp.asarray(static.locked), q0[safe], start)
-        q, each_done, cost, iterations = _levenberg_marquardt(
+        q, each_done, cost, iterations, poses = _levenberg_marquardt(
             static,
             limits,
             parameters[safe],
@@ -431,13 +439,20 @@ def _restarts(
             jnp.where(wins, slot_index, slots), group, segments, indices_are_sorted=True
         )[:size]
         has_winner = selected & (winner < slots)
-        winner = jnp.minimum(winner, slots - 1)
+        # Nothing kept in the first pass (a NaN cost in every start): the target's first
+        # start, which evaluated q0 (its q and poses; no iterations are credited).
+        first = jax.ops.segment_min(
+            jnp.where(slot_valid, slot_index, slots), group, segments, indices_are_sorted=True
+        )[:size]
+        winner = jnp.minimum(jnp.where(has_winner, winner, first), slots - 1)
         new_converged, new_metric = any_done[:size], least[:size]
         better = has_winner & (
             (new_converged & ~best_converged)
             | ((new_converged == best_converged) & (new_metric < best_metric))
         )
-        best_q = jnp.where(better[:, None], q[winner], best_q)
+        fallback = selected & ~better & (pass_index == 0) & (first < slots)
+        best_poses = select_rows(better | fallback, take_rows(poses, winner), best_poses)
+        best_q = jnp.where((better | fallback)[:, None], q[winner], best_q)
         best_iterations = jnp.where(better, iterations[winner], best_iterations)
         best_metric = jnp.where(better, new_metric, best_metric)
         failing = jnp.where(better[:, None], ~each_done[:, winner].T, failing)
@@ -446,7 +461,16 @@ def _restarts(
         finished_pass = ~jnp.any(pending)
         pass_index = jnp.where(finished_pass, pass_index + 1, pass_index)
         pending = jnp.where(finished_pass, valid & ~best_converged, pending)
-        return pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing
+        return (
+            pass_index,
+            pending,
+            best_q,
+            best_converged,
+            best_metric,
+            best_iterations,
+            failing,
+            best_poses,
+        )
 
     state = (
         jnp.int32(0),
@@ -456,9 +480,10 @@ def _restarts(
         jnp.full(size, jnp.inf, dtype),
         jnp.full(size, -1, jnp.int32),
         jnp.ones((size, len(static.specs)), bool),
+        tuple(gs.SE3.identity((size,), dtype) for _ in static.specs),
     )
     state = jax.lax.while_loop(cond, body, state)
-    return state[2], state[5]
+    return state[2], state[5], state[7]
 
 
 @functools.lru_cache(maxsize=64)
@@ -534,12 +559,14 @@ def task_jacobian(
 
 def residual_and_jacobian(
     static: _Static, parameters: jax.Array, q: jax.Array
-) -> tuple[list[Any], _linalg.Matrix, jax.Array]:
-    """The stacked weighted residual components, their ``m x dof`` Jacobian components, and
-    each target's ``(position, rotation)`` errors, shape ``(n_targets, 2, M)``."""
+) -> tuple[list[Any], _linalg.Matrix, jax.Array, tuple[gs.SE3, ...]]:
+    """The stacked weighted residual components, their ``m x dof`` Jacobian components,
+    each target's ``(position, rotation)`` errors, shape ``(n_targets, 2, M)``, and each
+    target link's pose (batch ``(M,)``)."""
     residual: list[Any] = []
     jacobian: _linalg.Matrix = []
     errors = []
+    poses = []
     for k, spec in enumerate(static.specs):
         pose, link_jacobian = _pose_and_jacobian(static.model, q, spec.link)
         achieved = pose.coordinates
@@ -559,7 +586,8 @@ def residual_and_jacobian(
             )
         p_error, r_error = _targets.errors(spec, achieved, target)
         errors.append(jnp.stack([p_error, r_error]))
-    return residual, jacobian, jnp.stack(errors)
+        poses.append(achieved)
+    return residual, jacobian, jnp.stack(errors), tuple(poses)
 
 
 UNROLLED_MAX = 8
@@ -570,10 +598,10 @@ compile time does not grow with the size."""
 
 def dense_residual_and_jacobian(
     static: _Static, parameters: jax.Array, q: jax.Array
-) -> tuple[jax.Array, jax.Array, jax.Array]:
+) -> tuple[jax.Array, jax.Array, jax.Array, tuple[gs.SE3, ...]]:
     """:func:`residual_and_jacobian` as arrays: ``r`` ``(M, m)``, ``dr/dq`` ``(M, m, dof)``
     (``dr/dξ`` from :func:`task_jacobian` on the identity, times the link's Jacobian)."""
-    residuals, jacobians, errors = [], [], []
+    residuals, jacobians, errors, poses = [], [], [], []
     free = np.logical_not(np.array(static.locked, bool)).astype(q.dtype)
     for k, spec in enumerate(static.specs):
         pose, link_jacobian = _pose_and_jacobian(static.model, q, spec.link)
@@ -589,10 +617,12 @@ def dense_residual_and_jacobian(
         jacobians.append(spec.weight * jacobian)
         p_error, r_error = _targets.errors(spec, achieved, target)
         errors.append(jnp.stack([p_error, r_error]))
+        poses.append(achieved)
     return (
         jnp.concatenate(residuals, axis=-1),
         jnp.concatenate(jacobians, axis=-2),
         jnp.stack(errors),
+        tuple(poses),
     )
 
 
@@ -653,12 +683,14 @@ def _levenberg_marquardt(
     max_iterations: jax.Array,
     rest: jax.Array,
     segments: int,
-) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array]:
+) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array, tuple[gs.SE3, ...]]:
     """LM on ``(M, dof)`` starts; the best iterates, their done flags per target
-    ``(n_targets, M)``, task costs and iterations.
+    ``(n_targets, M)``, task costs, iterations and the target links' poses at the best
+    iterates (the forward kinematics the iterations evaluated them by).
 
     ``group`` maps each start to its target (``B`` for an unused slot): a start stops once any
-    start of its target is done.
+    start of its target is done. The first evaluation (of the start itself) is always kept,
+    so every best iterate is an evaluated one, also where the cost is NaN.
     """
     dtype = q_start.dtype
     m_slots, dof = q_start.shape
@@ -671,18 +703,18 @@ def _levenberg_marquardt(
     dense = min(n_rows, dof) > UNROLLED_MAX
 
     def evaluate(q: jax.Array) -> tuple[Any, ...]:
-        """``(cost, system, each done)``; the system (residual and Jacobian) as one array,
-        the done flags per target ``(n_targets, M)``."""
+        """``(cost, system, each done, poses)``; the system (residual and Jacobian) as one
+        array, the done flags per target ``(n_targets, M)``."""
         if dense:
-            r, jac, errors = dense_residual_and_jacobian(static, parameters, q)
+            r, jac, errors, poses = dense_residual_and_jacobian(static, parameters, q)
             cost = jnp.sum(r * r, axis=-1)
             system = jnp.concatenate([r[..., None], jac], axis=-1)  # (M, m, 1 + dof)
         else:
-            residual, jacobian, errors = residual_and_jacobian(static, parameters, q)
+            residual, jacobian, errors, poses = residual_and_jacobian(static, parameters, q)
             cost = sum(e * e for e in residual)
             system = jnp.stack([*residual, *(x for row in jacobian for x in row)])
         each = (errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop)
-        return cost, system, each
+        return cost, system, each, poses
 
     lower, upper = limits.inward(dtype)
 
@@ -736,6 +768,7 @@ def _levenberg_marquardt(
         jnp.full((m_slots,), initial_damping, dtype),
         jnp.zeros((m_slots,), jnp.int32),
         slot_valid,  # active: valid, and no start of its target is done
+        tuple(gs.SE3.identity((m_slots,), dtype) for _ in static.specs),  # poses of the best
     )
 
     def cond(state: tuple[Any, ...]) -> jax.Array:
@@ -743,12 +776,15 @@ def _levenberg_marquardt(
         return (it <= max_iterations) & jnp.any(active)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        it, candidate, q, cost, rest_distance, packed, done, damping, iterations, active = state
+        it, candidate, q, cost, rest_distance, packed, done, damping, iterations, active = state[
+            :10
+        ]
         weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
-        cost_new, system_new, each_new = evaluate(candidate)
+        cost_new, system_new, each_new, poses_new = evaluate(candidate)
         distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
         total_new = cost_new + weight * distance_new
-        accept = active & (total_new < cost + weight * rest_distance)
+        accept = active & ((total_new < cost + weight * rest_distance) | (it == 0))
+        poses = select_rows(accept, poses_new, state[10])
 
         def keep(new: Any, old: Any) -> Any:
             return jnp.where(accept, new, old)
@@ -777,10 +813,26 @@ def _levenberg_marquardt(
             damping,
             iterations,
             active,
+            poses,
         )
 
     state = jax.lax.while_loop(cond, body, state0)
-    return state[2], state[6], state[3], state[8]
+    return state[2], state[6], state[3], state[8], state[10]
+
+
+def select_rows(mask: jax.Array, new: Any, old: Any) -> Any:
+    """``new`` where ``mask`` ``(M,)``, else ``old``, leaf by leaf for leaves ``(M, ...)``
+    (pytrees of arrays, e.g. group elements)."""
+
+    def pick(a: jax.Array, b: jax.Array) -> jax.Array:
+        return jnp.where(mask.reshape(mask.shape + (1,) * (a.ndim - 1)), a, b)
+
+    return jax.tree.map(pick, new, old)
+
+
+def take_rows(tree: Any, index: Any) -> Any:
+    """The rows ``index`` of every leaf of ``tree``."""
+    return jax.tree.map(lambda x: x[index], tree)
 
 
 __all__ = ["IKSolution", "solve_ik"]

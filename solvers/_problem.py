@@ -3,6 +3,7 @@
 import dataclasses
 import functools
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import jax
@@ -287,20 +288,29 @@ def _rebuild(fields: list[Any], pose: tuple[Any, np.ndarray], poses: tuple[Any, 
 
 
 def build_solution(
-    problem: Problem, q: Any, iterations: Any, tolerances: tuple[Any, Any]
+    problem: Problem,
+    q: Any,
+    iterations: Any,
+    tolerances: tuple[Any, Any],
+    link_poses: Sequence[gs.SE3] | None = None,
 ) -> IKSolution:
     """THE result path of both solvers: verify ``q`` by forward kinematics, package it.
 
     ``q`` ``(*batch, dof)`` and ``iterations`` ``batch`` may be NumPy (CasADi) or JAX (also
-    traced); the verification is JAX forward kinematics of the model with the targets' own
-    error measures (:func:`solvers._targets.errors`).
+    traced); the verification is the model's JAX forward kinematics with the targets' own
+    error measures (:func:`solvers._targets.errors`). ``link_poses``: the coordinates of
+    each target link's pose at ``q`` when the solver has them from that same forward
+    kinematics (``solve_ik``: the evaluation that accepted ``q``), else computed here.
     """
     model = problem.model
     q = jnp.asarray(q, problem.dtype)
     parameters = jnp.asarray(problem.parameters, problem.dtype)
     poses, position, rotation = [], [], []
     for k, spec in enumerate(problem.specs):
-        achieved = model.pose(q, spec.link)
+        if link_poses is None:
+            achieved = model.pose(q, spec.link)
+        else:
+            achieved = gs.Pose(model.pose_semantics(spec.link), link_poses[k])
         target = gs.SE3.from_parameters(parameters[..., k, :])
         p_error, r_error = _targets.errors(spec, achieved.coordinates, target)
         poses.append(achieved)

@@ -32,6 +32,7 @@ import geosem_jax as gs
 import solvers
 from solvers import _ik_casadi, _ik_jax
 from solvers._ik_casadi import ik_nlp_expressions
+from solvers._problem import default_start
 
 POSITION_TOLERANCE = 1e-6
 """Metres: the solvers' default ``position_tolerance`` and the bar of the paper-pose test."""
@@ -540,6 +541,31 @@ def test_solve_ik_under_jit_never_raises() -> None:
     np.testing.assert_allclose(results[0].q, eager.q, atol=1e-10, rtol=0)
     assert_honest(NARROW, results[0], reachable)
     assert_honest(NARROW, results[1], unreachable)
+    # A NaN target keeps its start; the reported pose is still the FK of the joints returned.
+    np.testing.assert_allclose(results[2].q, default_start(NARROW), atol=1e-12, rtol=0)
+    np.testing.assert_allclose(
+        _matrix(results[2].pose), _fk_of(NARROW)(results[2].q), atol=REPORT_TOLERANCE, rtol=0
+    )
+    assert int(results[2].iterations) == -1
+
+
+def test_a_nan_target_in_a_batch_keeps_its_start_and_its_true_pose() -> None:
+    """In the restart passes a target whose every start has a NaN cost keeps q0 (no
+    iterations credited), reported with the forward kinematics of q0; its batch neighbours
+    are solved as alone."""
+    reachable = _fk_of(NARROW)(np.array([0.1, 0.4, 0.05]))
+    matrices = jnp.asarray(np.stack([reachable, np.full((4, 4), np.nan)]))
+    solution = jax.jit(
+        lambda m: solvers.solve_ik(
+            NARROW, gs.Pose(NARROW.pose_semantics(), gs.SE3.from_matrix(m)), num_seeds=2
+        )
+    )(matrices)
+    assert [bool(c) for c in solution.converged] == [True, False]
+    np.testing.assert_allclose(solution.q[1], default_start(NARROW), atol=1e-12, rtol=0)
+    assert int(solution.iterations[1]) == -1
+    np.testing.assert_allclose(
+        _matrix(solution.pose), _fk_of(NARROW)(solution.q), atol=REPORT_TOLERANCE, rtol=0
+    )
 
 
 def test_kernels_carry_their_cpu_compile_options_only_at_top_level() -> None:
