@@ -95,14 +95,9 @@ class Problem:
     dtype: Any
 
 
-_MODELS = (gs.KinematicChain, gs.KinematicTree)
-_MODEL_INTERFACE = ("links", "pose", "jacobian", "pose_semantics", "joint_names")
-"""What a model other than the library's chains and trees must have to be solved."""
-
-
 def make_problem(model: Any, targets: Any) -> Problem:
     """Resolve and check ``targets`` against ``model`` (no numeric work); broadcast batches."""
-    for name in () if isinstance(model, _MODELS) else _MODEL_INTERFACE:
+    for name in ("links", "pose", "jacobian", "pose_semantics", "joint_names"):
         if not hasattr(model, name):
             raise TypeError(
                 f"model must be a gs.KinematicChain or gs.KinematicTree (it has no {name!r}), "
@@ -111,7 +106,7 @@ def make_problem(model: Any, targets: Any) -> Problem:
     specs, values = _targets.resolve_targets(model, targets)
     shapes = [tuple(v.shape[:-1]) for v in values]
     try:
-        batch = shapes[0] if len(shapes) == 1 else tuple(np.broadcast_shapes(*shapes))
+        batch = tuple(np.broadcast_shapes(*shapes))
     except ValueError:
         raise ValueError(f"the targets' batch shapes {shapes} do not broadcast") from None
     dtypes = {np.dtype(v.dtype) for v in values}

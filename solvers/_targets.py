@@ -118,9 +118,7 @@ def resolve_targets(model: Any, targets: Any) -> tuple[tuple[TargetSpec, ...], l
     numeric work. Enforced whatever the check mode: a solver fed the wrong target would
     "converge" to a wrong robot motion.
     """
-    if isinstance(targets, list | tuple) or (
-        isinstance(targets, Sequence) and not isinstance(targets, str)
-    ):
+    if isinstance(targets, Sequence) and not isinstance(targets, str):
         items = list(targets)
         if not items:
             raise ValueError("targets is an empty sequence; give at least one target")
