@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 import urdf_cases
 
-from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel, chain_joints, parse_urdf
+from geosem_jax.kinematics._urdf import (
+    Mimic,
+    UrdfError,
+    UrdfJoint,
+    UrdfModel,
+    chain_joints,
+    parse_urdf,
+)
 
 TWO_PI = 6.283185307179586
 PLACEMENT_TOL = 1e-12
@@ -541,4 +548,179 @@ def test_limit_and_mimic_defaults_and_refusals_by_message():
     for xml, message in refusals.items():
         with pytest.raises(UrdfError) as exc:
             parse_urdf(xml)
+        assert str(exc.value) == message
+
+
+_LIMITS = '<limit lower="-1" upper="1"/>'
+
+
+def _one_joint(inner: str = _LIMITS, attributes: str = 'name="j" type="revolute"') -> str:
+    return (
+        '<robot name="r"><link name="a"/><link name="b"/>'
+        f'<joint {attributes}><parent link="a"/><child link="b"/>{inner}</joint></robot>'
+    )
+
+
+_MIMICS = f'{_LIMITS}<mimic joint="{{}}"/>'
+
+REFUSED_BY_MESSAGE: dict[str, tuple[str, str]] = {
+    "robot without links": ('<robot name="r"/>', "the robot declares no <link>"),
+    "robot without name": ('<robot><link name="a"/></robot>', "<robot> has no 'name' attribute"),
+    "link without name": (
+        '<robot name="r"><link/></robot>',
+        "<link> element without a 'name' attribute",
+    ),
+    "joint without name": (
+        _one_joint("", 'type="fixed"'),
+        "<joint> element without a 'name' attribute",
+    ),
+    "two parents": (
+        _one_joint(f'<parent link="a"/>{_LIMITS}'),
+        "joint 'j' has 2 <parent> elements, expected at most one",
+    ),
+    "two axes": (
+        _one_joint(f'<axis xyz="0 0 1"/><axis xyz="0 1 0"/>{_LIMITS}'),
+        "joint 'j' has 2 <axis> elements, expected at most one",
+    ),
+    "two limits": (
+        _one_joint(_LIMITS * 2),
+        "joint 'j' has 2 <limit> elements, expected at most one",
+    ),
+    "non-numeric upper limit": (
+        _one_joint('<limit lower="-1" upper="up"/>'),
+        "joint 'j': <limit upper='up'>: 'up' is not a finite number",
+    ),
+    "non-numeric mimic offset": (
+        _two_joints(_LIMITS, second=f'{_LIMITS}<mimic joint="j1" offset="half"/>'),
+        "joint 'j2': <mimic offset='half'>: 'half' is not a finite number",
+    ),
+    "mimic of a mimic (no cycle)": (
+        '<robot name="r"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>'
+        f'<joint name="j1" type="revolute"><parent link="a"/><child link="b"/>{_LIMITS}</joint>'
+        '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/>'
+        f"{_MIMICS.format('j1')}</joint>"
+        '<joint name="j3" type="revolute"><parent link="c"/><child link="d"/>'
+        f"{_MIMICS.format('j2')}</joint></robot>",
+        "joint 'j3': <mimic joint='j2'>: the master itself mimics 'j1'; mimic the independent "
+        "joint directly",
+    ),
+    "mimic cycle": (
+        _two_joints(_MIMICS.format("j2"), second=_MIMICS.format("j1")),
+        "joint 'j1': <mimic joint='j2'>: the master itself mimics 'j1' (a cycle); mimic the "
+        "independent joint directly",
+    ),
+    "forest": (
+        '<robot name="r"><link name="a"/><link name="b"/><link name="lonely"/>'
+        f'<joint name="j" type="revolute"><parent link="a"/><child link="b"/>{_LIMITS}</joint>'
+        "</robot>",
+        "the links must form one tree, but 2 links have no parent joint: ['a', 'lonely']",
+    ),
+}
+"""Malformed documents and the whole message each is refused with (what is wrong, where, and
+what was expected), for the refusals whose substring in ``urdf_cases.MALFORMED`` leaves the rest
+of the message free."""
+
+
+@pytest.mark.parametrize("what", list(REFUSED_BY_MESSAGE))
+def test_refusal_messages_in_full(what: str):
+    """Each refusal's message is exactly the documented one: no part missing or extra."""
+    xml, message = REFUSED_BY_MESSAGE[what]
+    with pytest.raises(UrdfError) as exc:
+        parse_urdf(xml)
+    assert str(exc.value) == message
+
+
+def test_malformed_xml_string_is_named_a_string():
+    """Malformed XML text is refused as a "URDF string", followed by the parser's reason."""
+    with pytest.raises(UrdfError) as exc:
+        parse_urdf('<robot name="bad"><link name="a"></robot>')
+    assert str(exc.value).startswith("URDF string is not well-formed XML: mismatched tag")
+
+
+def test_file_is_decoded_by_its_xml_declaration(tmp_path: pathlib.Path):
+    """A file is read as bytes, so the XML declaration's encoding decides (here Latin-1, whose
+    ``é`` is not valid UTF-8)."""
+    path = tmp_path / "latin1.urdf"
+    path.write_bytes(
+        '<?xml version="1.0" encoding="ISO-8859-1"?><robot name="bras_articulé">'
+        '<link name="épaule"/></robot>'.encode("latin-1")
+    )
+    model = parse_urdf(path)
+    assert (model.name, model.links) == ("bras_articulé", ("épaule",))
+
+
+def test_unreadable_file_is_named(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch):
+    """A file that exists but cannot be read is refused naming the file and the OS reason."""
+    from geosem_jax.kinematics import _urdf
+
+    path = tmp_path / "locked.urdf"
+    path.write_text('<robot name="r"><link name="a"/></robot>')
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise PermissionError("permission denied")
+
+    # As root a chmod would not stop the read: make the module's open() fail instead.
+    monkeypatch.setattr(_urdf, "open", refuse, raising=False)
+    with pytest.raises(UrdfError) as exc:
+        parse_urdf(path)
+    assert str(exc.value) == f"cannot read URDF file {str(path)!r}: permission denied"
+
+
+def test_mimic_multiplier_and_offset_are_read():
+    """``<mimic multiplier offset>`` are read as written (not their defaults 1 and 0)."""
+    model = parse_urdf(
+        _two_joints(_LIMITS, second=f'{_LIMITS}<mimic joint="j1" multiplier="-2" offset="0.25"/>')
+    )
+    assert model.joint("j2").mimic == Mimic("j1", -2.0, 0.25)
+
+
+def test_zero_axis_threshold_is_inclusive():
+    """An axis of norm at most ``_ZERO_AXIS_NORM`` is refused; twice that norm is a direction."""
+    from geosem_jax.kinematics._urdf import _ZERO_AXIS_NORM
+
+    at, above = _ZERO_AXIS_NORM, 2 * _ZERO_AXIS_NORM
+    assert math.hypot(at, 0.0, 0.0) == at  # the norm of (at, 0, 0) is exactly the threshold
+    with pytest.raises(UrdfError) as exc:
+        parse_urdf(_one_joint(f'<axis xyz="{at!r} 0 0"/>{_LIMITS}'))
+    assert (
+        str(exc.value) == f"joint 'j': <axis xyz> must be a non-zero vector, got {(at, 0.0, 0.0)}"
+    )
+    assert parse_urdf(_one_joint(f'<axis xyz="0 {above!r} 0"/>{_LIMITS}')).joint("j").axis == (
+        0.0,
+        1.0,
+        0.0,
+    )
+
+
+def test_required_number_without_default_is_refused_by_name():
+    """``_number`` without a default refuses a missing attribute naming element and attribute
+    (the parser reads ``effort``/``velocity`` only when present, so no document reaches it)."""
+    import xml.etree.ElementTree as ET
+
+    from geosem_jax.kinematics._urdf import _number
+
+    with pytest.raises(UrdfError) as exc:
+        _number(ET.fromstring("<limit/>"), "joint 'j'", "limit", "effort")
+    assert str(exc.value) == "joint 'j': <limit> has no 'effort' attribute"
+    assert _number(ET.fromstring('<limit effort=" 2.5 "/>'), "joint 'j'", "limit", "effort") == 2.5
+
+
+def test_chain_refusal_messages_in_full():
+    """Off-path base and tip: the message names both, hints at a swap only when the tip lies
+    above the base, and lists the tip's ancestors."""
+    model = parse_urdf(urdf_cases.BRANCHING_TREE)
+    expected = {
+        ("left_hand", "right_hand"): (
+            "base link 'left_hand' is not an ancestor of tip link 'right_hand'; ancestors of "
+            "'right_hand': ['right_wrist', 'right_forearm', 'right_upper_arm', 'torso', 'pelvis', "
+            "'world']"
+        ),
+        ("right_hand", "pelvis"): (
+            "base link 'right_hand' is not an ancestor of tip link 'pelvis' (did you swap base "
+            "and tip?); ancestors of 'pelvis': ['world']"
+        ),
+    }
+    for (base, tip), message in expected.items():
+        with pytest.raises(UrdfError) as exc:
+            chain_joints(model, base, tip)
         assert str(exc.value) == message
