@@ -133,6 +133,21 @@ def test_rpy_at_gimbal_lock(
     assert_same_element(gs.SO3.from_rpy(*got), x, tol.value)
 
 
+def test_rpy_lock_margin_is_kdls_in_float64_and_wider_in_float32(dtype: Any) -> None:
+    """Just outside KDL's float64 margin (``pi/2 - 1e-5`` is far above 1e-12) the angles come
+    back in float64, to the rounding magnified by ``1 / cos(pitch)``; float32's margin
+    (``sqrt(eps)``) holds that pitch locked: roll 0, the turn about z in the yaw."""
+    roll, pitch, yaw = 0.3, np.pi / 2 - 1e-5, -0.4
+    got = gs.SO3.from_rpy(*(jnp.asarray(a, dtype) for a in (roll, pitch, yaw))).as_rpy()
+    if np.dtype(dtype) == np.float64:
+        conditioned = tolerance(np.float64).value / np.cos(pitch)
+        assert_close(tuple(got), (roll, pitch, yaw), conditioned)
+    else:
+        assert float(got.roll) == 0.0
+        kdl = kdl_get_rpy(kdl_rpy_matrix(roll, np.pi / 2, yaw))
+        assert_close(np.cos(np64(got.yaw)), np.cos(kdl[2]), tolerance(np.float32).value)
+
+
 def test_from_axis_angle(dtype: Any, rng: np.random.Generator, tol: Tolerance) -> None:
     axis = rng.normal(size=(*FLAT_BATCH, 3))
     angle = rng.uniform(-np.pi, np.pi, FLAT_BATCH)

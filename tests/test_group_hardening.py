@@ -311,6 +311,129 @@ def test_so3_exp_of_an_angle_beyond_the_float_range_is_refused_eagerly() -> None
         gs.SO3.exp(np.array([0.0, 3e38, 0.0], np.float32))
 
 
+def test_so3_exp_refuses_an_angle_just_above_one_over_tiny_by_its_message() -> None:
+    """The limit is ``1 / finfo.tiny`` (2**126 in float32): 1.5 times it is refused, with the
+    limit and the remedy in the message."""
+    limit = 1.0 / float(np.finfo(np.float32).tiny)
+    with pytest.raises(ValueError) as exc:
+        gs.SO3.exp(np.array([0.0, -1.5 * limit, 0.0], np.float32))
+    assert str(exc.value) == (
+        f"so3 tangent omega: the angle must be below {limit:.3g} (sin(t/2)/t underflows "
+        "beyond); reduce it modulo 2 pi"
+    )
+
+
+@pytest.mark.parametrize(
+    "kind", ["left_jacobian", "right_jacobian", "left_jacobian_inverse", "right_jacobian_inverse"]
+)
+def test_jacobians_name_a_bad_tangent_and_let_nan_through(group: Any, kind: str) -> None:
+    """A tangent of the wrong shape is refused naming the tangent; a NaN one is not refused
+    (the Jacobians take non-finite tangents, as under jit) and gives NaN."""
+    jacobian = getattr(group, kind)
+    name, dim = ("so3 tangent omega", 3) if group is gs.SO3 else ("se3 tangent xi", 6)
+    with pytest.raises(ValueError) as exc:
+        jacobian(np.zeros(4, np.float32))
+    assert str(exc.value) == f"{name} must have shape (*batch, {dim}), got shape (4,)"
+    tangent = np.zeros(dim, np.float32)
+    tangent[-1] = np.nan
+    assert np.all(np.isnan(np.asarray(jacobian(tangent))))
+
+
+def test_so3_translation_is_zeros_of_its_dtype_and_backend() -> None:
+    """A rotation's translation: zeros of the element's dtype (float32 with x64 on too) and
+    batch shape, and CasADi zeros for a symbolic rotation."""
+    casadi = pytest.importorskip("casadi")
+    with jax.enable_x64(True):
+        x = gs.SO3.from_quaternion_wxyz(np.ones((2, 4), np.float32) / 2.0)
+        t = x.translation()
+        assert (t.dtype, t.shape) == (np.dtype(np.float32), (2, 3))
+        np.testing.assert_array_equal(np.asarray(t), np.zeros((2, 3)))
+    q = casadi.SX.sym("q", 4)
+    zero = casadi.Function("t", [q], [gs.SO3.from_quaternion_wxyz(q).translation()])
+    for value in ([1.0, 0.0, 0.0, 0.0], [0.5, -0.5, 0.5, 0.5]):
+        np.testing.assert_array_equal(np.array(zero(value)), np.zeros((3, 1)))
+
+
+def test_se3_parts_and_translation_free_constructors_keep_dtype_and_backend() -> None:
+    """``rotation()`` is a well-formed SO3 (four stored components: it broadcasts) and
+    ``translation()`` the three last components, in JAX and in CasADi; the constructors
+    without a translation give zeros of the rotation's dtype (float32 with x64 on too) or
+    CasADi zeros."""
+    casadi = pytest.importorskip("casadi")
+    with jax.enable_x64(True):
+        angles = (np.float32(0.1), np.float32(-0.2), np.array([0.3, 0.4], np.float32))
+        x = gs.SE3.from_rpy(*angles)
+        assert x.dtype == np.dtype(np.float32)
+        np.testing.assert_array_equal(np.asarray(x.translation()), np.zeros((2, 3)))
+        wide = x.rotation().broadcast_to((3, 2))
+        np.testing.assert_array_equal(
+            np.asarray(wide.parameters()),
+            np.broadcast_to(np.asarray(gs.SO3.from_rpy(*angles).parameters()), (3, 2, 4)),
+        )
+    q, t = casadi.SX.sym("q", 4), casadi.SX.sym("t", 3)
+    pose = gs.SE3.from_quaternion_wxyz(q, t)
+    parts = casadi.Function(
+        "parts", [q, t], [pose.rotation().as_quaternion_wxyz(), pose.translation()]
+    )
+    rotation, translation = parts([0.5, -0.5, 0.5, 0.5], [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(np.array(rotation).ravel(), [0.5, -0.5, 0.5, 0.5])
+    np.testing.assert_array_equal(np.array(translation).ravel(), [1.0, 2.0, 3.0])
+    r, p, y = (casadi.SX.sym(n) for n in "rpy")
+    free = casadi.Function("free", [r, p, y], [gs.SE3.from_rpy(r, p, y).translation()])
+    np.testing.assert_array_equal(np.array(free(0.1, -0.2, 0.3)), np.zeros((3, 1)))
+
+
+def test_se3_hat_of_a_twist_with_zero_entries_is_the_matrix_by_hand() -> None:
+    """``hat((v, omega)) = [[hat(omega), v], [0, 0]]`` written out, with ``v_x = 0`` (the
+    bottom row stays exactly zero)."""
+    v, w = (0.0, 2.0, -3.0), (0.5, -1.5, 2.5)
+    expected = np.array(
+        [
+            [0.0, -w[2], w[1], v[0]],
+            [w[2], 0.0, -w[0], v[1]],
+            [-w[1], w[0], 0.0, v[2]],
+            [0.0, 0.0, 0.0, 0.0],
+        ]
+    )
+    np.testing.assert_array_equal(np.asarray(gs.SE3.hat(np.array([*v, *w]))), expected)
+
+
+def _primitives(jaxpr: Any) -> set[str]:
+    """The names of the primitives of ``jaxpr`` and of the jaxprs nested in its equations."""
+    names = set()
+    for eqn in jaxpr.eqns:
+        names.add(eqn.primitive.name)
+        for value in eqn.params.values():
+            for sub in value if isinstance(value, tuple | list) else (value,):
+                inner = getattr(sub, "jaxpr", sub)
+                if hasattr(inner, "eqns"):
+                    names |= _primitives(inner)
+    return names
+
+
+def test_se3_log_takes_cot_half_from_the_quaternion() -> None:
+    """SE3's log computes ``cot(t/2)`` as ``w / |xyz|`` from the quaternion it already has:
+    its program evaluates no sine or cosine (only ``atan2`` and square roots), where SO3's
+    inverse Jacobian, given the angle only, needs both."""
+    x = gs.SE3.exp(jnp.array([0.1, -0.2, 0.3, 0.4, -0.5, 0.6]))
+    names = _primitives(jax.make_jaxpr(lambda x: x.log())(x).jaxpr)
+    assert {"sin", "cos"} <= _primitives(
+        jax.make_jaxpr(gs.SO3.right_jacobian_inverse)(jnp.array([0.4, -0.5, 0.6])).jaxpr
+    )
+    assert "atan2" in names
+    assert not names & {"sin", "cos", "tan"}, names
+
+
+def test_se3_sample_uniform_translations_fill_the_cube() -> None:
+    """``sample_uniform``'s translations lie in ``[-1, 1]**3``, each coordinate drawn on its
+    own: both signs in every coordinate, no coordinate a copy of another."""
+    t = np.asarray(gs.SE3.sample_uniform(jax.random.key(0), (64,)).translation())
+    assert t.shape == (64, 3) and np.all(np.abs(t) <= 1.0)
+    assert np.all(t.min(axis=0) < 0.0) and np.all(t.max(axis=0) > 0.0)
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        assert not np.any(t[:, i] == t[:, j])
+
+
 def test_se3_exp_of_a_huge_angle_is_exact_or_refused_eagerly() -> None:
     omega = np.array([1e20, 0.0, 0.0], np.float32)
     # Without translation the motion is the rotation, exact.
@@ -333,6 +456,8 @@ RPY_EDGE_QUATERNIONS = {
     # pitch = +pi/2 and -pi/2 exactly (gimbal lock) ...
     "lock+": [np.sqrt(0.5), 0.0, np.sqrt(0.5), 0.0],
     "lock-": [np.sqrt(0.5), 0.0, -np.sqrt(0.5), 0.0],
+    # ... with cos(pitch)**2 = m00**2 + m10**2 exactly 0 (above it is a rounding error > 0).
+    "lock+, cos(pitch) exactly 0": [0.5, 0.5, 0.5, -0.5],
     # ... and rotations far from it whose *locked* branch (not taken) meets atan2(0, 0).
     "free, atan2(0,0) not taken": [0.5, 0.5, 0.5, 0.5],
     "free, other sign": [0.5, -0.5, 0.5, -0.5],
@@ -405,6 +530,45 @@ def test_rounded_hand_typed_quaternions_are_accepted_and_normalised(
     np.testing.assert_allclose(
         np.asarray(se3.parameters())[:4], expected, atol=tolerance(dtype).value
     )
+
+
+def test_quaternion_refusals_by_message_a_zero_one_within_a_batch() -> None:
+    """A zero quaternion is refused even beside non-zero ones in a batch (``normalize=True``
+    skips only the unit-norm rule), and each refusal says what it got."""
+    batch = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]], np.float32)
+    with pytest.raises(ValueError) as exc:
+        gs.SO3.from_quaternion_wxyz(batch, normalize=True)
+    assert str(exc.value) == (
+        "quaternion must be non-zero (unit norm expected), got a zero quaternion"
+    )
+    with pytest.raises(ValueError) as exc:  # the worst norm of the batch, not of all entries
+        gs.SO3.from_quaternion_wxyz(np.array([[1.0, 0, 0, 0], [0, 0, 0.6, 0.6]], np.float32))
+    off = abs(np.hypot(0.6, 0.6) - 1.0)
+    assert str(exc.value) == (
+        "quaternion must have unit norm (within 0.001); pass normalize=True to accept any "
+        f"non-zero quaternion and normalise it, got norms off by up to {off:.3g}"
+    )
+
+
+def test_rotation_matrix_tolerance_is_the_dtypes() -> None:
+    """A float32 matrix is a rotation within float32's tolerance (``1e-4``): an entry off by
+    1e-5 (a hand-rounded matrix) is accepted, one off by 1e-3 refused naming that tolerance."""
+    c, s = np.cos(0.3), np.sin(0.3)
+    exact = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    for off in (1e-5, 1e-3):
+        m = exact.copy()
+        m[2, 2] += off
+        m32 = m.astype(np.float32)
+        if off < 1e-4:
+            x = gs.SO3.from_matrix(m32)
+            np.testing.assert_allclose(np.asarray(x.as_matrix()), exact, atol=2 * off)
+            continue
+        with pytest.raises(ValueError) as exc:
+            gs.SO3.from_matrix(m32)
+        assert str(exc.value).startswith(
+            "matrix is not a rotation: expected R^T R == I within 0.0001 and det R > 0, got "
+            "max |R^T R - I| = 0.002"
+        )
 
 
 def test_worse_quaternions_suggest_normalize_and_normalize_accepts_them(dtype: np.dtype) -> None:

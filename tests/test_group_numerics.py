@@ -442,3 +442,31 @@ def test_float32_stays_float32_under_x64(name: str, x64: None) -> None:
     dtypes = sorted({str(jnp.result_type(c)) for c in jax.tree_util.tree_leaves(x)})
     assert dtypes == ["float32"], f"{name} of float32 inputs has components of dtypes {dtypes}"
     assert x.as_matrix().dtype == jnp.float32
+
+
+def test_coefficient_c_takes_cot_half_from_the_caller(x64: None) -> None:
+    """Given ``cot(t/2)`` (SE3's log has it from the quaternion) ``coefficient_c`` uses it
+    instead of ``cos/sin``: the result is ``(1 - (t/2) * cot_half) / t**2`` with the value
+    passed, which here is deliberately not ``cot(t/2)``."""
+    theta_sq, cot_half = jnp.asarray(1.5), jnp.asarray(0.25)
+    ops = backend_for(theta_sq)
+    expected = (1.0 - 0.5 * math.sqrt(1.5) * 0.25) / 1.5
+    got = float(coefficient_c(ops, theta_sq, cot_half))
+    assert got == pytest.approx(expected, rel=tolerance(np.float64).value)
+
+
+@pytest.mark.parametrize("fraction", [0.5, 0.99])
+def test_so3_log_series_is_exact_up_to_its_threshold(fraction: float, x64: None) -> None:
+    """Below ``|xyz|**2 = _LOG_SERIES_THRESHOLD_SQ`` the log factor is the series
+    ``2/w (1 - r²/3 + r⁴/5)`` in ``r² = |xyz|²/w²``: relative to the float64 closed form
+    ``2 atan2(n, w) / n`` it is exact to the series tolerance up to the threshold."""
+    from geosem_jax._so3 import _LOG_SERIES_THRESHOLD_SQ
+
+    n_sq = fraction * _LOG_SERIES_THRESHOLD_SQ
+    direction = np.array([2.0, -1.0, 2.0]) / 3.0
+    xyz = math.sqrt(n_sq) * direction
+    w = math.sqrt(1.0 - n_sq)
+    omega = np64(gs.SO3.from_quaternion_wxyz(jnp.asarray([w, *xyz])).log())
+    expected = 2.0 * math.atan2(math.sqrt(n_sq), w) / math.sqrt(n_sq) * xyz
+    relative = np.abs(omega - expected).max() / np.abs(expected).max()
+    assert relative <= tolerance(np.float64).series, (omega, expected)

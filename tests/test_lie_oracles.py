@@ -286,3 +286,56 @@ def test_matrix_to_quaternion_kernel_in_each_pivot_branch(
     expected = np.roll(oracle.as_quat(), 1, axis=-1)
     expected *= np.where(expected[:, :1] < 0, -1.0, 1.0)  # w >= 0, as the kernel promises
     np.testing.assert_allclose(wxyz, expected, rtol=1e-6, atol=1e-6, err_msg=branch)
+
+
+def test_so3_jacobians_of_casadi_symbols_match_pinocchio() -> None:
+    """The four SO3 Jacobians built on CasADi symbols (the IPOPT backend) evaluate to
+    pinocchio's: ``J_r = Jexp3(w)``, ``J_l = Jexp3(-w)``, their inverses ``Jlog3(exp3(±w))``;
+    at a small angle (the series) and moderate ones."""
+    casadi = pytest.importorskip("casadi")
+    symbol = casadi.SX.sym("w", 3)
+    kinds = {
+        "right_jacobian": lambda w: pin.Jexp3(w),
+        "left_jacobian": lambda w: pin.Jexp3(-w),
+        "right_jacobian_inverse": lambda w: pin.Jlog3(pin.exp3(w)),
+        "left_jacobian_inverse": lambda w: pin.Jlog3(pin.exp3(-w)),
+    }
+    omegas = [np.array([1e-3, -2e-3, 5e-4]), np.array([0.3, -0.2, 0.9]), np.array([-1.5, 2.0, 0.7])]
+    for kind, oracle in kinds.items():
+        function = casadi.Function(kind, [symbol], [getattr(gs.SO3, kind)(symbol)])
+        for w in omegas:
+            assert_close(np.array(function(w)), oracle(w), f"casadi SO3.{kind} at {w}")
+
+
+def test_se3_jacobians_of_casadi_symbols_match_pinocchio() -> None:
+    """The four SE3 Jacobians on CasADi symbols evaluate to pinocchio's ``Jexp6(±xi)`` and
+    ``Jlog6(exp6(±xi))`` (``pin.Motion`` is ``(v, omega)`` as ours)."""
+    casadi = pytest.importorskip("casadi")
+    symbol = casadi.SX.sym("xi", 6)
+    kinds = {
+        "right_jacobian": lambda xi: pin.Jexp6(pin.Motion(xi)),
+        "left_jacobian": lambda xi: pin.Jexp6(pin.Motion(-xi)),
+        "right_jacobian_inverse": lambda xi: pin.Jlog6(pin.exp6(pin.Motion(xi))),
+        "left_jacobian_inverse": lambda xi: pin.Jlog6(pin.exp6(pin.Motion(-xi))),
+    }
+    twists_ = [
+        np.array([0.4, -0.3, 0.8, 0.3, -0.2, 0.9]),
+        np.array([-1.0, 0.5, 0.2, -1.5, 2.0, 0.7]),
+    ]
+    for kind, oracle in kinds.items():
+        function = casadi.Function(kind, [symbol], [getattr(gs.SE3, kind)(symbol)])
+        for xi in twists_:
+            assert_close(np.array(function(xi)), oracle(xi), f"casadi SE3.{kind} at {xi}")
+
+
+@pytest.mark.parametrize(
+    "wxyz", [[0.0, 1.0, 0.0, 0.0], [0.0, 0.6, 0.0, -0.8], [0.0, 0.0, 0.0, -1.0]], ids=str
+)
+def test_log_of_a_half_turn_keeps_the_stored_quaternion(wxyz: list[float]) -> None:
+    """At ``w = 0`` (a turn by exactly pi) ``q`` is already in the ``w >= 0`` form that log's
+    angle in ``[0, pi]`` maps back to: ``exp(log q)`` is ``q`` itself, not ``-q``; the rotation
+    vector is pi times ``xyz``, the sign written."""
+    x = gs.SO3.from_quaternion_wxyz(jnp.asarray(wxyz))
+    omega = x.log()
+    assert_close(omega, np.pi * np.asarray(wxyz[1:]), "log at w = 0")
+    assert_close(gs.SO3.exp(omega).parameters(), np.asarray(wxyz), "exp(log q) at w = 0")
