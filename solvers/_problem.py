@@ -2,7 +2,6 @@
 
 import dataclasses
 import functools
-import math
 from typing import Any
 
 import jax
@@ -316,7 +315,3 @@ def build_solution(
         target_rotation_errors=rotation_errors,
         poses=tuple(poses),
     )
-
-
-def count(batch: tuple[int, ...]) -> int:
-    return math.prod(batch)

@@ -551,8 +551,9 @@ def test_quaternion_refusals_by_message_a_zero_one_within_a_batch() -> None:
 
 
 def test_rotation_matrix_tolerance_is_the_dtypes() -> None:
-    """A float32 matrix is a rotation within float32's tolerance (``1e-4``): an entry off by
-    1e-5 (a hand-rounded matrix) is accepted, one off by 1e-3 refused naming that tolerance."""
+    """A float32 matrix is a rotation within float32's tolerance (``1e-4``, inclusive): an
+    entry off by 1e-5 (a hand-rounded matrix) is accepted, one off by 1e-3 refused naming that
+    tolerance and the error found."""
     c, s = np.cos(0.3), np.sin(0.3)
     exact = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     for off in (1e-5, 1e-3):
@@ -569,6 +570,10 @@ def test_rotation_matrix_tolerance_is_the_dtypes() -> None:
             "matrix is not a rotation: expected R^T R == I within 0.0001 and det R > 0, got "
             "max |R^T R - I| = 0.002"
         )
+    # The tolerance is inclusive: R^T R - I with an entry exactly float32's 1e-4 is accepted.
+    edge = np.eye(3, dtype=np.float32)
+    edge[0, 1] = np.float32(1e-4)  # R^T R - I = [[0, e, 0], [e, e**2, 0], [0, 0, 0]]
+    gs.SO3.from_matrix(edge)
 
 
 def test_worse_quaternions_suggest_normalize_and_normalize_accepts_them(dtype: np.dtype) -> None:

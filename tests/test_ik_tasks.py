@@ -10,6 +10,7 @@ given, chunk, batch bucket, dtype); the tests reuse a few of them.
 """
 
 import copy
+import dataclasses
 import importlib.resources
 import pickle
 from collections.abc import Callable, Iterator
@@ -512,15 +513,53 @@ def test_ik_solution_pickles_and_copies() -> None:
         copy.copy(solution),
     ):
         assert isinstance(clone, solvers.IKSolution)
-        for name in ("q", "converged", "position_error", "rotation_error", "iterations"):
+        for name in (
+            "q",
+            "converged",
+            "position_error",
+            "rotation_error",
+            "iterations",
+            "target_position_errors",
+            "target_rotation_errors",
+        ):
             np.testing.assert_array_equal(
                 np.asarray(getattr(clone, name)), np.asarray(getattr(solution, name))
             )
-        assert clone.pose.semantics == solution.pose.semantics
-        np.testing.assert_array_equal(
-            np.asarray(clone.pose.coordinates.parameters()),
-            np.asarray(solution.pose.coordinates.parameters()),
-        )
+        assert len(clone.poses) == len(solution.poses) == 1
+        for got, want in (
+            (clone.pose, solution.pose),
+            *zip(clone.poses, solution.poses, strict=True),
+        ):
+            assert got.semantics == want.semantics
+            np.testing.assert_array_equal(
+                np.asarray(got.coordinates.parameters()), np.asarray(want.coordinates.parameters())
+            )
+    # The per-target fields may be None (their default): they come back None.
+    bare = dataclasses.replace(solution, target_position_errors=None, target_rotation_errors=None)
+    for clone in (pickle.loads(pickle.dumps(bare)), copy.deepcopy(bare)):
+        assert clone.target_position_errors is None and clone.target_rotation_errors is None
+        np.testing.assert_array_equal(np.asarray(clone.q), np.asarray(solution.q))
+
+
+def test_joint_limits_sample_within_finite_limits_and_pm_pi_elsewhere() -> None:
+    """``JointLimits.sample`` draws each joint uniformly within its finite limits, within
+    ``[-pi, pi]`` where a limit is infinite, in the dtype asked for."""
+    from solvers._problem import JointLimits
+
+    limits = JointLimits(
+        lower=np.array([0.1, -np.inf, -2.0]),
+        upper=np.array([0.2, np.inf, np.inf]),
+        angular=np.array([True, True, False]),
+    )
+    q = limits.sample(jax.random.key(1), (4, 64), np.float32)
+    assert (q.dtype, q.shape) == (np.dtype(np.float32), (4, 64, 3))
+    q = np.asarray(q, np.float64).reshape(-1, 3)
+    low, high = np.array([0.1, -np.pi, -2.0]), np.array([0.2, np.pi, np.pi])
+    assert np.all(q >= low.astype(np.float32)) and np.all(q <= high.astype(np.float32))
+    # Uniform over the whole range: each quarter of it is hit (256 draws per joint).
+    quarters = np.floor(4.0 * (q - low) / (high - low)).clip(0, 3)
+    for joint in range(3):
+        assert set(quarters[:, joint]) == {0.0, 1.0, 2.0, 3.0}, joint
 
 
 # ---------------------------------------------------------------------------------------------

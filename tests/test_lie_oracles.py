@@ -339,3 +339,14 @@ def test_log_of_a_half_turn_keeps_the_stored_quaternion(wxyz: list[float]) -> No
     omega = x.log()
     assert_close(omega, np.pi * np.asarray(wxyz[1:]), "log at w = 0")
     assert_close(gs.SO3.exp(omega).parameters(), np.asarray(wxyz), "exp(log q) at w = 0")
+
+
+def test_log_of_negative_w_quaternions_matches_scipy(rng: np.random.Generator) -> None:
+    """A stored quaternion with ``w < 0`` (from a constructor or a composition) is the rotation
+    of ``-q``: its log has the angle in ``[0, pi]``, as scipy's ``as_rotvec``."""
+    q = rng.normal(size=(*BATCH, 4))
+    q[..., 0] = -np.abs(q[..., 0]) - 0.1
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    omega = gs.SO3.from_quaternion_wxyz(jnp.asarray(q)).log()
+    expected = Rotation.from_quat(np.roll(flat(q, 1), -1, axis=-1)).as_rotvec()
+    assert_close(flat(omega, 1), expected, "SO3.log at w < 0 vs scipy")
