@@ -11,6 +11,7 @@ import io
 import pickle
 import re
 import threading
+import warnings
 from typing import Any
 
 import jax
@@ -381,6 +382,17 @@ def test_se3_parts_and_translation_free_constructors_keep_dtype_and_backend() ->
     r, p, y = (casadi.SX.sym(n) for n in "rpy")
     free = casadi.Function("free", [r, p, y], [gs.SE3.from_rpy(r, p, y).translation()])
     np.testing.assert_array_equal(np.array(free(0.1, -0.2, 0.3)), np.zeros((3, 1)))
+
+
+def test_se3_casadi_constructors_without_translation_make_no_jax_array() -> None:
+    """A CasADi SE3 built without a translation gets CasADi zeros, no JAX array: nothing
+    warns (a float64 ``jnp.zeros`` with x64 off would warn of its truncation)."""
+    casadi = pytest.importorskip("casadi")
+    angles = [casadi.SX.sym(n) for n in "rpy"]
+    with jax.enable_x64(False), warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for make in (gs.SE3.from_rpy, gs.SE3.from_euler_zyx):
+            assert str(make(*angles).translation()) == "[0, 0, 0]"
 
 
 def test_se3_hat_of_a_twist_with_zero_entries_is_the_matrix_by_hand() -> None:
