@@ -470,3 +470,20 @@ def test_so3_log_series_is_exact_up_to_its_threshold(fraction: float, x64: None)
     expected = 2.0 * math.atan2(math.sqrt(n_sq), w) / math.sqrt(n_sq) * xyz
     relative = np.abs(omega - expected).max() / np.abs(expected).max()
     assert relative <= tolerance(np.float64).series, (omega, expected)
+
+
+def test_exp_exactly_at_the_float32_series_threshold(x64: None) -> None:
+    """``omega = (1, 1, 0)`` has ``|omega|**2 = 2`` exactly, float32's series threshold, where
+    exp switches to the closed form: SO3.exp is scipy's rotation and SE3.exp translates
+    ``(1, 0, 0)`` by the float64 closed form of ``V``, in float32."""
+    from scipy.spatial.transform import Rotation
+
+    omega = np.array([1.0, 1.0, 0.0])
+    assert float(np.dot(omega, omega)) == SERIES_THRESHOLD_SQ[np.dtype(np.float32)]
+    tol = tolerance(np.float32).value
+    rotation = gs.SO3.exp(jnp.asarray(omega, jnp.float32)).as_matrix()
+    assert_close(np64(rotation), Rotation.from_rotvec(omega).as_matrix(), tol)
+    theta = math.sqrt(2.0)
+    motion = gs.SE3.exp(jnp.asarray([1.0, 0.0, 0.0, *omega], jnp.float32))
+    expected = _closed_form_translation(theta, omega / theta)
+    assert_close(np64(motion.translation()), expected, tol)

@@ -12,6 +12,7 @@ given, chunk, batch bucket, dtype); the tests reuse a few of them.
 import copy
 import dataclasses
 import importlib.resources
+import math
 import pickle
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -21,6 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 import pinocchio as pin
 import pytest
+from _tolerances import tolerance
 from test_solvers import CompileCounter
 from urdf_cases import SPRAY_ROBOT_PAPER_POSE_SOLUTIONS
 
@@ -623,3 +625,146 @@ def test_converged_is_each_error_within_its_own_tolerance(
     np.testing.assert_allclose([position, rotation], [1e-3, 1e-2], rtol=1e-3)
     expected = position <= position_tolerance and rotation <= rotation_tolerance
     assert bool(solution.converged) is expected
+
+
+def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    return pin.exp3(angle * axis / np.linalg.norm(axis))
+
+
+@pytest.mark.parametrize("backend", ["jax", "casadi"])
+@pytest.mark.parametrize("kind", _targets.KINDS)
+def test_residual_and_errors_of_each_kind_are_the_documented_formulas(
+    kind: str, backend: str
+) -> None:
+    """Each kind's residual and ``(position, rotation)`` errors, on JAX arrays and on CasADi
+    symbols, against the table of ``solvers/_targets.py`` computed with pinocchio and numpy
+    (float64): pose ``log6(T_t^-1 T)``, position ``t - t_t``, orientation ``log3(R_t^T R)``,
+    axis ``(t - t_t, R a - R_t a)``; errors ``|t - t_t|`` and the angle of ``R_t^T R`` (axis: the
+    angle between ``R a`` and ``R_t a``), 0 for what the kind does not constrain."""
+    T = pin.SE3(_rotation_about(np.array([0.3, -0.5, 0.8]), 1.1), np.array([0.4, -0.2, 0.7]))
+    T_t = pin.SE3(_rotation_about(np.array([-0.6, 0.2, 0.5]), 0.7), np.array([0.1, 0.3, 0.5]))
+    axis = np.array([0.0, 0.6, 0.8])
+    spec = _targets.TargetSpec(kind, "ee", tuple(axis) if kind == "axis" else None, 1.0)
+    delta = T.translation - T_t.translation
+    ra, rta = T.rotation @ axis, T_t.rotation @ axis
+    expected_residual = {
+        "pose": pin.log6(T_t.inverse() * T).vector,
+        "position": delta,
+        "orientation": pin.log3(T_t.rotation.T @ T.rotation),
+        "axis": np.concatenate([delta, ra - rta]),
+    }[kind]
+    angle = np.linalg.norm(pin.log3(T_t.rotation.T @ T.rotation))
+    between = math.atan2(np.linalg.norm(np.cross(ra, rta)), ra @ rta)
+    expected_errors = {
+        "pose": (np.linalg.norm(delta), angle),
+        "position": (np.linalg.norm(delta), 0.0),
+        "orientation": (0.0, angle),
+        "axis": (np.linalg.norm(delta), between),
+    }[kind]
+
+    def parameters(x: pin.SE3) -> np.ndarray:
+        wxyz = np.roll(pin.Quaternion(x.rotation).coeffs(), 1)
+        return np.concatenate([wxyz, x.translation])
+
+    if backend == "jax":
+        achieved, target = (gs.SE3.from_parameters(jnp.asarray(parameters(x))) for x in (T, T_t))
+        residual = np.asarray(_targets.residual(spec, achieved, target))
+        errors = tuple(float(e) for e in _targets.errors(spec, achieved, target))
+    else:
+        casadi = pytest.importorskip("casadi")
+        a, b = casadi.SX.sym("a", 7), casadi.SX.sym("b", 7)
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        function = casadi.Function(
+            "f",
+            [a, b],
+            [_targets.residual(spec, achieved, target), *_targets.errors(spec, achieved, target)],
+        )
+        out = function(parameters(T), parameters(T_t))
+        residual = np.array(out[0]).ravel()
+        errors = tuple(float(e) for e in out[1:])
+    assert residual.shape == (_targets.RESIDUAL_SIZE[kind],)
+    tol = tolerance(np.float64).value
+    np.testing.assert_allclose(residual, expected_residual, rtol=tol, atol=tol)
+    np.testing.assert_allclose(errors, expected_errors, rtol=tol, atol=tol)
+
+
+def test_target_refusals_by_message_and_target_parameters() -> None:
+    """Bad targets are refused with the whole message (what was given, what is expected);
+    good ones resolve to their kind, link, unit axis and weight, carried as SE3 parameters
+    (a Position with the identity rotation, an Orientation with zero translation)."""
+    matrix = SPRAY_FK(np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2]), "ee_link")
+    position, orientation = (
+        _position(SPRAY, "ee_link", matrix),
+        _orientation(SPRAY, "ee_link", matrix),
+    )
+    pose = _pose(SPRAY, "ee_link", matrix)
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "E", "B", "b"), np.zeros(6))
+    refusals: list[tuple[Callable[[], Any], type, str]] = [
+        (
+            lambda: _targets.resolve_targets(SPRAY, []),
+            ValueError,
+            "targets is an empty sequence; give at least one target",
+        ),
+        (
+            lambda: _targets.resolve_targets(SPRAY, twist),
+            TypeError,
+            f"a target must be a {_targets.TARGET_FORMS} with the semantics of a link of the "
+            "model (e.g. gs.Pose Pose((e,[e])|E,(b,[b])|B,[b])), got Twist",
+        ),
+        (
+            lambda: _targets.resolve_targets(SPRAY, [position, pose, position]),
+            ValueError,
+            "two targets of the same kind on the same link: [('ee_link', 'position'), "
+            "('ee_link', 'pose'), ('ee_link', 'position')]",
+        ),
+        (
+            lambda: solvers.AxisTarget(position),  # type: ignore[arg-type]
+            TypeError,
+            "AxisTarget.pose must be a gs.Pose, got Position",
+        ),
+        (
+            lambda: solvers.Weighted(solvers.Weighted(position, 2.0), 2.0),
+            TypeError,
+            "Weighted(Weighted(...)): give one weight",
+        ),
+    ]
+    for axis in [(0.0, 0.0, 0.0), (0.0, 0.0, 1e-10), (0.0, np.inf, 1.0), (1.0, 0.0)]:
+        refusals.append(
+            (
+                lambda axis=axis: solvers.AxisTarget(pose, axis),  # type: ignore[misc]
+                ValueError,
+                f"AxisTarget.axis must be a finite non-zero 3-vector, got {axis!r}",
+            )
+        )
+    for weight in [True, "2", 0.0, -1.0, np.inf, np.nan]:
+        refusals.append(
+            (
+                lambda weight=weight: solvers.Weighted(position, weight),  # type: ignore[misc]
+                ValueError,
+                f"Weighted.weight must be a finite number > 0, got {weight!r}",
+            )
+        )
+    for make, error, message in refusals:
+        with pytest.raises(error) as info:
+            make()
+        assert str(info.value) == message
+    axis = solvers.AxisTarget(pose, (0.0, 1e-8, 0.0))
+    weighted = solvers.Weighted(orientation, np.float32(2.0))
+    assert axis.axis == (0.0, 1.0, 0.0) and solvers.AxisTarget(pose).axis == (0.0, 0.0, 1.0)
+    assert type(weighted.weight) is float and weighted.weight == 2.0
+    specs, parameters = _targets.resolve_targets(SPRAY, [position, weighted, axis])
+    assert specs == (
+        _targets.TargetSpec("position", "ee_link", None, 1.0),
+        _targets.TargetSpec("orientation", "ee_link", None, 2.0),
+        _targets.TargetSpec("axis", "ee_link", (0.0, 1.0, 0.0), 1.0),
+    )
+    wxyz = np.roll(pin.Quaternion(matrix[:3, :3]).coeffs(), 1)
+    wxyz *= np.sign(np.asarray(pose.coordinates.parameters())[0] * wxyz[0])  # one sign of q
+    expected = [
+        np.concatenate([[1.0, 0.0, 0.0, 0.0], matrix[:3, 3]]),
+        np.concatenate([wxyz, np.zeros(3)]),
+        np.concatenate([wxyz, matrix[:3, 3]]),
+    ]
+    tol = tolerance(np.float64).value
+    for got, want in zip(parameters, expected, strict=True):
+        np.testing.assert_allclose(np.asarray(got), want, rtol=tol, atol=tol)
