@@ -768,3 +768,127 @@ def test_target_refusals_by_message_and_target_parameters() -> None:
     tol = tolerance(np.float64).value
     for got, want in zip(parameters, expected, strict=True):
         np.testing.assert_allclose(np.asarray(got), want, rtol=tol, atol=tol)
+
+
+def test_problem_checks_by_message() -> None:
+    """``make_problem``, ``check_start``, ``check_target_values``, ``locked_values`` and
+    ``rest_values`` refuse with the whole message (what is wrong, what was expected) and
+    otherwise give the documented values."""
+    from solvers._options import IKOptions
+    from solvers._problem import (
+        check_start,
+        check_target_values,
+        locked_values,
+        make_problem,
+        rest_values,
+    )
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    matrix = SPRAY_FK(q, "ee_link")
+    position = _position(SPRAY, "ee_link", np.broadcast_to(matrix, (2, 4, 4)))
+    orientation = _orientation(SPRAY, "ee_link", np.broadcast_to(matrix, (3, 4, 4)))
+    pose32 = _pose(SPRAY, "ee_link", matrix, jnp.float32)
+    names = list(SPRAY.joint_names)
+    refusals: list[tuple[Callable[[], Any], type, str]] = [
+        (
+            lambda: make_problem(object(), position),
+            TypeError,
+            "model must be a gs.KinematicChain or gs.KinematicTree (it has no 'links'), got object",
+        ),
+        (
+            lambda: make_problem(SPRAY, [position, orientation]),
+            ValueError,
+            "the targets' batch shapes [(2,), (3,)] do not broadcast",
+        ),
+        (
+            lambda: make_problem(SPRAY, [position[0], pose32]),
+            ValueError,
+            "the targets have different dtypes ['float32', 'float64']",
+        ),
+        (
+            lambda: check_start(SPRAY, np.zeros((3, 6)), (2,)),
+            ValueError,
+            f"q0 must have shape (6,) or (*batch, 6) with batch (2,) (joints {names}), got (3, 6)",
+        ),
+        (
+            lambda: check_start(SPRAY, np.zeros(5), (), "seed"),
+            ValueError,
+            f"seed must have shape (6,) or (*batch, 6) with batch () (joints {names}), got (5,)",
+        ),
+        (
+            lambda: locked_values(SPRAY, IKOptions(locked_joints={"elbow": 0.0, "b": 1.0})),
+            ValueError,
+            f"locked_joints names ['b', 'elbow'], not joints of the model; joints: {names}",
+        ),
+        (
+            lambda: locked_values(
+                SPRAY, IKOptions(locked_joints={"elbow_joint": 7.0, "wrist_1_joint": -7.0})
+            ),
+            ValueError,
+            "locked_joints values outside the joint limits for ['elbow_joint', 'wrist_1_joint']",
+        ),
+        (
+            lambda: rest_values(SPRAY, IKOptions(rest=np.zeros(5))),
+            ValueError,
+            "rest must have shape (6,), got (5,)",
+        ),
+    ]
+    for make, error, message in refusals:
+        with pytest.raises(error) as info:
+            make()
+        assert str(info.value) == message
+    bad = np.array(position.coordinates)
+    bad[1, 2] = np.nan
+    # Built under jit, where values are not checked, a relation can hold the NaN.
+    with_nan = jax.jit(lambda c: gs.Position(position.semantics, c))(bad)
+    problem = make_problem(SPRAY, [with_nan, orientation[:1]])
+    with pytest.raises(ValueError) as info:
+        check_target_values(problem)
+    assert str(info.value) == (
+        "target 0 (batch index (1,)) holds non-finite coordinates (NaN or inf); IK needs finite "
+        "targets"
+    )
+    # The values: broadcast batch, one (*batch, n, 7) parameter array, the start defaults.
+    problem = make_problem(SPRAY, [position, orientation[:1]])
+    assert (problem.batch, problem.parameters.shape, problem.dtype) == ((2,), (2, 2, 7), np.float64)
+    np.testing.assert_array_equal(problem.parameters[:, 0, 4:], np.asarray(position.coordinates))
+    check_target_values(problem)
+    assert make_problem(SPRAY, position).parameters.shape == (2, 1, 7)
+    start = check_start(SPRAY, None, (2,))
+    assert start.dtype == np.float32
+    np.testing.assert_array_equal(start, np.zeros(6))  # the middle of +-2 pi
+    np.testing.assert_array_equal(check_start(SPRAY, np.ones((2, 6)), (2,)), np.ones((2, 6)))
+    mask, values = locked_values(SPRAY, IKOptions(locked_joints={"elbow_joint": 0.5}))
+    assert mask == (False, False, True, False, False, False)
+    np.testing.assert_array_equal(values, [0.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    assert locked_values(SPRAY, IKOptions())[0] == (False,) * 6
+    assert rest_values(SPRAY, IKOptions()) is None
+    np.testing.assert_array_equal(rest_values(SPRAY, IKOptions(rest=np.ones(6))), np.ones(6))
+
+
+def test_joint_limits_center_apply_and_inward() -> None:
+    """The middle of each range (0 where a limit is infinite); ``apply`` wraps angles by whole
+    turns towards it, then clips (a prismatic joint is only clipped); ``inward`` rounds float32
+    limits into the float64 range."""
+    from solvers._problem import JointLimits
+
+    limits = JointLimits(
+        lower=np.array([0.1, -np.inf, -1.0, 0.1]),
+        upper=np.array([0.3, np.inf, 3.0, 0.3]),
+        angular=np.array([True, True, False, False]),
+    )
+    np.testing.assert_array_equal(limits.center, [0.2, 0.0, 1.0, 0.2])
+    q = jnp.asarray([0.2 + 2 * np.pi, 0.5 - 4 * np.pi, 5.0, 0.2 + 2 * np.pi])
+    expected = [0.2, 0.5, 3.0, 0.3]
+    np.testing.assert_allclose(
+        np.asarray(limits.apply(q)), expected, atol=tolerance(np.float64).value
+    )
+    lower, upper = limits.inward(np.float32)
+    assert lower.dtype == upper.dtype == np.float32
+    assert np.all(lower.astype(np.float64) >= limits.lower)
+    assert np.all(upper.astype(np.float64) <= limits.upper)
+    # float32(0.1) is above 0.1: kept; float32(0.3) is above 0.3: one float32 step down.
+    assert lower[0] == np.float32(0.1) and upper[0] == np.float32(0.29999998)
+    assert float(upper[0]) < 0.3 < float(np.float32(0.3))
+    np.testing.assert_array_equal(lower[1:3], [-np.inf, -1.0])
+    np.testing.assert_array_equal(upper[1:3], [np.inf, 3.0])
