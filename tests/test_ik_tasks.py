@@ -892,3 +892,23 @@ def test_joint_limits_center_apply_and_inward() -> None:
     assert float(upper[0]) < 0.3 < float(np.float32(0.3))
     np.testing.assert_array_equal(lower[1:3], [-np.inf, -1.0])
     np.testing.assert_array_equal(upper[1:3], [np.inf, 3.0])
+
+
+def test_target_weights_below_one_and_the_example_link_of_a_tree() -> None:
+    """Any finite weight above 0 is a weight (0.5 and 1 too); a tree, which has no tip, takes
+    its last link as the example of the refusal message."""
+    from urdf_cases import BRANCHING_TREE
+
+    position = _position(SPRAY, "ee_link", SPRAY_FK(np.zeros(6), "ee_link"))
+    for weight in (0.5, 1.0, 1e-3):
+        assert solvers.Weighted(position, weight).weight == weight
+    tree = gs.KinematicTree.from_urdf(BRANCHING_TREE)
+    assert tree.links[-1] == "right_hand"
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "E", "B", "b"), np.zeros(6))
+    with pytest.raises(TypeError) as info:
+        _targets.resolve_targets(tree, twist)
+    assert str(info.value) == (
+        f"a target must be a {_targets.TARGET_FORMS} with the semantics of a link of the model "
+        "(e.g. gs.Pose Pose((right_hand,[right_hand])|right_hand,(world,[world])|world,[world])), "
+        "got Twist"
+    )
