@@ -912,3 +912,31 @@ def test_target_weights_below_one_and_the_example_link_of_a_tree() -> None:
         "(e.g. gs.Pose Pose((right_hand,[right_hand])|right_hand,(world,[world])|world,[world])), "
         "got Twist"
     )
+
+
+def test_axis_targets_in_float32_and_their_stored_axis() -> None:
+    """An axis target's residual and errors keep float32 (x64 on: no float64 axis promotes
+    them); the stored axis is a float64 unit vector whatever the dtype given (a float32 axis is
+    normalised in float64), and a norm of 1e-9 is still a direction."""
+    matrix = SPRAY_FK(np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2]), "ee_link")
+    pose = _pose(SPRAY, "ee_link", matrix)
+    given = np.array([0.0, 0.6, 0.8], np.float32)
+    axis = solvers.AxisTarget(pose, given).axis  # type: ignore[arg-type]
+    assert all(type(c) is float for c in axis)
+    assert abs(math.hypot(*axis) - 1.0) <= tolerance(np.float64).value
+    np.testing.assert_allclose(axis, given / np.linalg.norm(given.astype(np.float64)), rtol=1e-15)
+    assert solvers.AxisTarget(pose, (0.0, 0.0, 1e-9)).axis == (0.0, 0.0, 1.0)
+    spec = _targets.TargetSpec("axis", "ee_link", axis, 1.0)
+
+    def residual_and_errors(a: jax.Array, b: jax.Array) -> tuple[Any, ...]:
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        return (
+            _targets.residual(spec, achieved, target),
+            *_targets.errors(spec, achieved, target),
+        )
+
+    out = jax.jit(residual_and_errors)(
+        jnp.asarray([0.5, 0.5, -0.5, 0.5, 0.1, 0.2, 0.3], jnp.float32),
+        jnp.asarray([0.6, 0.0, 0.8, 0.0, -0.1, 0.0, 0.4], jnp.float32),
+    )
+    assert [x.dtype for x in out] == [jnp.float32] * 3
