@@ -873,13 +873,15 @@ def test_joint_limits_center_apply_and_inward() -> None:
     from solvers._problem import JointLimits
 
     limits = JointLimits(
-        lower=np.array([0.1, -np.inf, -1.0, 0.1]),
-        upper=np.array([0.3, np.inf, 3.0, 0.3]),
+        lower=np.array([0.1, -np.inf, -1.0, 0.7]),
+        upper=np.array([0.3, np.inf, 3.0, 0.9]),
         angular=np.array([True, True, False, False]),
     )
-    np.testing.assert_array_equal(limits.center, [0.2, 0.0, 1.0, 0.2])
+    np.testing.assert_allclose(
+        limits.center, [0.2, 0.0, 1.0, 0.8], rtol=tolerance(np.float64).value
+    )
     q = jnp.asarray([0.2 + 2 * np.pi, 0.5 - 4 * np.pi, 5.0, 0.2 + 2 * np.pi])
-    expected = [0.2, 0.5, 3.0, 0.3]
+    expected = [0.2, 0.5, 3.0, 0.9]
     np.testing.assert_allclose(
         np.asarray(limits.apply(q)), expected, atol=tolerance(np.float64).value
     )
@@ -892,6 +894,11 @@ def test_joint_limits_center_apply_and_inward() -> None:
     assert float(upper[0]) < 0.3 < float(np.float32(0.3))
     np.testing.assert_array_equal(lower[1:3], [-np.inf, -1.0])
     np.testing.assert_array_equal(upper[1:3], [np.inf, 3.0])
+    # float32(0.7) is below 0.7: one step up; float32(0.9) is below 0.9: kept.
+    assert lower[3] == np.nextafter(np.float32(0.7), np.float32(1.0)) and upper[3] == np.float32(
+        0.9
+    )
+    assert float(np.float32(0.7)) < 0.7 < float(lower[3]) and float(upper[3]) < 0.9
 
 
 def test_target_weights_below_one_and_the_example_link_of_a_tree() -> None:
@@ -924,7 +931,9 @@ def test_axis_targets_in_float32_and_their_stored_axis() -> None:
     axis = solvers.AxisTarget(pose, given).axis  # type: ignore[arg-type]
     assert all(type(c) is float for c in axis)
     assert abs(math.hypot(*axis) - 1.0) <= tolerance(np.float64).value
-    np.testing.assert_allclose(axis, given / np.linalg.norm(given.astype(np.float64)), rtol=1e-15)
+    np.testing.assert_allclose(
+        axis, given / np.linalg.norm(given.astype(np.float64)), rtol=tolerance(np.float64).value
+    )
     assert solvers.AxisTarget(pose, (0.0, 0.0, 1e-9)).axis == (0.0, 0.0, 1.0)
     spec = _targets.TargetSpec("axis", "ee_link", axis, 1.0)
 
