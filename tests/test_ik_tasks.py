@@ -949,3 +949,23 @@ def test_axis_targets_in_float32_and_their_stored_axis() -> None:
         jnp.asarray([0.6, 0.0, 0.8, 0.0, -0.1, 0.0, 0.4], jnp.float32),
     )
     assert [x.dtype for x in out] == [jnp.float32] * 3
+
+
+def test_unconstrained_errors_are_zero_where_the_link_sits_on_an_axis() -> None:
+    """An Orientation target's position error and a Position target's rotation error are 0,
+    also for a link whose x coordinate is exactly 0 (the zero is not made from a division)."""
+    orientation = _targets.TargetSpec("orientation", "ee_link", None, 1.0)
+    position = _targets.TargetSpec("position", "ee_link", None, 1.0)
+
+    def unconstrained(a: jax.Array, b: jax.Array) -> tuple[Any, Any]:
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        return (
+            _targets.errors(orientation, achieved, target)[0],
+            _targets.errors(position, achieved, target)[1],
+        )
+
+    errors = jax.jit(unconstrained)(
+        jnp.asarray([0.5, 0.5, -0.5, 0.5, 0.0, 0.2, 0.3]),
+        jnp.asarray([0.6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.4]),
+    )
+    assert [float(e) for e in errors] == [0.0, 0.0]
