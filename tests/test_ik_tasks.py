@@ -969,3 +969,14 @@ def test_unconstrained_errors_are_zero_where_the_link_sits_on_an_axis() -> None:
         jnp.asarray([0.6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.4]),
     )
     assert [float(e) for e in errors] == [0.0, 0.0]
+
+
+def test_joints_may_be_locked_at_their_limits() -> None:
+    """A locked value equal to the joint's lower or upper limit is within the limits."""
+    from solvers._options import IKOptions
+    from solvers._problem import locked_values
+
+    at_limits = {"elbow_joint": float(SPRAY.upper[2]), "wrist_1_joint": float(SPRAY.lower[3])}
+    mask, values = locked_values(SPRAY, IKOptions(locked_joints=at_limits))
+    assert mask == (False, False, True, True, False, False)
+    np.testing.assert_array_equal(values[2:4], [SPRAY.upper[2], SPRAY.lower[3]])
