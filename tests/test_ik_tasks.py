@@ -980,3 +980,28 @@ def test_joints_may_be_locked_at_their_limits() -> None:
     mask, values = locked_values(SPRAY, IKOptions(locked_joints=at_limits))
     assert mask == (False, False, True, True, False, False)
     np.testing.assert_array_equal(values[2:4], [SPRAY.upper[2], SPRAY.lower[3]])
+
+
+def test_build_solution_tolerances_are_inclusive_and_its_dtypes_documented() -> None:
+    """An error equal to its tolerance is within it (one float step less is not), for the
+    position and the rotation separately; ``q`` takes the targets' dtype and ``iterations`` is
+    int32 (x64 on); the "nothing locked" values are a read-only cached array."""
+    from solvers._options import IKOptions
+    from solvers._problem import build_solution, locked_values, make_problem
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    achieved = SPRAY.pose(q)
+    offset = gs.SE3.exp(np.array([0.0, 0.0, 1e-3, 0.0, 1e-2, 0.0]))
+    problem = make_problem(SPRAY, gs.Pose(achieved.semantics, achieved.coordinates @ offset))
+    typed = build_solution(problem, q.astype(np.float32), 3, (1.0, 1.0))
+    assert (typed.q.dtype, typed.iterations.dtype) == (np.float64, np.int32)
+    assert int(typed.iterations) == 3
+    first = build_solution(problem, q, 0, (1.0, 1.0))
+    position, rotation = float(first.position_error), float(first.rotation_error)
+    for tolerances, converged in (
+        ((position, rotation), True),
+        ((np.nextafter(position, 0.0), rotation), False),
+        ((position, np.nextafter(rotation, 0.0)), False),
+    ):
+        assert bool(build_solution(problem, q, 0, tolerances).converged) is converged, tolerances
+    assert not locked_values(SPRAY, IKOptions())[1].flags.writeable
