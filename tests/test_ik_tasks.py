@@ -10,7 +10,9 @@ given, chunk, batch bucket, dtype); the tests reuse a few of them.
 """
 
 import copy
+import dataclasses
 import importlib.resources
+import math
 import pickle
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -20,6 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 import pinocchio as pin
 import pytest
+from _tolerances import tolerance
 from test_solvers import CompileCounter
 from urdf_cases import SPRAY_ROBOT_PAPER_POSE_SOLUTIONS
 
@@ -512,15 +515,53 @@ def test_ik_solution_pickles_and_copies() -> None:
         copy.copy(solution),
     ):
         assert isinstance(clone, solvers.IKSolution)
-        for name in ("q", "converged", "position_error", "rotation_error", "iterations"):
+        for name in (
+            "q",
+            "converged",
+            "position_error",
+            "rotation_error",
+            "iterations",
+            "target_position_errors",
+            "target_rotation_errors",
+        ):
             np.testing.assert_array_equal(
                 np.asarray(getattr(clone, name)), np.asarray(getattr(solution, name))
             )
-        assert clone.pose.semantics == solution.pose.semantics
-        np.testing.assert_array_equal(
-            np.asarray(clone.pose.coordinates.parameters()),
-            np.asarray(solution.pose.coordinates.parameters()),
-        )
+        assert len(clone.poses) == len(solution.poses) == 1
+        for got, want in (
+            (clone.pose, solution.pose),
+            *zip(clone.poses, solution.poses, strict=True),
+        ):
+            assert got.semantics == want.semantics
+            np.testing.assert_array_equal(
+                np.asarray(got.coordinates.parameters()), np.asarray(want.coordinates.parameters())
+            )
+    # The per-target fields may be None (their default): they come back None.
+    bare = dataclasses.replace(solution, target_position_errors=None, target_rotation_errors=None)
+    for clone in (pickle.loads(pickle.dumps(bare)), copy.deepcopy(bare)):
+        assert clone.target_position_errors is None and clone.target_rotation_errors is None
+        np.testing.assert_array_equal(np.asarray(clone.q), np.asarray(solution.q))
+
+
+def test_joint_limits_sample_within_finite_limits_and_pm_pi_elsewhere() -> None:
+    """``JointLimits.sample`` draws each joint uniformly within its finite limits, within
+    ``[-pi, pi]`` where a limit is infinite, in the dtype asked for."""
+    from solvers._problem import JointLimits
+
+    limits = JointLimits(
+        lower=np.array([0.1, -np.inf, -2.0]),
+        upper=np.array([0.2, np.inf, np.inf]),
+        angular=np.array([True, True, False]),
+    )
+    q = limits.sample(jax.random.key(1), (4, 64), np.float32)
+    assert (q.dtype, q.shape) == (np.dtype(np.float32), (4, 64, 3))
+    q = np.asarray(q, np.float64).reshape(-1, 3)
+    low, high = np.array([0.1, -np.pi, -2.0]), np.array([0.2, np.pi, np.pi])
+    assert np.all(q >= low.astype(np.float32)) and np.all(q <= high.astype(np.float32))
+    # Uniform over the whole range: each quarter of it is hit (256 draws per joint).
+    quarters = np.floor(4.0 * (q - low) / (high - low)).clip(0, 3)
+    for joint in range(3):
+        assert set(quarters[:, joint]) == {0.0, 1.0, 2.0, 3.0}, joint
 
 
 # ---------------------------------------------------------------------------------------------
@@ -584,3 +625,383 @@ def test_converged_is_each_error_within_its_own_tolerance(
     np.testing.assert_allclose([position, rotation], [1e-3, 1e-2], rtol=1e-3)
     expected = position <= position_tolerance and rotation <= rotation_tolerance
     assert bool(solution.converged) is expected
+
+
+def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    return pin.exp3(angle * axis / np.linalg.norm(axis))
+
+
+@pytest.mark.parametrize("backend", ["jax", "casadi"])
+@pytest.mark.parametrize("kind", _targets.KINDS)
+def test_residual_and_errors_of_each_kind_are_the_documented_formulas(
+    kind: str, backend: str
+) -> None:
+    """Each kind's residual and ``(position, rotation)`` errors, on JAX arrays and on CasADi
+    symbols, against the table of ``solvers/_targets.py`` computed with pinocchio and numpy
+    (float64): pose ``log6(T_t^-1 T)``, position ``t - t_t``, orientation ``log3(R_t^T R)``,
+    axis ``(t - t_t, R a - R_t a)``; errors ``|t - t_t|`` and the angle of ``R_t^T R`` (axis: the
+    angle between ``R a`` and ``R_t a``), 0 for what the kind does not constrain."""
+    T = pin.SE3(_rotation_about(np.array([0.3, -0.5, 0.8]), 1.1), np.array([0.4, -0.2, 0.7]))
+    T_t = pin.SE3(_rotation_about(np.array([-0.6, 0.2, 0.5]), 0.7), np.array([0.1, 0.3, 0.5]))
+    axis = np.array([0.0, 0.6, 0.8])
+    spec = _targets.TargetSpec(kind, "ee", tuple(axis) if kind == "axis" else None, 1.0)
+    delta = T.translation - T_t.translation
+    ra, rta = T.rotation @ axis, T_t.rotation @ axis
+    expected_residual = {
+        "pose": pin.log6(T_t.inverse() * T).vector,
+        "position": delta,
+        "orientation": pin.log3(T_t.rotation.T @ T.rotation),
+        "axis": np.concatenate([delta, ra - rta]),
+    }[kind]
+    angle = np.linalg.norm(pin.log3(T_t.rotation.T @ T.rotation))
+    between = math.atan2(np.linalg.norm(np.cross(ra, rta)), ra @ rta)
+    expected_errors = {
+        "pose": (np.linalg.norm(delta), angle),
+        "position": (np.linalg.norm(delta), 0.0),
+        "orientation": (0.0, angle),
+        "axis": (np.linalg.norm(delta), between),
+    }[kind]
+
+    def parameters(x: pin.SE3) -> np.ndarray:
+        wxyz = np.roll(pin.Quaternion(x.rotation).coeffs(), 1)
+        return np.concatenate([wxyz, x.translation])
+
+    if backend == "jax":
+        achieved, target = (gs.SE3.from_parameters(jnp.asarray(parameters(x))) for x in (T, T_t))
+        residual = np.asarray(_targets.residual(spec, achieved, target))
+        errors = tuple(float(e) for e in _targets.errors(spec, achieved, target))
+    else:
+        casadi = pytest.importorskip("casadi")
+        a, b = casadi.SX.sym("a", 7), casadi.SX.sym("b", 7)
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        function = casadi.Function(
+            "f",
+            [a, b],
+            [_targets.residual(spec, achieved, target), *_targets.errors(spec, achieved, target)],
+        )
+        out = function(parameters(T), parameters(T_t))
+        residual = np.array(out[0]).ravel()
+        errors = tuple(float(e) for e in out[1:])
+    assert residual.shape == (_targets.RESIDUAL_SIZE[kind],)
+    tol = tolerance(np.float64).value
+    np.testing.assert_allclose(residual, expected_residual, rtol=tol, atol=tol)
+    np.testing.assert_allclose(errors, expected_errors, rtol=tol, atol=tol)
+
+
+def test_target_refusals_by_message_and_target_parameters() -> None:
+    """Bad targets are refused with the whole message (what was given, what is expected);
+    good ones resolve to their kind, link, unit axis and weight, carried as SE3 parameters
+    (a Position with the identity rotation, an Orientation with zero translation)."""
+    matrix = SPRAY_FK(np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2]), "ee_link")
+    position, orientation = (
+        _position(SPRAY, "ee_link", matrix),
+        _orientation(SPRAY, "ee_link", matrix),
+    )
+    pose = _pose(SPRAY, "ee_link", matrix)
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "E", "B", "b"), np.zeros(6))
+    refusals: list[tuple[Callable[[], Any], type, str]] = [
+        (
+            lambda: _targets.resolve_targets(SPRAY, []),
+            ValueError,
+            "targets is an empty sequence; give at least one target",
+        ),
+        (
+            lambda: _targets.resolve_targets(SPRAY, twist),
+            TypeError,
+            f"a target must be a {_targets.TARGET_FORMS} with the semantics of a link of the "
+            "model (e.g. gs.Pose Pose((e,[e])|E,(b,[b])|B,[b])), got Twist",
+        ),
+        (
+            lambda: _targets.resolve_targets(SPRAY, [position, pose, position]),
+            ValueError,
+            "two targets of the same kind on the same link: [('ee_link', 'position'), "
+            "('ee_link', 'pose'), ('ee_link', 'position')]",
+        ),
+        (
+            lambda: solvers.AxisTarget(position),  # type: ignore[arg-type]
+            TypeError,
+            "AxisTarget.pose must be a gs.Pose, got Position",
+        ),
+        (
+            lambda: solvers.Weighted(solvers.Weighted(position, 2.0), 2.0),
+            TypeError,
+            "Weighted(Weighted(...)): give one weight",
+        ),
+    ]
+    for axis in [(0.0, 0.0, 0.0), (0.0, 0.0, 1e-10), (0.0, np.inf, 1.0), (1.0, 0.0)]:
+        refusals.append(
+            (
+                lambda axis=axis: solvers.AxisTarget(pose, axis),  # type: ignore[misc]
+                ValueError,
+                f"AxisTarget.axis must be a finite non-zero 3-vector, got {axis!r}",
+            )
+        )
+    for weight in [True, "2", 0.0, -1.0, np.inf, np.nan]:
+        refusals.append(
+            (
+                lambda weight=weight: solvers.Weighted(position, weight),  # type: ignore[misc]
+                ValueError,
+                f"Weighted.weight must be a finite number > 0, got {weight!r}",
+            )
+        )
+    for make, error, message in refusals:
+        with pytest.raises(error) as info:
+            make()
+        assert str(info.value) == message
+    axis = solvers.AxisTarget(pose, (0.0, 1e-8, 0.0))
+    weighted = solvers.Weighted(orientation, np.float32(2.0))
+    assert axis.axis == (0.0, 1.0, 0.0) and solvers.AxisTarget(pose).axis == (0.0, 0.0, 1.0)
+    assert type(weighted.weight) is float and weighted.weight == 2.0
+    specs, parameters = _targets.resolve_targets(SPRAY, [position, weighted, axis])
+    assert specs == (
+        _targets.TargetSpec("position", "ee_link", None, 1.0),
+        _targets.TargetSpec("orientation", "ee_link", None, 2.0),
+        _targets.TargetSpec("axis", "ee_link", (0.0, 1.0, 0.0), 1.0),
+    )
+    wxyz = np.roll(pin.Quaternion(matrix[:3, :3]).coeffs(), 1)
+    wxyz *= np.sign(np.asarray(pose.coordinates.parameters())[0] * wxyz[0])  # one sign of q
+    expected = [
+        np.concatenate([[1.0, 0.0, 0.0, 0.0], matrix[:3, 3]]),
+        np.concatenate([wxyz, np.zeros(3)]),
+        np.concatenate([wxyz, matrix[:3, 3]]),
+    ]
+    tol = tolerance(np.float64).value
+    for got, want in zip(parameters, expected, strict=True):
+        np.testing.assert_allclose(np.asarray(got), want, rtol=tol, atol=tol)
+
+
+def test_problem_checks_by_message() -> None:
+    """``make_problem``, ``check_start``, ``check_target_values``, ``locked_values`` and
+    ``rest_values`` refuse with the whole message (what is wrong, what was expected) and
+    otherwise give the documented values."""
+    from solvers._options import IKOptions
+    from solvers._problem import (
+        check_start,
+        check_target_values,
+        locked_values,
+        make_problem,
+        rest_values,
+    )
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    matrix = SPRAY_FK(q, "ee_link")
+    position = _position(SPRAY, "ee_link", np.broadcast_to(matrix, (2, 4, 4)))
+    orientation = _orientation(SPRAY, "ee_link", np.broadcast_to(matrix, (3, 4, 4)))
+    pose32 = _pose(SPRAY, "ee_link", matrix, jnp.float32)
+    names = list(SPRAY.joint_names)
+    refusals: list[tuple[Callable[[], Any], type, str]] = [
+        (
+            lambda: make_problem(object(), position),
+            TypeError,
+            "model must be a gs.KinematicChain or gs.KinematicTree (it has no 'links'), got object",
+        ),
+        (
+            lambda: make_problem(SPRAY, [position, orientation]),
+            ValueError,
+            "the targets' batch shapes [(2,), (3,)] do not broadcast",
+        ),
+        (
+            lambda: make_problem(SPRAY, [position[0], pose32]),
+            ValueError,
+            "the targets have different dtypes ['float32', 'float64']",
+        ),
+        (
+            lambda: check_start(SPRAY, np.zeros((3, 6)), (2,)),
+            ValueError,
+            f"q0 must have shape (6,) or (*batch, 6) with batch (2,) (joints {names}), got (3, 6)",
+        ),
+        (
+            lambda: check_start(SPRAY, np.zeros(5), (), "seed"),
+            ValueError,
+            f"seed must have shape (6,) or (*batch, 6) with batch () (joints {names}), got (5,)",
+        ),
+        (
+            lambda: locked_values(SPRAY, IKOptions(locked_joints={"elbow": 0.0, "b": 1.0})),
+            ValueError,
+            f"locked_joints names ['b', 'elbow'], not joints of the model; joints: {names}",
+        ),
+        (
+            lambda: locked_values(
+                SPRAY, IKOptions(locked_joints={"elbow_joint": 7.0, "wrist_1_joint": -7.0})
+            ),
+            ValueError,
+            "locked_joints values outside the joint limits for ['elbow_joint', 'wrist_1_joint']",
+        ),
+        (
+            lambda: rest_values(SPRAY, IKOptions(rest=np.zeros(5))),
+            ValueError,
+            "rest must have shape (6,), got (5,)",
+        ),
+    ]
+    for make, error, message in refusals:
+        with pytest.raises(error) as info:
+            make()
+        assert str(info.value) == message
+    bad = np.array(position.coordinates)
+    bad[1, 2] = np.nan
+    # Built under jit, where values are not checked, a relation can hold the NaN.
+    with_nan = jax.jit(lambda c: gs.Position(position.semantics, c))(bad)
+    problem = make_problem(SPRAY, [with_nan, orientation[:1]])
+    with pytest.raises(ValueError) as info:
+        check_target_values(problem)
+    assert str(info.value) == (
+        "target 0 (batch index (1,)) holds non-finite coordinates (NaN or inf); IK needs finite "
+        "targets"
+    )
+    # The values: broadcast batch, one (*batch, n, 7) parameter array, the start defaults.
+    problem = make_problem(SPRAY, [position, orientation[:1]])
+    assert (problem.batch, problem.parameters.shape, problem.dtype) == ((2,), (2, 2, 7), np.float64)
+    np.testing.assert_array_equal(problem.parameters[:, 0, 4:], np.asarray(position.coordinates))
+    check_target_values(problem)
+    assert make_problem(SPRAY, position).parameters.shape == (2, 1, 7)
+    start = check_start(SPRAY, None, (2,))
+    assert start.dtype == np.float32
+    np.testing.assert_array_equal(start, np.zeros(6))  # the middle of +-2 pi
+    np.testing.assert_array_equal(check_start(SPRAY, np.ones((2, 6)), (2,)), np.ones((2, 6)))
+    mask, values = locked_values(SPRAY, IKOptions(locked_joints={"elbow_joint": 0.5}))
+    assert mask == (False, False, True, False, False, False)
+    np.testing.assert_array_equal(values, [0.0, 0.0, 0.5, 0.0, 0.0, 0.0])
+    assert locked_values(SPRAY, IKOptions())[0] == (False,) * 6
+    assert rest_values(SPRAY, IKOptions()) is None
+    np.testing.assert_array_equal(rest_values(SPRAY, IKOptions(rest=np.ones(6))), np.ones(6))
+
+
+def test_joint_limits_center_apply_and_inward() -> None:
+    """The middle of each range (0 where a limit is infinite); ``apply`` wraps angles by whole
+    turns towards it, then clips (a prismatic joint is only clipped); ``inward`` rounds float32
+    limits into the float64 range."""
+    from solvers._problem import JointLimits
+
+    limits = JointLimits(
+        lower=np.array([0.1, -np.inf, -1.0, 0.7]),
+        upper=np.array([0.3, np.inf, 3.0, 0.9]),
+        angular=np.array([True, True, False, False]),
+    )
+    np.testing.assert_allclose(
+        limits.center, [0.2, 0.0, 1.0, 0.8], rtol=tolerance(np.float64).value
+    )
+    q = jnp.asarray([0.2 + 2 * np.pi, 0.5 - 4 * np.pi, 5.0, 0.2 + 2 * np.pi])
+    expected = [0.2, 0.5, 3.0, 0.9]
+    np.testing.assert_allclose(
+        np.asarray(limits.apply(q)), expected, atol=tolerance(np.float64).value
+    )
+    lower, upper = limits.inward(np.float32)
+    assert lower.dtype == upper.dtype == np.float32
+    assert np.all(lower.astype(np.float64) >= limits.lower)
+    assert np.all(upper.astype(np.float64) <= limits.upper)
+    # float32(0.1) is above 0.1: kept; float32(0.3) is above 0.3: one float32 step down.
+    assert lower[0] == np.float32(0.1) and upper[0] == np.float32(0.29999998)
+    assert float(upper[0]) < 0.3 < float(np.float32(0.3))
+    np.testing.assert_array_equal(lower[1:3], [-np.inf, -1.0])
+    np.testing.assert_array_equal(upper[1:3], [np.inf, 3.0])
+    # float32(0.7) is below 0.7: one step up; float32(0.9) is below 0.9: kept.
+    assert lower[3] == np.nextafter(np.float32(0.7), np.float32(1.0)) and upper[3] == np.float32(
+        0.9
+    )
+    assert float(np.float32(0.7)) < 0.7 < float(lower[3]) and float(upper[3]) < 0.9
+
+
+def test_target_weights_below_one_and_the_example_link_of_a_tree() -> None:
+    """Any finite weight above 0 is a weight (0.5 and 1 too); a tree, which has no tip, takes
+    its last link as the example of the refusal message."""
+    from urdf_cases import BRANCHING_TREE
+
+    position = _position(SPRAY, "ee_link", SPRAY_FK(np.zeros(6), "ee_link"))
+    for weight in (0.5, 1.0, 1e-3):
+        assert solvers.Weighted(position, weight).weight == weight
+    tree = gs.KinematicTree.from_urdf(BRANCHING_TREE)
+    assert tree.links[-1] == "right_hand"
+    twist = gs.Twist(gs.TwistCoordinatesSemantics("e", "E", "B", "b"), np.zeros(6))
+    with pytest.raises(TypeError) as info:
+        _targets.resolve_targets(tree, twist)
+    assert str(info.value) == (
+        f"a target must be a {_targets.TARGET_FORMS} with the semantics of a link of the model "
+        "(e.g. gs.Pose Pose((right_hand,[right_hand])|right_hand,(world,[world])|world,[world])), "
+        "got Twist"
+    )
+
+
+def test_axis_targets_in_float32_and_their_stored_axis() -> None:
+    """An axis target's residual and errors keep float32 (x64 on: no float64 axis promotes
+    them); the stored axis is a float64 unit vector whatever the dtype given (a float32 axis is
+    normalised in float64), and a norm of 1e-9 is still a direction."""
+    matrix = SPRAY_FK(np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2]), "ee_link")
+    pose = _pose(SPRAY, "ee_link", matrix)
+    given = np.array([0.0, 0.6, 0.8], np.float32)
+    axis = solvers.AxisTarget(pose, given).axis  # type: ignore[arg-type]
+    assert all(type(c) is float for c in axis)
+    assert abs(math.hypot(*axis) - 1.0) <= tolerance(np.float64).value
+    np.testing.assert_allclose(
+        axis, given / np.linalg.norm(given.astype(np.float64)), rtol=tolerance(np.float64).value
+    )
+    assert solvers.AxisTarget(pose, (0.0, 0.0, 1e-9)).axis == (0.0, 0.0, 1.0)
+    spec = _targets.TargetSpec("axis", "ee_link", axis, 1.0)
+
+    def residual_and_errors(a: jax.Array, b: jax.Array) -> tuple[Any, ...]:
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        return (
+            _targets.residual(spec, achieved, target),
+            *_targets.errors(spec, achieved, target),
+        )
+
+    out = jax.jit(residual_and_errors)(
+        jnp.asarray([0.5, 0.5, -0.5, 0.5, 0.1, 0.2, 0.3], jnp.float32),
+        jnp.asarray([0.6, 0.0, 0.8, 0.0, -0.1, 0.0, 0.4], jnp.float32),
+    )
+    assert [x.dtype for x in out] == [jnp.float32] * 3
+
+
+def test_unconstrained_errors_are_zero_where_the_link_sits_on_an_axis() -> None:
+    """An Orientation target's position error and a Position target's rotation error are 0,
+    also for a link whose x coordinate is exactly 0 (the zero is not made from a division)."""
+    orientation = _targets.TargetSpec("orientation", "ee_link", None, 1.0)
+    position = _targets.TargetSpec("position", "ee_link", None, 1.0)
+
+    def unconstrained(a: jax.Array, b: jax.Array) -> tuple[Any, Any]:
+        achieved, target = gs.SE3.from_parameters(a), gs.SE3.from_parameters(b)
+        return (
+            _targets.errors(orientation, achieved, target)[0],
+            _targets.errors(position, achieved, target)[1],
+        )
+
+    errors = jax.jit(unconstrained)(
+        jnp.asarray([0.5, 0.5, -0.5, 0.5, 0.0, 0.2, 0.3]),
+        jnp.asarray([0.6, 0.0, 0.8, 0.0, 0.0, 0.0, 0.4]),
+    )
+    assert [float(e) for e in errors] == [0.0, 0.0]
+
+
+def test_joints_may_be_locked_at_their_limits() -> None:
+    """A locked value equal to the joint's lower or upper limit is within the limits."""
+    from solvers._options import IKOptions
+    from solvers._problem import locked_values
+
+    at_limits = {"elbow_joint": float(SPRAY.upper[2]), "wrist_1_joint": float(SPRAY.lower[3])}
+    mask, values = locked_values(SPRAY, IKOptions(locked_joints=at_limits))
+    assert mask == (False, False, True, True, False, False)
+    np.testing.assert_array_equal(values[2:4], [SPRAY.upper[2], SPRAY.lower[3]])
+
+
+def test_build_solution_tolerances_are_inclusive_and_its_dtypes_documented() -> None:
+    """An error equal to its tolerance is within it (one float step less is not), for the
+    position and the rotation separately; ``q`` takes the targets' dtype and ``iterations`` is
+    int32 (x64 on); the "nothing locked" values are a read-only cached array."""
+    from solvers._options import IKOptions
+    from solvers._problem import build_solution, locked_values, make_problem
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    achieved = SPRAY.pose(q)
+    offset = gs.SE3.exp(np.array([0.0, 0.0, 1e-3, 0.0, 1e-2, 0.0]))
+    problem = make_problem(SPRAY, gs.Pose(achieved.semantics, achieved.coordinates @ offset))
+    typed = build_solution(problem, q.astype(np.float32), 3, (1.0, 1.0))
+    assert (typed.q.dtype, typed.iterations.dtype) == (np.float64, np.int32)
+    assert int(typed.iterations) == 3
+    first = build_solution(problem, q, 0, (1.0, 1.0))
+    position, rotation = float(first.position_error), float(first.rotation_error)
+    for tolerances, converged in (
+        ((position, rotation), True),
+        ((np.nextafter(position, 0.0), rotation), False),
+        ((position, np.nextafter(rotation, 0.0)), False),
+    ):
+        assert bool(build_solution(problem, q, 0, tolerances).converged) is converged, tolerances
+    assert not locked_values(SPRAY, IKOptions())[1].flags.writeable
