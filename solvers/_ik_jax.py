@@ -600,7 +600,9 @@ def dense_residual_and_jacobian(
     static: _Static, parameters: jax.Array, q: jax.Array
 ) -> tuple[jax.Array, jax.Array, jax.Array, tuple[gs.SE3, ...]]:
     """:func:`residual_and_jacobian` as arrays: ``r`` ``(M, m)``, ``dr/dq`` ``(M, m, dof)``
-    (``dr/dξ`` from :func:`task_jacobian` on the identity, times the link's Jacobian)."""
+    (:func:`task_jacobian` applied to the link Jacobian's six rows at once: each entry of
+    its one "column" is a whole row, ``(dof, M)``, which the per-slot components ``(M,)``
+    broadcast against)."""
     residuals, jacobians, errors, poses = [], [], [], []
     free = np.logical_not(np.array(static.locked, bool)).astype(q.dtype)
     for k, spec in enumerate(static.specs):
@@ -608,11 +610,9 @@ def dense_residual_and_jacobian(
         achieved = pose.coordinates
         target = gs.SE3.from_parameters(parameters[:, k])
         r = _targets.residual(spec, achieved, target)
-        one, zero = jnp.ones_like(r[:, 0]), jnp.zeros_like(r[:, 0])
-        identity = [[one if i == j else zero for j in range(6)] for i in range(6)]
-        rows = task_jacobian(spec, achieved, [r[:, i] for i in range(r.shape[-1])], identity)
-        d = jnp.stack([jnp.stack(row, axis=-1) for row in rows], axis=-2)  # (M, m_k, 6)
-        jacobian = jnp.einsum("mij,mjc->mic", d, link_jacobian.matrix) * free
+        link_rows = [[row.T] for row in jnp.unstack(link_jacobian.matrix, axis=-2)]
+        rows = task_jacobian(spec, achieved, [r[:, i] for i in range(r.shape[-1])], link_rows)
+        jacobian = jnp.transpose(jnp.stack([row[0] for row in rows]), (2, 0, 1)) * free
         residuals.append(spec.weight * r)
         jacobians.append(spec.weight * jacobian)
         p_error, r_error = _targets.errors(spec, achieved, target)
