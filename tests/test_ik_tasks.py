@@ -1005,3 +1005,17 @@ def test_build_solution_tolerances_are_inclusive_and_its_dtypes_documented() -> 
     ):
         assert bool(build_solution(problem, q, 0, tolerances).converged) is converged, tolerances
     assert not locked_values(SPRAY, IKOptions())[1].flags.writeable
+
+
+def test_check_start_of_a_traced_q0() -> None:
+    """Under ``jit`` ``q0`` is checked by its shape only: a ``(*batch, dof)`` tracer passes, a
+    wrong shape is refused with the message of a concrete one."""
+    from solvers._problem import check_start
+
+    names = list(SPRAY.joint_names)
+    assert jax.jit(lambda q: check_start(SPRAY, q, (2,)))(jnp.ones((2, 6))).shape == (2, 6)
+    with pytest.raises(ValueError) as info:
+        jax.jit(lambda q: check_start(SPRAY, q, (2,)))(jnp.ones((3, 6)))
+    assert str(info.value) == (
+        f"q0 must have shape (6,) or (*batch, 6) with batch (2,) (joints {names}), got (3, 6)"
+    )
