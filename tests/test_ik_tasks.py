@@ -1019,3 +1019,46 @@ def test_check_start_of_a_traced_q0() -> None:
     assert str(info.value) == (
         f"q0 must have shape (6,) or (*batch, 6) with batch (2,) (joints {names}), got (3, 6)"
     )
+
+
+def _straight_chain(links: int) -> gs.KinematicChain:
+    """A chain ``l0 .. l{links-1}`` of revolute joints ``j0 ..``, labels the link names."""
+    declared = "".join(f'<link name="l{i}"/>' for i in range(links))
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        '<origin xyz="0 0 0.1"/><limit lower="-1" upper="1"/></joint>'
+        for i in range(links - 1)
+    )
+    return gs.KinematicChain.from_urdf(f'<robot name="r">{declared}{joints}</robot>')
+
+
+@pytest.mark.parametrize("links", [12, 13])
+def test_target_on_no_link_names_the_closest_link_and_at_most_12_forms(links: int) -> None:
+    """A target whose point is an inner link but whose reference is wrong is compared with
+    that link (not the tip), and the message lists the forms of the first 12 links, then how
+    many more there are."""
+    chain = _straight_chain(links)
+    bad = gs.Position(gs.PositionCoordinatesSemantics("l5", "l5", "l1", "l1", "l1"), np.zeros(3))
+    with pytest.raises(gs.SemanticError) as info:
+        _targets.resolve_targets(chain, bad)
+    forms = "; ".join(f"Position(l{i}|l{i},l0|l0,[l0])" for i in range(12))
+    more = f" (and {links - 12} more links)" if links > 12 else ""
+    got = "Position(l5|l5,l1|l1,[l1])"
+    assert str(info.value) == (
+        f"Interface check of {got} against expected Position(l5|l5,l0|l0,[l0]) is NOK since:\n"
+        f"* The ref_point of {got} is 'l1', expected 'l0'\n"
+        f"* The ref_body of {got} is 'l1', expected 'l0'\n"
+        f"* The coordinate_frame of {got} is 'l1', expected 'l0'\n"
+        "* An IK target must be a Position of a link of the model w.r.t. its base 'l0', in the "
+        f"base frame: one of {forms}{more}"
+    )
+
+
+def test_position_target_parameters_with_zero_coordinates() -> None:
+    """A Position target is carried as ``(1, 0, 0, 0, t)`` exactly, zeros in ``t`` included."""
+    chain = _straight_chain(3)
+    semantics = gs.PositionCoordinatesSemantics("l2", "l2", "l0", "l0", "l0")
+    target = gs.Position(semantics, np.array([0.0, 0.3, 0.0]))
+    (spec,), (parameters,) = _targets.resolve_targets(chain, target)
+    assert spec == _targets.TargetSpec("position", "l2", None, 1.0)
+    np.testing.assert_array_equal(np.asarray(parameters), [1.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0])
