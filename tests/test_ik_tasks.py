@@ -1062,3 +1062,51 @@ def test_position_target_parameters_with_zero_coordinates() -> None:
     (spec,), (parameters,) = _targets.resolve_targets(chain, target)
     assert spec == _targets.TargetSpec("position", "l2", None, 1.0)
     np.testing.assert_array_equal(np.asarray(parameters), [1.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0])
+
+
+def test_problem_of_batch_sharded_targets_stays_on_device() -> None:
+    """Targets whose batch is sharded (a one-device mesh here) are checked and stacked on the
+    device: the parameters stay a JAX array (NumPy targets give NumPy parameters), and a NaN is
+    reported with its full batch index."""
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+    from solvers._problem import Problem, check_target_values, make_problem
+
+    sharding = NamedSharding(Mesh(np.array(jax.devices()[:1]), ("b",)), PartitionSpec("b"))
+    semantics = SPRAY.pose_semantics("ee_link")
+    position_semantics = gs.PositionCoordinatesSemantics(
+        semantics.point, semantics.body, semantics.ref_point, semantics.ref_body, "b"
+    )
+    coordinates = np.tile([0.1, 0.2, 0.3], (2, 2, 1))
+    sharded = gs.Position(position_semantics, jax.device_put(coordinates, sharding))
+    problem = make_problem(SPRAY, sharded)
+    assert isinstance(problem.parameters, jax.Array) and problem.parameters.shape == (2, 2, 1, 7)
+    check_target_values(problem)
+    plain = make_problem(SPRAY, gs.Position(position_semantics, coordinates))
+    assert isinstance(plain.parameters, np.ndarray)
+    with_nan = np.array(plain.parameters)
+    with_nan[1, 0, 0, 5] = np.nan
+    bad = Problem(SPRAY, problem.specs, jax.device_put(with_nan, sharding), (2, 2), np.float64)
+    with pytest.raises(ValueError) as info:
+        check_target_values(bad)
+    assert str(info.value) == (
+        "target 0 (batch index (1, 0)) holds non-finite coordinates (NaN or inf); IK needs "
+        "finite targets"
+    )
+
+
+def test_ik_solution_pickles_its_poses_and_none_fields() -> None:
+    """A solution (here packaged by ``build_solution``) pickles and deep-copies with every
+    target's pose, and with the per-target fields None when they are (their default)."""
+    from solvers._problem import build_solution, make_problem
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    solution = build_solution(make_problem(SPRAY, SPRAY.pose(q)), q, 0, (1.0, 1.0))
+    bare = dataclasses.replace(solution, target_position_errors=None, target_rotation_errors=None)
+    for clone in (pickle.loads(pickle.dumps(bare)), copy.deepcopy(bare)):
+        assert clone.target_position_errors is None and clone.target_rotation_errors is None
+        assert len(clone.poses) == 1 and clone.poses[0].semantics == solution.poses[0].semantics
+        np.testing.assert_array_equal(
+            np.asarray(clone.poses[0].coordinates.parameters()),
+            np.asarray(solution.poses[0].coordinates.parameters()),
+        )
