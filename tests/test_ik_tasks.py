@@ -1005,3 +1005,108 @@ def test_build_solution_tolerances_are_inclusive_and_its_dtypes_documented() -> 
     ):
         assert bool(build_solution(problem, q, 0, tolerances).converged) is converged, tolerances
     assert not locked_values(SPRAY, IKOptions())[1].flags.writeable
+
+
+def test_check_start_of_a_traced_q0() -> None:
+    """Under ``jit`` ``q0`` is checked by its shape only: a ``(*batch, dof)`` tracer passes, a
+    wrong shape is refused with the message of a concrete one."""
+    from solvers._problem import check_start
+
+    names = list(SPRAY.joint_names)
+    assert jax.jit(lambda q: check_start(SPRAY, q, (2,)))(jnp.ones((2, 6))).shape == (2, 6)
+    with pytest.raises(ValueError) as info:
+        jax.jit(lambda q: check_start(SPRAY, q, (2,)))(jnp.ones((3, 6)))
+    assert str(info.value) == (
+        f"q0 must have shape (6,) or (*batch, 6) with batch (2,) (joints {names}), got (3, 6)"
+    )
+
+
+def _straight_chain(links: int) -> gs.KinematicChain:
+    """A chain ``l0 .. l{links-1}`` of revolute joints ``j0 ..``, labels the link names."""
+    declared = "".join(f'<link name="l{i}"/>' for i in range(links))
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        '<origin xyz="0 0 0.1"/><limit lower="-1" upper="1"/></joint>'
+        for i in range(links - 1)
+    )
+    return gs.KinematicChain.from_urdf(f'<robot name="r">{declared}{joints}</robot>')
+
+
+@pytest.mark.parametrize("links", [12, 13])
+def test_target_on_no_link_names_the_closest_link_and_at_most_12_forms(links: int) -> None:
+    """A target whose point is an inner link but whose reference is wrong is compared with
+    that link (not the tip), and the message lists the forms of the first 12 links, then how
+    many more there are."""
+    chain = _straight_chain(links)
+    bad = gs.Position(gs.PositionCoordinatesSemantics("l5", "l5", "l1", "l1", "l1"), np.zeros(3))
+    with pytest.raises(gs.SemanticError) as info:
+        _targets.resolve_targets(chain, bad)
+    forms = "; ".join(f"Position(l{i}|l{i},l0|l0,[l0])" for i in range(12))
+    more = f" (and {links - 12} more links)" if links > 12 else ""
+    got = "Position(l5|l5,l1|l1,[l1])"
+    assert str(info.value) == (
+        f"Interface check of {got} against expected Position(l5|l5,l0|l0,[l0]) is NOK since:\n"
+        f"* The ref_point of {got} is 'l1', expected 'l0'\n"
+        f"* The ref_body of {got} is 'l1', expected 'l0'\n"
+        f"* The coordinate_frame of {got} is 'l1', expected 'l0'\n"
+        "* An IK target must be a Position of a link of the model w.r.t. its base 'l0', in the "
+        f"base frame: one of {forms}{more}"
+    )
+
+
+def test_position_target_parameters_with_zero_coordinates() -> None:
+    """A Position target is carried as ``(1, 0, 0, 0, t)`` exactly, zeros in ``t`` included."""
+    chain = _straight_chain(3)
+    semantics = gs.PositionCoordinatesSemantics("l2", "l2", "l0", "l0", "l0")
+    target = gs.Position(semantics, np.array([0.0, 0.3, 0.0]))
+    (spec,), (parameters,) = _targets.resolve_targets(chain, target)
+    assert spec == _targets.TargetSpec("position", "l2", None, 1.0)
+    np.testing.assert_array_equal(np.asarray(parameters), [1.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0])
+
+
+def test_problem_of_batch_sharded_targets_stays_on_device() -> None:
+    """Targets whose batch is sharded (a one-device mesh here) are checked and stacked on the
+    device: the parameters stay a JAX array (NumPy targets give NumPy parameters), and a NaN is
+    reported with its full batch index."""
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+    from solvers._problem import Problem, check_target_values, make_problem
+
+    sharding = NamedSharding(Mesh(np.array(jax.devices()[:1]), ("b",)), PartitionSpec("b"))
+    semantics = SPRAY.pose_semantics("ee_link")
+    position_semantics = gs.PositionCoordinatesSemantics(
+        semantics.point, semantics.body, semantics.ref_point, semantics.ref_body, "b"
+    )
+    coordinates = np.tile([0.1, 0.2, 0.3], (2, 2, 1))
+    sharded = gs.Position(position_semantics, jax.device_put(coordinates, sharding))
+    problem = make_problem(SPRAY, sharded)
+    assert isinstance(problem.parameters, jax.Array) and problem.parameters.shape == (2, 2, 1, 7)
+    check_target_values(problem)
+    plain = make_problem(SPRAY, gs.Position(position_semantics, coordinates))
+    assert isinstance(plain.parameters, np.ndarray)
+    with_nan = np.array(plain.parameters)
+    with_nan[1, 0, 0, 5] = np.nan
+    bad = Problem(SPRAY, problem.specs, jax.device_put(with_nan, sharding), (2, 2), np.float64)
+    with pytest.raises(ValueError) as info:
+        check_target_values(bad)
+    assert str(info.value) == (
+        "target 0 (batch index (1, 0)) holds non-finite coordinates (NaN or inf); IK needs "
+        "finite targets"
+    )
+
+
+def test_ik_solution_pickles_its_poses_and_none_fields() -> None:
+    """A solution (here packaged by ``build_solution``) pickles and deep-copies with every
+    target's pose, and with the per-target fields None when they are (their default)."""
+    from solvers._problem import build_solution, make_problem
+
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    solution = build_solution(make_problem(SPRAY, SPRAY.pose(q)), q, 0, (1.0, 1.0))
+    bare = dataclasses.replace(solution, target_position_errors=None, target_rotation_errors=None)
+    for clone in (pickle.loads(pickle.dumps(bare)), copy.deepcopy(bare)):
+        assert clone.target_position_errors is None and clone.target_rotation_errors is None
+        assert len(clone.poses) == 1 and clone.poses[0].semantics == solution.poses[0].semantics
+        np.testing.assert_array_equal(
+            np.asarray(clone.poses[0].coordinates.parameters()),
+            np.asarray(solution.poses[0].coordinates.parameters()),
+        )
