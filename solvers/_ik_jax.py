@@ -297,14 +297,16 @@ def _kernel(static: _Static, top_level: bool) -> Any:
         # The links' poses at q are those the iterations evaluated q by (its FK check).
         return build_solution(problem, q, iterations, (scalars[0], scalars[1]), poses)
 
-    return jax.jit(solve, compiler_options=compiler_options() if top_level else None)
+    # The dense kernels compile no faster with the options and run slower (benchmarks/README).
+    options = compiler_options() if top_level and not uses_dense_systems(static) else None
+    return jax.jit(solve, compiler_options=options)
 
 
 CPU_COMPILER_OPTIONS = {"xla_cpu_use_fusion_emitters": False}
-"""XLA options of the solver kernels on CPU: the elemental loop emitter instead of the newer
-fusion emitters. The LM kernels are hundreds of small loop fusions; with these options they
-compile in about 0.6x the time and a single solve runs faster (measurements:
-``benchmarks/README.md``)."""
+"""XLA options of the unrolled solver kernels (arms) on CPU: the elemental loop emitter
+instead of the newer fusion emitters. Those LM kernels are hundreds of small loop fusions;
+with these options they compile in about 0.6x the time and a single solve runs faster
+(measurements: ``benchmarks/README.md``)."""
 
 
 @functools.lru_cache(maxsize=1)
@@ -596,6 +598,12 @@ ones (trees, several targets) on dense ``(M, n, n)`` arrays by ``jnp.linalg.solv
 compile time does not grow with the size."""
 
 
+def uses_dense_systems(static: _Static) -> bool:
+    """Whether the LM systems of ``static`` are solved on dense arrays (:data:`UNROLLED_MAX`)."""
+    n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
+    return min(n_rows, len(static.model.joint_names)) > UNROLLED_MAX
+
+
 def dense_residual_and_jacobian(
     static: _Static, parameters: jax.Array, q: jax.Array
 ) -> tuple[jax.Array, jax.Array, jax.Array, tuple[gs.SE3, ...]]:
@@ -700,7 +708,7 @@ def _levenberg_marquardt(
     initial_damping, rest_weight = scalars[2], scalars[3]
     n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
     primal = static.has_rest or dof <= n_rows
-    dense = min(n_rows, dof) > UNROLLED_MAX
+    dense = uses_dense_systems(static)
 
     def evaluate(q: jax.Array) -> tuple[Any, ...]:
         """``(cost, system, each done, poses)``; the system (residual and Jacobian) as one
