@@ -391,10 +391,16 @@ def _restarts(
         return (pass_index < len(schedule)) & jnp.any(pending)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        pass_index, pending, best_q, best_converged, best_metric, best_iterations, failing = state[
-            :7
-        ]
-        best_poses = state[7]
+        (
+            pass_index,
+            pending,
+            best_q,
+            best_converged,
+            best_metric,
+            best_iterations,
+            failing,
+            best_poses,
+        ) = state
         seeds = schedule_array[pass_index]
         per_round = slots // seeds
         rank = jnp.cumsum(pending) - 1
@@ -453,8 +459,9 @@ def _restarts(
             | ((new_converged == best_converged) & (new_metric < best_metric))
         )
         fallback = selected & ~better & (pass_index == 0) & (first < slots)
-        best_poses = select_rows(better | fallback, take_rows(poses, winner), best_poses)
-        best_q = jnp.where((better | fallback)[:, None], q[winner], best_q)
+        best_q, best_poses = select_rows(
+            better | fallback, take_rows((q, poses), winner), (best_q, best_poses)
+        )
         best_iterations = jnp.where(better, iterations[winner], best_iterations)
         best_metric = jnp.where(better, new_metric, best_metric)
         failing = jnp.where(better[:, None], ~each_done[:, winner].T, failing)
@@ -784,15 +791,25 @@ def _levenberg_marquardt(
         return (it <= max_iterations) & jnp.any(active)
 
     def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        it, candidate, q, cost, rest_distance, packed, done, damping, iterations, active = state[
-            :10
-        ]
+        (
+            it,
+            candidate,
+            q,
+            cost,
+            rest_distance,
+            packed,
+            done,
+            damping,
+            iterations,
+            active,
+            poses,
+        ) = state
         weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
         cost_new, system_new, each_new, poses_new = evaluate(candidate)
         distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
         total_new = cost_new + weight * distance_new
         accept = active & ((total_new < cost + weight * rest_distance) | (it == 0))
-        poses = select_rows(accept, poses_new, state[10])
+        poses = select_rows(accept, poses_new, poses)
 
         def keep(new: Any, old: Any) -> Any:
             return jnp.where(accept, new, old)
