@@ -199,6 +199,14 @@ def _quality(q: Any, converged: Any, targets: np.ndarray) -> dict[str, Any]:
     }
 
 
+def _first_call_compile(timing: Timing) -> Timing:
+    """A non-jit case's timing with ``compile_s`` = its first call minus a steady call (trace,
+    lower and compile of what the call jits) and its output dropped."""
+    return dataclasses.replace(
+        timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
+    )
+
+
 def _manual_timing(total_s: float, compile_s: float, per_call: list[float]) -> Timing:
     """A :class:`Timing` for a loop measured once (``seconds_median`` = the whole loop)."""
     q1, q3 = np.percentile(per_call, [25, 75]) if per_call else (total_s, total_s)
@@ -245,9 +253,7 @@ def _solve_ik_rows(config: Config, targets: np.ndarray) -> list[Row]:
     for case, (seeds, iterations) in zip(cases, grid, strict=True):
         timing = timings[case.impl]
         solution = timing.output
-        timing = dataclasses.replace(
-            timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
-        )
+        timing = _first_call_compile(timing)
         quality = _quality(solution.q, solution.converged, targets)
         its = np.asarray(solution.iterations)
         rows.append(
@@ -601,9 +607,7 @@ def _spray_pose_rows(config: Config) -> list[Row]:
         for case in cases:
             timing = timings[case.impl]
             out = timing.output
-            timing = dataclasses.replace(
-                timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
-            )
+            timing = _first_call_compile(timing)
             extra: dict[str, Any] = {}
             if case.impl.startswith("ipopt"):
                 nlp = nlp_geosem if case.impl == "ipopt_geosem" else nlp_hand
@@ -769,9 +773,7 @@ def _task_rows_for(config: Config, name: str, kind: str) -> list[Row]:
         config.log(f"  {GROUP}.{op}: solve_ik defaults, N={N_TARGETS}")
         timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
     solution = timing.output
-    timing = dataclasses.replace(
-        timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
-    )
+    timing = _first_call_compile(timing)
     its = np.asarray(solution.iterations)
     with jax.enable_x64(False):  # the FK of the same chain and batch, compiled ahead of time
         q_batch = jnp.asarray(q_true, jnp.float32)
@@ -982,9 +984,7 @@ def _tree_rows(config: Config) -> list[Row]:
         config.log(f"  {GROUP}.{op}: solve_ik defaults, N={N_TARGETS}")
         timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
     solution = timing.output
-    timing = dataclasses.replace(
-        timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median), output=None
-    )
+    timing = _first_call_compile(timing)
     success = _tree_success(_tree_to_pin(np.asarray(solution.q, np.float64)), targets)
     converged = np.asarray(solution.converged, bool)
     its = np.asarray(solution.iterations)
@@ -1067,9 +1067,7 @@ def _tree_compile_rows(config: Config) -> list[Row]:
     for case in cases:
         timing = timings[case.impl]
         if not case.jit:
-            timing = dataclasses.replace(
-                timing, compile_s=max(0.0, timing.compile_s - timing.seconds_median)
-            )
+            timing = _first_call_compile(timing)
         rows.append(
             make_row(
                 GROUP,
