@@ -5,7 +5,8 @@
 Loads the 6-DOF robot as a ``gs.KinematicChain`` that speaks the paper's labels (base frame
 ``b`` on body ``B``, end-effector frame ``e`` on body ``E``), jit-compiles its forward
 kinematics once for ``N`` random configurations, prints the throughput, and shows a few of the
-resulting semantic poses and the Jacobian's twist.
+resulting semantic poses and the Jacobian's twist. The forward kinematics of all links is a
+``gs.LinkPoses``: a ``Mapping[str, Pose]`` over one SE3 batched ``(N, links)``.
 """
 
 import argparse
@@ -77,7 +78,9 @@ def main() -> None:
     offsets = jnp.stack([jnp.linspace(0.0, 1.0, args.n), jnp.zeros(args.n), jnp.zeros(args.n)], -1)
     base_pose = gs.Pose(world, gs.SE3.from_rpy(0.0, 0.0, 0.0, offsets.astype(q.dtype)))
     links = jax.jit(tree.forward_kinematics)(q, base_pose)
-    print(f"\ntree: {len(links)} links; on a moving base: {links['ee_link'].semantics}")
+    # A gs.LinkPoses: a Mapping[str, Pose] whose one array holds every link's pose.
+    print(f"\ntree: {links!r}, one SE3 of batch shape {links.coordinates.batch_axes}")
+    print(f"on a moving base: {links['ee_link'].semantics}")
 
 
 if __name__ == "__main__":

@@ -70,6 +70,8 @@ from geosem_jax._validation import value_checks as value_checks
 from geosem_jax.kinematics import JointJacobian as JointJacobian
 from geosem_jax.kinematics import KinematicChain as KinematicChain
 from geosem_jax.kinematics import KinematicTree as KinematicTree
+from geosem_jax.kinematics import LinkPoses as LinkPoses
 from geosem_jax.kinematics import UrdfError as UrdfError
+from geosem_jax.kinematics import UrdfWarning as UrdfWarning
 
 __version__ = "0.1.0"

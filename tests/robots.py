@@ -9,6 +9,9 @@
 - ``bimanual``: a torso on a prismatic lift with two 7-dof arms and mimic grippers;
 - ``arm_gripper``: a 7-dof arm with a hand and two fingers, the second mimicking the first.
 
+``QUIRKS`` holds documents with ``<mimic>`` elements that urdfdom and pinocchio ignore (and so
+does the loader, with a ``gs.UrdfWarning``).
+
 :func:`random_tree` writes a random URDF tree (random parents, kinds, axes, origins, mimic
 multipliers and offsets). Every document loads in pinocchio (``pin.buildModelFromXML(xml,
 mimic=True)``) as well as here.
@@ -317,6 +320,41 @@ def arm_gripper() -> str:
     flange = _arm7(w, "arm_", "link0", (0, 0, 0), (0, 0, 0))
     _gripper(w, "", flange, (0, 0, -math.pi / 4))
     return w.xml()
+
+
+def urdfdom_quirks() -> str:
+    """A 7-dof arm with two ``<mimic>`` elements that urdfdom and pinocchio ignore (the shapes of
+    example-robot-data's Talos gripper and Alex hand): a ``fixed`` joint with a ``<mimic>``, and
+    a revolute joint whose ``<mimic>`` names a joint the robot does not have."""
+    w = _Writer("quirks", "base_link")
+    flange = _arm7(w, "arm_", "base_link", (0, 0, 0.1), (0, 0, 0))
+    w.joint("gripper_joint", "revolute", flange, "gripper_base", (0, 0, 0.05), limits=(-1.0, 0.2))
+    w.joint(
+        "gripper_inner_double_joint",
+        "fixed",
+        "gripper_base",
+        "gripper_inner_double",
+        (0.02, 0, 0.03),
+        (0.1, 0, 0),
+        mimic=("gripper_joint", -1.0, 0.0),
+    )
+    w.joint(
+        "index_q2",
+        "revolute",
+        "gripper_inner_double",
+        "index_tip",
+        (0.03, 0, 0.01),
+        axis=(0, 1, 0),
+        limits=(0.0, 2.6),
+        mimic=("index_q1", 1.05, 0.72),
+    )
+    return w.xml()
+
+
+QUIRKS = {
+    "quirks": (urdfdom_quirks(), ("gripper_inner_double_joint", "index_q2")),
+}
+"""Documents that load with a ``gs.UrdfWarning`` per ignored ``<mimic>``, naming these joints."""
 
 
 ROBOTS: dict[str, str] = {

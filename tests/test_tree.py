@@ -12,6 +12,7 @@ import copy
 import math
 import pickle
 import re
+from collections.abc import Mapping
 from typing import Any
 
 import casadi
@@ -202,6 +203,27 @@ def test_every_link_pose_and_jacobian_match_pinocchio(
             _close(_matrix(tree.pose(q, link)), expected_poses[link], F64.oracle)
 
 
+@pytest.mark.usefixtures("x64")
+@pytest.mark.parametrize("name", sorted(robots.QUIRKS))
+def test_mimics_urdfdom_ignores_are_ignored_with_a_warning(
+    name: str, rng: np.random.Generator
+) -> None:
+    """The shapes of example-robot-data's Talos gripper and Alex hand load as pinocchio loads
+    them (``mimic=False``: the two ``<mimic>`` elements play no part), with one warning each."""
+    xml, joints = robots.QUIRKS[name]
+    with pytest.warns(gs.UrdfWarning) as record:
+        tree = gs.KinematicTree.from_urdf(xml)
+    assert [j for j in joints if any(f"'{j}'" in str(w.message) for w in record)] == list(joints)
+    assert tree.mimic == {}
+    q = _configurations(tree, rng, 2)
+    poses, jacobians = pinocchio_oracle(xml, tree, q, tree.links, mimic=False)
+    fk = tree.forward_kinematics(q)
+    for link in tree.links:
+        _close(_matrix(fk[link]), poses[link], F64.oracle)
+    for link in ("gripper_inner_double", "index_tip"):
+        _close(tree.jacobian(q, link).matrix, jacobians[link], F64.oracle)
+
+
 def test_float32_close_to_float64(rng: np.random.Generator) -> None:
     tree = gs.KinematicTree.from_urdf(robots.ROBOTS["humanoid"])
     q = _configurations(tree, rng, N_CONFIGS)
@@ -222,19 +244,50 @@ def test_float32_close_to_float64(rng: np.random.Generator) -> None:
 # ---------------------------------------------------------------------------------------------
 
 
+def test_link_poses_are_a_mapping_over_one_se3(rng: np.random.Generator) -> None:
+    tree = gs.KinematicTree.from_urdf(robots.ROBOTS["quadruped"])
+    q = jnp.asarray(_configurations(tree, rng, 3), jnp.float32)
+    poses = tree.forward_kinematics(q)
+    assert isinstance(poses, gs.LinkPoses) and isinstance(poses, Mapping)
+    assert poses.links == tuple(poses) == tuple(poses.keys()) == tree.links
+    assert len(poses) == len(tree.links) and "FL_foot" in poses and "hand" not in poses
+    assert isinstance(poses.coordinates, gs.SE3)
+    assert poses.coordinates.batch_axes == (3, len(tree.links)) and poses.batch_axes == (3,)
+    (leaf,) = jax.tree_util.tree_leaves(poses)
+    assert leaf.shape == (3, len(tree.links), 8)
+    for row, (link, pose) in enumerate(poses.items()):
+        assert pose.semantics == tree.pose_semantics(link) == poses.semantics[row]
+        _close(_matrix(pose), poses.coordinates[:, row].as_matrix(), 0.0)
+    with pytest.raises(KeyError, match="'hand' is not a link of these poses; links: \\['trunk'"):
+        poses["hand"]
+    clone = pickle.loads(pickle.dumps(poses))
+    assert type(clone) is gs.LinkPoses and clone.semantics == poses.semantics
+    _close(np.asarray(clone.coordinates), np.asarray(poses.coordinates), 0.0)
+    with pytest.raises(AttributeError, match="immutable"):
+        poses._links = ()  # type: ignore[misc]
+    with pytest.raises(TypeError, match="returned by forward kinematics"):
+        gs.LinkPoses()
+
+
 @pytest.mark.usefixtures("x64")
 def test_jit_vmap_grad(strategy: str, rng: np.random.Generator) -> None:
     tree = gs.KinematicTree.from_urdf(robots.ROBOTS["quadruped"])
     q = jnp.asarray(_configurations(tree, rng, N_CONFIGS))
     fk = jax.jit(tree.forward_kinematics)(q)
-    vmapped = jax.vmap(lambda q: tree.pose(q, "FL_foot"))(q)
+    vmapped = jax.vmap(tree.forward_kinematics)(q)
     eager = tree.forward_kinematics(q)
+    assert type(fk) is type(vmapped) is gs.LinkPoses and fk.links == vmapped.links
     for link in tree.links:
-        assert fk[link].semantics == eager[link].semantics
+        assert fk[link].semantics == vmapped[link].semantics == eager[link].semantics
         _close(_matrix(fk[link]), _matrix(eager[link]), F64.jit)
-    _close(_matrix(vmapped), _matrix(eager["FL_foot"]), F64.jit)
+        _close(_matrix(vmapped[link]), _matrix(eager[link]), F64.jit)
+    _close(
+        _matrix(jax.vmap(lambda q: tree.pose(q, "FL_foot"))(q)), _matrix(eager["FL_foot"]), F64.jit
+    )
     grad = jax.grad(lambda q: tree.pose(q, "RR_foot").coordinates.translation()[2])(q[0])
     _close(grad, tree.jacobian(q[0], "RR_foot").matrix[2], F64.jacobian)
+    grad = jax.grad(lambda q: tree.forward_kinematics(q)["RR_foot"].coordinates.translation()[2])
+    _close(grad(q[0]), tree.jacobian(q[0], "RR_foot").matrix[2], F64.jacobian)
 
 
 @pytest.mark.usefixtures("x64")

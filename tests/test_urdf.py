@@ -13,6 +13,7 @@ from geosem_jax.kinematics._urdf import (
     UrdfError,
     UrdfJoint,
     UrdfModel,
+    UrdfWarning,
     chain_joints,
     parse_urdf,
 )
@@ -525,8 +526,7 @@ def _two_joints(first: str, second_type: str = "revolute", second: str = "") -> 
 
 def test_limit_and_mimic_defaults_and_refusals_by_message():
     """``<limit>``: lower and upper default to 0, ``lower == upper`` is allowed; ``<mimic>``:
-    multiplier and offset default to 1 and 0; a bad velocity or a mimicking fixed joint is
-    refused naming the joint."""
+    multiplier and offset default to 1 and 0; a bad velocity is refused naming the joint."""
     model = parse_urdf(
         _two_joints(
             '<limit lower="-1"/>', second='<limit lower="0.5" upper="0.5"/><mimic joint="j1"/>'
@@ -540,15 +540,28 @@ def test_limit_and_mimic_defaults_and_refusals_by_message():
         _two_joints('<limit lower="-1" velocity="fast"/>', "fixed"): (
             "joint 'j1': <limit velocity='fast'>: 'fast' is not a finite number"
         ),
-        _two_joints('<limit lower="-1"/>', "fixed", '<mimic joint="j1"/>'): (
-            "joint 'j2' of type 'fixed' has a <mimic>, but a joint that does not move cannot "
-            "mimic another"
-        ),
     }
     for xml, message in refusals.items():
         with pytest.raises(UrdfError) as exc:
             parse_urdf(xml)
         assert str(exc.value) == message
+
+
+def test_mimics_that_urdfdom_ignores_are_ignored_with_a_warning_naming_the_joint():
+    """A ``<mimic>`` on a fixed joint, and one naming no joint of the robot, are dropped with
+    a ``UrdfWarning`` (urdfdom and pinocchio ignore them); built by hand, a mimic of an
+    unknown joint is still refused."""
+    with pytest.warns(UrdfWarning, match="joint 'j2' of type 'fixed' has a <mimic joint='j1'>"):
+        model = parse_urdf(_two_joints('<limit lower="-1"/>', "fixed", '<mimic joint="j1"/>'))
+    assert [joint.mimic for joint in model.joints] == [None, None]
+    with pytest.warns(UrdfWarning, match="joint 'j2': <mimic joint='k'> names no joint"):
+        model = parse_urdf(
+            _two_joints('<limit lower="-1"/>', second=_LIMITS + '<mimic joint="k"/>')
+        )
+    assert [joint.mimic for joint in model.joints] == [None, None]
+    by_hand = dataclasses.replace(model.joints[1], mimic=Mimic("k", 1.0, 0.0))
+    with pytest.raises(UrdfError, match="joint 'j2': <mimic joint='k'> names an unknown joint"):
+        UrdfModel(model.name, model.links, (model.joints[0], by_hand))
 
 
 _LIMITS = '<limit lower="-1" upper="1"/>'

@@ -423,10 +423,6 @@ MALFORMED: dict[str, tuple[str, str]] = {
     "planar joint": (_robot(_joint(joint_type="planar")), "unsupported joint type 'planar'"),
     "planar joint points to base_pose": (_robot(_joint(joint_type="planar")), "base_pose="),
     "bogus joint type": (_robot(_joint(joint_type="bogus")), "unknown joint type 'bogus'"),
-    "mimic of an unknown joint": (
-        _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="k"/>')),
-        "joint 'j': <mimic joint='k'> names an unknown joint",
-    ),
     "mimic of itself": (
         _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="j"/>')),
         "joint 'j': <mimic joint='j'>: a joint cannot mimic itself",
@@ -467,14 +463,6 @@ MALFORMED: dict[str, tuple[str, str]] = {
             links=("a", "b", "c"),
         ),
         "joint 'j2': <mimic joint='j1'>: the master is a 'fixed' joint",
-    ),
-    "mimic on a fixed joint": (
-        _robot(
-            _joint("j1", child="b")
-            + _joint("j2", "fixed", parent="b", child="c", inner='<mimic joint="j1"/>'),
-            links=("a", "b", "c"),
-        ),
-        "joint 'j2' of type 'fixed' has a <mimic>",
     ),
     "two mimic elements": (
         _robot(

@@ -9,6 +9,7 @@ import jax
 from geosem_jax._relations import Pose
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
+from geosem_jax.kinematics._link_relations import LinkPoses
 from geosem_jax.kinematics._model import Model
 from geosem_jax.kinematics._urdf import UrdfModel, chain_joints, parse_urdf
 from geosem_jax.kinematics._view import ModelView
@@ -102,22 +103,23 @@ class KinematicChain(ModelView):
         )
 
     # -- kinematics ---------------------------------------------------------------------------
-    def forward_kinematics(self, q: JointValues, chunk_size: int | None = None) -> dict[str, Pose]:
-        """The pose of every link of the chain w.r.t. the base: ``{link: Pose}``.
+    def forward_kinematics(self, q: JointValues, chunk_size: int | None = None) -> LinkPoses:
+        """The pose of every link of the chain w.r.t. the base: a
+        :class:`~geosem_jax.LinkPoses` (``Mapping[str, Pose]`` over one ``SE3`` batched
+        ``(*batch, L)``, links base to tip).
 
         ``Pose((link,[link])|link,(base,[base])|base,[base])`` with the default labels.
         ``chunk_size``: compute a large batch ``chunk_size`` configurations at a time
         (``lax.map``), so memory is bounded by the chunk; the values equal the unchunked ones.
         """
-        return self._poses(q, self._model.links, None, chunk_size)
+        return self._link_poses(q, None, chunk_size)
 
     def pose(self, q: JointValues, link: str | None = None, chunk_size: int | None = None) -> Pose:
         """The pose of ``link`` (default: the tip) w.r.t. the base, computing only what it needs.
 
         ``Pose((link,[link])|link,(base,[base])|base,[base])``; coordinates ``T_base_link``.
         """
-        link = self._link_or_tip(link)
-        return self._poses(q, (link,), None, chunk_size)[link]
+        return self._pose(q, self._link_or_tip(link), None, chunk_size)
 
     def jacobian(self, q: JointValues, link: str | None = None) -> JointJacobian:
         """The geometric Jacobian of ``link`` (default: the tip) w.r.t. the base.

@@ -28,13 +28,19 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import Backend, backend_for, is_concrete
+from geosem_jax._backend import JAX, Backend, backend_for, is_concrete
 from geosem_jax._numerics import sum_of_products as _sp
 from geosem_jax._quaternion import quat_from_zyx as _quat_zyx
 from geosem_jax._quaternion import quat_rotate as _quat_rotate
+from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
-from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, computed_once_all, cos_sin
+from geosem_jax.kinematics._kernels import (
+    STACKED_ANCHORS_MAX_BATCH,
+    computed_once_all,
+    cos_sin,
+    materialize,
+)
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
 from geosem_jax.kinematics._vectorized import VectorizedTree
 
@@ -331,6 +337,24 @@ class Model:
             self._vectorized = VectorizedTree(self.steps)
         packed, rows = self._vectorized.packed(cast(Columns, q).array, root)
         return packed, {self.steps[i].link: k for i, k in rows.items()}
+
+    def link_poses(
+        self, q: tuple[Any, ...], root: Components, batch: tuple[int, ...], dtype: Any
+    ) -> SE3:
+        """The poses of all :attr:`links` w.r.t. the frame of ``root`` as one SE3 batched
+        ``(*batch, L)`` (JAX only; ``q`` from :meth:`prepare`)."""
+        if self.vectorized:
+            packed, rows = self.packed_poses(q, root)
+            base = SE3._from_components(materialize(JAX, root, batch, dtype, None))._p
+            stored = jnp.concatenate([packed._p, jnp.broadcast_to(base, packed._p.shape[1:])[None]])
+            order = np.array([rows.get(link, len(rows)) for link in self.links])
+            return SE3._from_stored(jnp.moveaxis(stored[order], 0, -2))
+        frames = self.frames(JAX, q, self.links, root)
+        per_link = [
+            SE3._from_components(materialize(JAX, frames[link], batch, dtype, None))._p
+            for link in self.links
+        ]
+        return SE3._from_stored(jnp.stack(per_link, axis=-2))
 
     def _frames_vectorized(
         self, q: tuple[Any, ...], links: tuple[str, ...], root: Components, with_moving: bool

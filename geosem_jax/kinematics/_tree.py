@@ -10,6 +10,7 @@ from geosem_jax._relations import Pose
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
 from geosem_jax.kinematics._chain import KinematicChain
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
+from geosem_jax.kinematics._link_relations import LinkPoses
 from geosem_jax.kinematics._model import Model
 from geosem_jax.kinematics._urdf import UrdfModel, chain_joints, parse_urdf
 from geosem_jax.kinematics._view import ModelView
@@ -88,13 +89,14 @@ class KinematicTree(ModelView):
     # -- kinematics ---------------------------------------------------------------------------
     def forward_kinematics(
         self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
-    ) -> dict[str, Pose]:
-        """The pose of every link, ``{link: Pose}`` in :attr:`links` order, in one kernel.
+    ) -> LinkPoses:
+        """The pose of every link: a :class:`~geosem_jax.LinkPoses` (``Mapping[str, Pose]``
+        in :attr:`links` order) over one ``SE3`` batched ``(*batch, L)``, in one kernel.
 
         ``chunk_size``: compute a large batch ``chunk_size`` configurations at a time
         (``lax.map``), so memory is bounded by the chunk; the values equal the unchunked ones.
         """
-        return self._poses(q, self._model.links, base_pose, chunk_size)
+        return self._link_poses(q, base_pose, chunk_size)
 
     def pose(
         self,
@@ -105,8 +107,7 @@ class KinematicTree(ModelView):
     ) -> Pose:
         """The pose of ``link`` w.r.t. the base (or ``base_pose``'s reference), computing
         only the joints on its path."""
-        link = self._link(link)
-        return self._poses(q, (link,), base_pose, chunk_size)[link]
+        return self._pose(q, self._link(link), base_pose, chunk_size)
 
     def jacobian(self, q: JointValues, link: str) -> JointJacobian:
         """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.

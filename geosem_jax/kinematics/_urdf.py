@@ -20,10 +20,18 @@ Conventions (those of the URDF specification):
   a ``<mimic>`` without ``multiplier``/``offset`` means ``1``/``0``;
 - a mimic joint's value is ``multiplier * q_master + offset``; its master must be a moving,
   non-mimic joint of the same robot.
+
+Two ``<mimic>`` elements that urdfdom and pinocchio ignore are ignored here too, each with a
+:class:`UrdfWarning` naming the joint: one on a ``fixed`` joint (it does not move, so there is
+nothing to couple), and one naming a joint the robot does not have (the joint is then an
+independent degree of freedom, as in pinocchio's default loader).
 """
 
+import dataclasses
 import math
 import os
+import sys
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -37,6 +45,7 @@ __all__ = [
     "Mimic",
     "UrdfError",
     "UrdfJoint",
+    "UrdfWarning",
     "UrdfModel",
     "chain_joints",
     "parse_urdf",
@@ -52,6 +61,10 @@ Vec3 = tuple[float, float, float]
 
 class UrdfError(ValueError):
     """A URDF document is malformed or uses a feature this loader does not support."""
+
+
+class UrdfWarning(UserWarning):
+    """A URDF element was ignored, as urdfdom and pinocchio ignore it (the message names it)."""
 
 
 @dataclass(frozen=True)
@@ -192,7 +205,7 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
     if not robot_name:
         raise UrdfError("<robot> has no 'name' attribute")
     links = tuple(_parse_link(element) for element in root.findall("link"))
-    joints = tuple(_parse_joint(element) for element in root.findall("joint"))
+    joints = _without_unknown_masters(tuple(_parse_joint(e) for e in root.findall("joint")))
     return UrdfModel(name=robot_name, links=links, joints=joints)
 
 
@@ -361,10 +374,12 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
     if mimic is None:
         return None
     if not JOINT_TYPES[joint_type].moves:
-        raise UrdfError(
-            f"{what} of type {joint_type!r} has a <mimic>, but a joint that does not move "
-            "cannot mimic another"
+        _warn(
+            f"{what} of type {joint_type!r} has a <mimic joint={mimic.get('joint')!r}>; a joint "
+            "that does not move mimics nothing, so the <mimic> is ignored (as urdfdom and "
+            "pinocchio do)"
         )
+        return None
     master = mimic.get("joint")
     if not master:
         raise UrdfError(f"{what}: <mimic> has no 'joint' attribute (the joint it mimics)")
@@ -373,6 +388,31 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
         _number(mimic, what, "mimic", "multiplier", 1.0),
         _number(mimic, what, "mimic", "offset", 0.0),
     )
+
+
+def _warn(message: str) -> None:
+    """A :class:`UrdfWarning` attributed to the first caller outside ``geosem_jax``."""
+    level, frame = 2, sys._getframe(1)
+    while frame.f_back is not None and frame.f_globals.get("__name__", "").startswith("geosem_jax"):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, UrdfWarning, stacklevel=level)
+
+
+def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, ...]:
+    """``joints`` with each ``<mimic>`` that names no joint of the robot dropped (with a
+    :class:`UrdfWarning`): that joint is then independent, as in pinocchio's default loader."""
+    names = {joint.name for joint in joints}
+    kept = []
+    for joint in joints:
+        if joint.mimic is not None and joint.mimic.joint not in names:
+            _warn(
+                f"joint {joint.name!r}: <mimic joint={joint.mimic.joint!r}> names no joint of "
+                "the robot; the <mimic> is ignored and the joint is an independent degree of "
+                "freedom (as pinocchio's default loader treats it)"
+            )
+            joint = dataclasses.replace(joint, mimic=None)
+        kept.append(joint)
+    return tuple(kept)
 
 
 def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:

@@ -1,14 +1,11 @@
 """What trees and chains share: labels, semantics, and poses and Jacobians from the model."""
 
 import functools
-import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-import jax
 import jax.numpy as jnp
 import numpy as np
-from jax import lax
 
 from geosem_jax._batching import check_chunk_size, over_batch_shards, over_chunks
 from geosem_jax._operations import compose
@@ -16,8 +13,9 @@ from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
-from geosem_jax.kinematics._kernels import STACKED_ANCHORS_MAX_BATCH, materialize
+from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
+from geosem_jax.kinematics._link_relations import LinkPoses
 from geosem_jax.kinematics._model import IDENTITY, Model
 
 __all__ = ["ModelView"]
@@ -157,44 +155,58 @@ class ModelView:
             )
         return base_pose, base_pose.coordinates._c
 
-    def _poses(
+    def _pose(
         self,
         q: JointValues,
-        links: tuple[str, ...],
-        base_pose: Pose | None,
+        link: str,
+        base_pose: Pose | None = None,
         chunk_size: int | None = None,
-    ) -> dict[str, Pose]:
-        """The poses of ``links``, shard by shard for a sharded batch (see
-        :func:`~geosem_jax._batching.over_batch_shards`), in chunks of ``chunk_size``
-        configurations when given."""
-
+    ) -> Pose:
+        """The pose of ``link`` from the joints on its path only; shard by shard for a sharded
+        batch (see :func:`~geosem_jax._batching.over_batch_shards`), in chunks of
+        ``chunk_size`` configurations when given."""
         chunk_size = check_chunk_size(chunk_size)  # before the cache: True == 1 there
-        out = over_batch_shards(_poses_fn(self, links, chunk_size), q, base_pose)
-        return {link: out[link] for link in links}  # pytree maps sort dict keys: links order
+        return over_batch_shards(_pose_fn(self, link, chunk_size), q, base_pose)
 
-    def _local_poses(
-        self, q: JointValues, links: tuple[str, ...], base_pose: Pose | None
-    ) -> dict[str, Pose]:
+    def _link_poses(
+        self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
+    ) -> LinkPoses:
+        """The poses of every link as one :class:`LinkPoses` (sharded and chunked as
+        :meth:`_pose`)."""
+        chunk_size = check_chunk_size(chunk_size)
+        return over_batch_shards(_link_poses_fn(self, chunk_size), q, base_pose)
+
+    def _local_pose(self, q: JointValues, link: str, base_pose: Pose | None) -> Pose:
         base_pose, root = self._base_root(base_pose, q)
         ops, components, batch, dtype = self._model.prepare(q)
         if root is not None:
             batch = tuple(np.broadcast_shapes(batch, base_pose.coordinates.batch_axes))
-        if ops.is_jax and self._model.vectorized and len(links) > 1:
-            return self._packed_poses(components, links, base_pose, root, batch, dtype)
-        if not ops.is_jax and root is None and len(links) == 1:
-            frames = {links[0]: self._model.pose_right_to_left(ops, components, links[0])}
+        if not ops.is_jax and root is None:
+            frame = self._model.pose_right_to_left(ops, components, link)
         else:
-            frames = self._model.frames(ops, components, links, IDENTITY if root is None else root)
-        # Several links of a large batch: their components are materialised one by one (see
-        # _kernels), and written out by lanes (row-major at once, no transpose per link).
-        interleaved = ops.is_jax and len(links) > 1 and math.prod(batch) > STACKED_ANCHORS_MAX_BATCH
-        out = {}
-        for link in links:
-            semantics = self._semantics_wrt(link, base_pose)
-            components = materialize(ops, frames[link], batch, dtype, q)
-            coordinates = SE3._from_components(components, interleaved)
-            out[link] = Pose._make(semantics, coordinates)
-        return out
+            frame = self._model.frames(
+                ops, components, (link,), IDENTITY if root is None else root
+            )[link]
+        coordinates = SE3._from_components(materialize(ops, frame, batch, dtype, q))
+        return Pose._make(self._semantics_wrt(link, base_pose), coordinates)
+
+    def _local_link_poses(self, q: JointValues, base_pose: Pose | None) -> LinkPoses:
+        base_pose, root = self._base_root(base_pose, q)
+        ops, components, batch, dtype = self._model.prepare(q)
+        if root is not None:
+            batch = tuple(np.broadcast_shapes(batch, base_pose.coordinates.batch_axes))
+        links = self._model.links
+        semantics = tuple(self._semantics_wrt(link, base_pose) for link in links)
+        root = IDENTITY if root is None else root
+        if ops.is_jax:
+            coordinates: Any = self._model.link_poses(components, root, batch, dtype)
+        else:
+            frames = self._model.frames(ops, components, links, root)
+            coordinates = tuple(
+                SE3._from_components(materialize(ops, frames[link], batch, dtype, q))
+                for link in links
+            )
+        return LinkPoses._make(links, semantics, coordinates)
 
     def _semantics_wrt(self, link: str, base_pose: Pose | None) -> Any:
         semantics: Any = self._pose_semantics[link]
@@ -203,33 +215,6 @@ class ModelView:
             # a base pose of the wrong frames); the numbers are computed by the kernels.
             semantics = compose(base_pose.semantics, semantics)
         return semantics
-
-    def _packed_poses(
-        self,
-        q: Any,
-        links: tuple[str, ...],
-        base_pose: Pose | None,
-        root: Components | None,
-        batch: tuple[int, ...],
-        dtype: Any,
-    ) -> dict[str, Pose]:
-        """The poses of ``links`` from the vectorised kernel: one packed array, sliced."""
-        from geosem_jax._backend import JAX
-
-        packed, rows = self._model.packed_poses(q, IDENTITY if root is None else root)
-        out = {}
-        for link in links:
-            if link == self._model.base:
-                components = materialize(JAX, IDENTITY if root is None else root, batch, dtype, q)
-                coordinates = SE3._from_components(components)
-            else:
-                # A static slice of each leaf (indexing may lower to a gather per link, which
-                # XLA:CPU compiles ~20x slower).
-                coordinates = jax.tree.map(
-                    functools.partial(lax.index_in_dim, index=rows[link], keepdims=False), packed
-                )
-            out[link] = Pose._make(self._semantics_wrt(link, base_pose), coordinates)
-        return out
 
     def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
         return over_batch_shards(_pose_and_jacobian_fn(self, link), q)
@@ -261,7 +246,7 @@ class ModelView:
         import casadi
 
         q = casadi.SX.sym("q", self.dof)
-        matrix = self._local_poses(q, (link,), None)[link].coordinates.as_matrix()
+        matrix = self._local_pose(q, link, None).coordinates.as_matrix()
         return casadi.Function("fk", [q], [matrix], ["q"], ["T"])
 
 
@@ -271,13 +256,19 @@ def _frozen_bool(values: list[bool]) -> np.ndarray:
     return array
 
 
-# One function object per (model view, links, chunk): sharded programs are compiled once.
+# One function object per (model view, link(s), chunk): sharded programs are compiled once.
 @functools.lru_cache(maxsize=256)
-def _poses_fn(
-    view: ModelView, links: tuple[str, ...], chunk_size: int | None
-) -> Callable[[Any, Any], dict[str, Pose]]:
-    def poses(q: Any, base_pose: Pose | None) -> dict[str, Pose]:
-        return over_chunks(lambda q, b: view._local_poses(q, links, b), chunk_size, q, base_pose)
+def _pose_fn(view: ModelView, link: str, chunk_size: int | None) -> Callable[[Any, Any], Pose]:
+    def pose(q: Any, base_pose: Pose | None) -> Pose:
+        return over_chunks(lambda q, b: view._local_pose(q, link, b), chunk_size, q, base_pose)
+
+    return pose
+
+
+@functools.lru_cache(maxsize=64)
+def _link_poses_fn(view: ModelView, chunk_size: int | None) -> Callable[[Any, Any], LinkPoses]:
+    def poses(q: Any, base_pose: Pose | None) -> LinkPoses:
+        return over_chunks(view._local_link_poses, chunk_size, q, base_pose)
 
     return poses
 

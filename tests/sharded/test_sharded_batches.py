@@ -102,7 +102,8 @@ def test_every_link_of_the_forward_kinematics_stays_sharded(
     for jitted in (False, True):
         fk = jax.jit(chain.forward_kinematics) if jitted else chain.forward_kinematics
         poses = fk(q_sharded)
-        assert set(poses) == set(chain.links)  # jit returns dicts with sorted keys
+        assert tuple(poses) == chain.links
+        _assert_batch_sharded(poses.coordinates)
         for link, pose in poses.items():
             assert pose.coordinates.batch_axes == (BATCH,)
             if jitted and auto and link == chain.base:
