@@ -29,10 +29,12 @@ from geosem_jax._operations import power as power
 from geosem_jax._relations import AngularVelocity as AngularVelocity
 from geosem_jax._relations import Force as Force
 from geosem_jax._relations import LinearVelocity as LinearVelocity
+from geosem_jax._relations import Momentum as Momentum
 from geosem_jax._relations import Orientation as Orientation
 from geosem_jax._relations import Pose as Pose
 from geosem_jax._relations import Position as Position
 from geosem_jax._relations import Relation as Relation
+from geosem_jax._relations import SpatialInertia as SpatialInertia
 from geosem_jax._relations import Torque as Torque
 from geosem_jax._relations import Twist as Twist
 from geosem_jax._relations import Wrench as Wrench
@@ -48,6 +50,8 @@ from geosem_jax._semantics import (
     LinearVelocityCoordinatesSemantics as LinearVelocityCoordinatesSemantics,
 )
 from geosem_jax._semantics import LinearVelocitySemantics as LinearVelocitySemantics
+from geosem_jax._semantics import MomentumCoordinatesSemantics as MomentumCoordinatesSemantics
+from geosem_jax._semantics import MomentumSemantics as MomentumSemantics
 from geosem_jax._semantics import (
     OrientationCoordinatesSemantics as OrientationCoordinatesSemantics,
 )
@@ -57,6 +61,10 @@ from geosem_jax._semantics import PoseSemantics as PoseSemantics
 from geosem_jax._semantics import PositionCoordinatesSemantics as PositionCoordinatesSemantics
 from geosem_jax._semantics import PositionSemantics as PositionSemantics
 from geosem_jax._semantics import Semantics as Semantics
+from geosem_jax._semantics import (
+    SpatialInertiaCoordinatesSemantics as SpatialInertiaCoordinatesSemantics,
+)
+from geosem_jax._semantics import SpatialInertiaSemantics as SpatialInertiaSemantics
 from geosem_jax._semantics import TorqueCoordinatesSemantics as TorqueCoordinatesSemantics
 from geosem_jax._semantics import TorqueSemantics as TorqueSemantics
 from geosem_jax._semantics import TwistCoordinatesSemantics as TwistCoordinatesSemantics

@@ -60,13 +60,16 @@ class Kind:
             one is the reference part of the other); an inverse swaps them.
         shared: labels both operands of a composition must share (the point of velocities).
         coordinates: ``"SE3"``, ``"SO3"`` or ``"vector"``.
-        size: length of a coordinate vector (3 or 6); the tangent size for SO3/SE3.
+        size: length of a coordinate vector (3 or 6, 10 for a spatial inertia); the tangent
+            size for SO3/SE3.
         operations: which of :data:`OPERATIONS` apply.
         power_with: the kind this one pairs with into a power (a wrench with a twist).
         same_frame: label pairs a representation needs to name one frame (SE3: the point
             and the orientation frame).
         expressed_in: the label the coordinate frame must equal for the representation
             (SO3/SE3: the reference orientation frame); ``None`` for vectors.
+        no_inverse: why the kind has no inverse (``None``: the inverse swaps the point part
+            and the reference part).
     """
 
     name: str
@@ -81,6 +84,7 @@ class Kind:
     power_with: str | None = None
     same_frame: tuple[tuple[str, str], ...] = ()
     expressed_in: str | None = None
+    no_inverse: str | None = None
     point_phrase: str = field(init=False)
     ref_phrase: str = field(init=False)
 
@@ -206,6 +210,43 @@ KINDS: dict[str, Kind] = {
         ),
     )
 }
+
+
+# The dynamics kinds. A spatial inertia belongs to one body and is taken about a point of it,
+# in a coordinate frame; inertias of two bodies about the same point, in the same frame, add
+# ("compose" here is that sum). A momentum ``inertia @ twist`` is wrench-like: its linear part
+# does not change with the point, its angular part does (``L_f = L_e + p × p_(e->f)``).
+KINDS.update(
+    {
+        kind.name: kind
+        for kind in (
+            Kind(
+                "SpatialInertia",
+                ("body", "point"),
+                "SpatialInertia({point}|{body})",
+                ("point", "body"),
+                (),
+                "vector",
+                size=10,
+                operations=("compose", "change_coordinate_frame", "change_point"),
+                no_inverse=(
+                    "a spatial inertia is a property of one body, not a relation between two"
+                ),
+            ),
+            _body_kind(
+                "Momentum",
+                ("point", "body", "ref_body"),
+                "Momentum({point}|{body},{ref_body})",
+                size=6,
+                operations=("change_coordinate_frame", "change_point"),
+                no_inverse=(
+                    "the momentum of the reference body w.r.t. the body needs the reference "
+                    "body's inertia"
+                ),
+            ),
+        )
+    }
+)
 
 
 def kinds_with(operation: str) -> tuple[str, ...]:

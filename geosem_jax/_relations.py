@@ -31,7 +31,9 @@ from geosem_jax._coordinate_adapters import (
 )
 from geosem_jax._errors import get_checks
 from geosem_jax._format import format_kdl
+from geosem_jax._inertia import inertia_at, inertia_rotated, inertia_times_twist
 from geosem_jax._kinds import KINDS, Kind, kinds_with
+from geosem_jax._quaternion import quat_to_matrix_rows
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
 from geosem_jax._so3 import SO3, cross, quat_rotate
@@ -252,6 +254,12 @@ class Relation(metaclass=Slotted):
             )
         semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
         rotation, size = orientation.coordinates, self.spec.size
+        if self.kind == "SpatialInertia":
+            # h' = R h, I' = R I Rᵀ
+            backend = backend_for(self._coordinates, *jax.tree_util.tree_leaves(rotation))
+            rows = _rotation_rows(orientation)
+            components = backend.unstack(self._coordinates, size)
+            return self._make(semantics, backend.vector(inertia_rotated(rows, components)))
         if not isinstance(rotation, SO3):  # foreign coordinates: the adapter rotates
             ops, c = orientation._ops(), self._coordinates
             parts = [ops.apply(rotation, c[..., i : i + 3]) for i in range(0, size, 3)]
@@ -278,7 +286,15 @@ class Relation(metaclass=Slotted):
 
     def __matmul__(self, other: Any) -> Any:
         """The strict matrix-order composition ``x @ y`` (``T_b_a @ T_a_c == T_b_c``) of the
-        kinds with the ``matmul`` operation (Pose, Orientation)."""
+        kinds with the ``matmul`` operation (Pose, Orientation); ``inertia @ twist`` is the
+        Momentum of a twist (SpatialInertia)."""
+        if self.kind == "SpatialInertia" and isinstance(other, Relation):
+            semantics = _rules.momentum_semantics(self._semantics, other.semantics)
+            _batch_shape("Product", self, other)
+            ops = backend_for(self._coordinates, other.coordinates)
+            c = ops.unstack(self._coordinates, self.spec.size)
+            xi = ops.unstack(other.coordinates, 6)
+            return Momentum._make(semantics, ops.vector(inertia_times_twist(c, xi)))
         if not self.spec.has("matmul") or not isinstance(other, type(self)):
             return NotImplemented
         semantics = _rules.matmul_semantics(self._semantics, other._semantics)
@@ -360,6 +376,8 @@ def _wrench_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
 _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any, ...]]] = {
     "Twist": _twist_at,
     "Wrench": _wrench_at,
+    "Momentum": _wrench_at,
+    "SpatialInertia": inertia_at,
 }
 """The coordinates of a screw at a new point, from its components and the offset ``p``."""
 
@@ -437,6 +455,32 @@ class Torque(Relation, kind="Torque"):
 
 class Wrench(Relation, kind="Wrench"):
     """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
+
+
+class SpatialInertia(Relation, kind="SpatialInertia"):
+    """``SpatialInertia(semantics, (*batch, 10))``: the inertia of a body about a point, with
+    coordinates ``(m, m c, Ixx, Ixy, Iyy, Ixz, Iyz, Izz)`` (mass, first moment of the centre of
+    mass ``c`` w.r.t. the point, rotational inertia about the point; pinocchio's
+    dynamic-parameter order). ``change_point`` is the parallel-axis theorem,
+    ``change_coordinate_frame`` rotates ``h`` and ``I``, ``gs.compose`` adds two bodies'
+    inertias about one point, and ``inertia @ twist`` is a :class:`Momentum`."""
+
+
+class Momentum(Relation, kind="Momentum"):
+    """``Momentum(semantics, (*batch, 6))`` with coordinates ``(p, L)``: the linear momentum
+    and the angular momentum about the point (wrench-like: ``L_f = L_e + p × p_(e->f)``)."""
+
+
+def _rotation_rows(orientation: Relation) -> tuple[tuple[Any, ...], ...]:
+    """The three rows of the rotation matrix of an Orientation's coordinates."""
+    rotation = orientation.coordinates
+    if isinstance(rotation, SO3):
+        return tuple(tuple(row) for row in quat_to_matrix_rows(rotation.wxyz_components))
+    ops = orientation._ops()
+    return tuple(
+        tuple(ops.apply(rotation, jnp.asarray(np.eye(3)[k], float))[..., i] for k in range(3))
+        for i in range(3)
+    )
 
 
 # --------------------------------------------------------------------------- free functions

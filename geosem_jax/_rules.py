@@ -38,6 +38,7 @@ __all__ = [
     "integrate_semantics",
     "inverse_semantics",
     "matmul_semantics",
+    "momentum_semantics",
     "pose_from_position_orientation_semantics",
     "power_semantics",
     "representation_semantics_check",
@@ -295,6 +296,8 @@ def compose_semantics(x: Semantics, y: Semantics) -> tuple[Semantics, str]:
     result is built as if ``x @ y`` chained.
     """
     _require_pair(x, y, "Composition", COMPOSABLE_KINDS)
+    if x.kind == "SpatialInertia":
+        return _inertia_sum(x, y), "xy"
     if not x.is_coordinate:
         return _compose_free(x, y)
     result, order = _compose_free(x.semantics, y.semantics)
@@ -332,6 +335,8 @@ def inverse_semantics(x: Semantics) -> Semantics:
     """
     _require_semantics(x, "inverse")
     kind = KINDS[x.kind]
+    if kind.no_inverse is not None:
+        raise TypeError(f"inverse is not defined for {type(x).__name__}: {kind.no_inverse}")
     result = _swapped(_free(x), kind)
     report(_subject("{}.inverse()", _free(x)), (), SEMANTIC)
     if not x.is_coordinate:
@@ -395,13 +400,90 @@ def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
     _require_semantics(x, operation)
     _require_kind(x, operation, kinds_with(operation))
     _require_class(position, "Position", operation, "the position", x.is_coordinate)
-    result = _change_point_free(_free(x), _free(position))
+    if x.kind == "SpatialInertia":
+        result = _inertia_change_point_free(_free(x), _free(position))
+    else:
+        result = _change_point_free(_free(x), _free(position))
     if not x.is_coordinate:
         return result
     ok = position.coordinate_frame == x.coordinate_frame
     reasons = [] if ok else [_frames_differ(x, position)]
     report(_subject("{}.change_point({})", x, position), reasons, COORD_SEMANTIC)
     return _with_frame(result, x.coordinate_frame)
+
+
+# --------------------------------------------------------------------------- inertias
+
+
+def _inertia_change_point_free(x: Semantics, p: Semantics) -> Semantics:
+    """The coordinate-free change-point rule of a spatial inertia (a point of its body)."""
+    reasons = []
+    if p.ref_point != x.point:
+        reasons.append(
+            f"The reference point {p.ref_point} of {p} has to be equal to the point {x.point} "
+            f"of {x}"
+        )
+    for role in ("body", "ref_body"):
+        if getattr(p, role) != x.body:
+            reasons.append(
+                f"The {phrase((role,))} {getattr(p, role)} of {p} has to be equal to the body "
+                f"{x.body} of {x}"
+            )
+    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC)
+    return type(x)._new((x.body, p.point))
+
+
+def _inertia_sum(x: Semantics, y: Semantics) -> Semantics:
+    """Two bodies' inertias about one point (in one frame) add: the body of the result is
+    named by both, ``"A+B"``."""
+    a, b = _free(x), _free(y)
+    reasons = []
+    if a.point != b.point:
+        reasons.append(f"The point of {a} and {b} have to be equal.")
+    if a.body == b.body:
+        reasons.append(
+            f"The bodies of {a} and {b} have to differ (the inertia of body {a.body} would be "
+            "counted twice)."
+        )
+    report(_subject("Sum of {} and {}", a, b), reasons, SEMANTIC)
+    result = type(a)._new((f"{a.body}+{b.body}", a.point))
+    if not x.is_coordinate:
+        return result
+    reasons = [] if x.coordinate_frame == y.coordinate_frame else [_frames_differ(x, y)]
+    report(_subject("Sum of {} and {}", x, y), reasons, COORD_SEMANTIC)
+    return _with_frame(result, x.coordinate_frame)
+
+
+def momentum_semantics(inertia: Semantics, twist: Semantics) -> Semantics:
+    """Return ``Momentum(e|C,D[,r])`` of ``SpatialInertia(e|C[,r]) @ Twist(e|C,D[,r])``.
+
+    The twist has to be of the inertia's body, at the inertia's point and, at the coordinate
+    level, in the inertia's coordinate frame.
+    """
+    operation = "inertia @ twist"
+    _require_semantics(inertia, operation)
+    _require_semantics(twist, operation)
+    _require_kind(inertia, operation + " (inertia argument)", ("SpatialInertia",))
+    if twist.kind != "Twist":
+        raise TypeError(
+            f"{operation}: a SpatialInertia multiplies a Twist (giving a Momentum), got "
+            f"{type(twist).__name__}"
+        )
+    _require_same_level(inertia, twist, operation)
+    a, b = _free(inertia), _free(twist)
+    reasons = [
+        f"The {role} of {a} and {b} have to be equal."
+        for role in ("point", "body")
+        if getattr(a, role) != getattr(b, role)
+    ]
+    report(_subject("Product of {} and {}", a, b), reasons, SEMANTIC)
+    result = class_of("Momentum", False)._new((b.point, b.body, b.ref_body))
+    if not inertia.is_coordinate:
+        return result
+    ok = inertia.coordinate_frame == twist.coordinate_frame
+    reasons = [] if ok else [_frames_differ(inertia, twist)]
+    report(_subject("Product of {} and {}", inertia, twist), reasons, COORD_SEMANTIC)
+    return _with_frame(result, inertia.coordinate_frame)
 
 
 # --------------------------------------------------------------------------- integrate, power

@@ -29,6 +29,8 @@ __all__ = [
     "ForceCoordinatesSemantics",
     "ForceSemantics",
     "LinearVelocityCoordinatesSemantics",
+    "MomentumCoordinatesSemantics",
+    "MomentumSemantics",
     "LinearVelocitySemantics",
     "OrientationCoordinatesSemantics",
     "OrientationSemantics",
@@ -38,6 +40,8 @@ __all__ = [
     "PositionSemantics",
     "SEMANTICS_CLASSES",
     "Semantics",
+    "SpatialInertiaCoordinatesSemantics",
+    "SpatialInertiaSemantics",
     "TorqueCoordinatesSemantics",
     "TorqueSemantics",
     "TwistCoordinatesSemantics",
@@ -224,6 +228,8 @@ class Semantics(metaclass=Slotted):
         """The strict matrix-order composition ``x @ y`` of the kinds with the ``matmul``
         operation: the point part of ``x`` is the reference part of ``y``; the result is
         ``y``'s point part w.r.t. ``x``'s reference part."""
+        if self.kind == "SpatialInertia" and _kinds.is_semantics(other):
+            return _rules.momentum_semantics(self, other)
         if not self.spec.has("matmul") or not _kinds.is_semantics(other):
             return NotImplemented
         return _rules.matmul_semantics(self, other)
@@ -439,6 +445,22 @@ class TorqueCoordinatesSemantics(CoordinatesSemantics, kind="Torque"):
 
 class WrenchCoordinatesSemantics(CoordinatesSemantics, kind="Wrench"):
     """Wrench semantics plus the coordinate frame of the 6-vector ``(f, τ)``."""
+
+
+class SpatialInertiaSemantics(Semantics, kind="SpatialInertia"):
+    """Spatial inertia of ``body`` about its point ``point``."""
+
+
+class SpatialInertiaCoordinatesSemantics(CoordinatesSemantics, kind="SpatialInertia"):
+    """Spatial inertia semantics plus the coordinate frame of its 10 coordinates."""
+
+
+class MomentumSemantics(Semantics, kind="Momentum"):
+    """Momentum of ``body`` moving w.r.t. ``ref_body``, angular part about point ``point``."""
+
+
+class MomentumCoordinatesSemantics(CoordinatesSemantics, kind="Momentum"):
+    """Momentum semantics plus the coordinate frame of the 6-vector ``(p, L)``."""
 
 
 SEMANTICS_CLASSES: tuple[type[Semantics], ...] = tuple(

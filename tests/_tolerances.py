@@ -36,6 +36,9 @@ class Tolerance:
     """Against an independent implementation (pinocchio, scipy) in the same dtype; in float64
     looser than :attr:`value` for the oracle's own approximations: near pi pinocchio's log6
     and Jlog3 miss the exact answer by up to ~1e-11 (ours by ~4e-16)."""
+    dynamics: float = 0.0
+    """Dynamics (torques of order 1-100, mass matrices, accelerations) against pinocchio in
+    float64, or float32 against float64; absolute and relative."""
 
 
 TOL: dict[np.dtype, Tolerance] = {
@@ -47,6 +50,7 @@ TOL: dict[np.dtype, Tolerance] = {
         fd_step=1e-3,
         series=1e-6,
         oracle=2e-5,
+        dynamics=2e-3,
     ),
     np.dtype(np.float64): Tolerance(
         value=1e-12,
@@ -56,6 +60,7 @@ TOL: dict[np.dtype, Tolerance] = {
         fd_step=1e-5,
         series=1e-14,
         oracle=1e-10,
+        dynamics=1e-9,
     ),
 }
 

@@ -1,9 +1,10 @@
 """URDF loading: a strict parser into plain frozen dataclasses (pure Python + numpy, no JAX).
 
-Only what kinematics needs is read: links, and joints of the types of
+Only what kinematics and dynamics need is read: links and their ``<inertial>`` (mass, centre
+of mass and rotational inertia; a link without one is massless), and joints of the types of
 :data:`~geosem_jax.kinematics._joints.JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
 their origin, axis, position limits and ``<mimic>``. Everything else in a URDF (visuals,
-inertias, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
+collisions, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
 ``<safety_controller>``, unknown elements) is ignored. Anything malformed or unsupported raises
 :class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never drops
 or guesses.
@@ -43,6 +44,7 @@ from geosem_jax.kinematics._joints import JOINT_TYPES, REFUSED_JOINT_TYPES, Join
 __all__ = [
     "SUPPORTED_JOINT_TYPES",
     "Mimic",
+    "UrdfInertial",
     "UrdfError",
     "UrdfJoint",
     "UrdfWarning",
@@ -75,6 +77,19 @@ class Mimic:
     joint: str
     multiplier: float = 1.0
     offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class UrdfInertial:
+    """A link's ``<inertial>``: ``mass`` (kg), the centre of mass and the axes of ``inertia``
+    given by ``origin_xyz``/``origin_rpy`` in the link frame, and the rotational inertia about
+    the centre of mass in those axes, ``inertia = (ixx, ixy, ixz, iyy, iyz, izz)`` (the URDF
+    attributes, kg m²)."""
+
+    mass: float
+    origin_xyz: Vec3 = (0.0, 0.0, 0.0)
+    origin_rpy: Vec3 = (0.0, 0.0, 0.0)
+    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
 
 
 @dataclass(frozen=True)
@@ -113,12 +128,14 @@ class UrdfModel:
     """A URDF robot: its links and joints, in document order, forming one tree.
 
     Construction checks the tree structure (declared links, unique names, one parent joint per
-    link, no cycle, exactly one root) and raises :class:`UrdfError` otherwise.
+    link, no cycle, exactly one root) and raises :class:`UrdfError` otherwise. ``inertials``
+    pairs each link that has an ``<inertial>`` with it (the others are massless).
     """
 
     name: str
     links: tuple[str, ...]
     joints: tuple[UrdfJoint, ...]
+    inertials: tuple[tuple[str, UrdfInertial], ...] = ()
 
     def __post_init__(self) -> None:
         """Check that links and joints form a single tree."""
@@ -136,6 +153,11 @@ class UrdfModel:
         """The links that are no joint's parent, in document order."""
         parents = {joint.parent for joint in self.joints}
         return tuple(link for link in self.links if link not in parents)
+
+    def inertial(self, link: str) -> UrdfInertial | None:
+        """The ``<inertial>`` of ``link``, ``None`` if it has none (a massless link)."""
+        self._check_link(link)
+        return next((value for name, value in self.inertials if name == link), None)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -204,9 +226,15 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
     robot_name = root.get("name")
     if not robot_name:
         raise UrdfError("<robot> has no 'name' attribute")
-    links = tuple(_parse_link(element) for element in root.findall("link"))
+    link_elements = root.findall("link")
+    links = tuple(_parse_link(element) for element in link_elements)
+    inertials = tuple(
+        (name, inertial)
+        for name, element in zip(links, link_elements, strict=True)
+        if (inertial := _parse_inertial(element, f"link {name!r}")) is not None
+    )
     joints = _without_unknown_masters(tuple(_parse_joint(e) for e in root.findall("joint")))
-    return UrdfModel(name=robot_name, links=links, joints=joints)
+    return UrdfModel(name=robot_name, links=links, joints=joints, inertials=inertials)
 
 
 def chain_joints(
@@ -281,6 +309,40 @@ def _parse_link(element: ET.Element) -> str:
     if not name:
         raise UrdfError("<link> element without a 'name' attribute")
     return name
+
+
+_INERTIA_ATTRIBUTES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _parse_inertial(element: ET.Element, what: str) -> UrdfInertial | None:
+    """The ``<inertial>`` of a ``<link>`` (``None`` if absent): ``<mass value>`` and all six
+    ``<inertia>`` attributes are required, ``<origin>`` is optional (identity)."""
+    inertial = _single_child(element, what, "inertial")
+    if inertial is None:
+        return None
+    what = f"{what} <inertial>"
+    mass_element = _single_child(inertial, what, "mass")
+    if mass_element is None:
+        raise UrdfError(f"{what} has no <mass value=...>")
+    mass = _number(mass_element, what, "mass", "value")
+    if mass < 0.0:
+        raise UrdfError(f"{what}: <mass value={mass_element.get('value')!r}> must be >= 0")
+    inertia_element = _single_child(inertial, what, "inertia")
+    if inertia_element is None:
+        raise UrdfError(f"{what} has no <inertia ixx=... ixy=... ixz=... iyy=... iyz=... izz=...>")
+    ixx, ixy, ixz, iyy, iyz, izz = (
+        _number(inertia_element, what, "inertia", name) for name in _INERTIA_ATTRIBUTES
+    )
+    for name, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz)):
+        if value < 0.0:
+            raise UrdfError(f"{what}: <inertia {name}={value!r}> must be >= 0")
+    origin = _single_child(inertial, what, "origin")
+    return UrdfInertial(
+        mass=mass,
+        origin_xyz=_vec3(origin, what, "origin", "xyz", (0.0, 0.0, 0.0)),
+        origin_rpy=_vec3(origin, what, "origin", "rpy", (0.0, 0.0, 0.0)),
+        inertia=(ixx, ixy, ixz, iyy, iyz, izz),
+    )
 
 
 def _parse_joint(element: ET.Element) -> UrdfJoint:

@@ -12,6 +12,7 @@ from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics._dynamics import Dynamics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
 from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
@@ -23,8 +24,8 @@ __all__ = ["ModelView"]
 Components = tuple[Any, ...]
 
 
-class ModelView:
-    """Semantic poses and Jacobians of the links of a :class:`~._model.Model`.
+class ModelView(Dynamics):
+    """Semantic poses, Jacobians and dynamics of the links of a :class:`~._model.Model`.
 
     Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
     """
@@ -141,6 +142,9 @@ class ModelView:
 
     def _describe(self) -> str:
         return f"below {self.base!r}"
+
+    def _what_name(self) -> str:
+        return self._what
 
     def _base_root(self, base_pose: Pose | None, q: Any) -> tuple[Any, Components | None]:
         """The semantic check of ``base_pose`` (against the base link's pose semantics) and
