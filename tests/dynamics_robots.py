@@ -131,7 +131,7 @@ def _random_trees(count: int) -> dict[str, str]:
         except ValueError:
             seed += 1
             continue
-        found[f"random{seed}"] = with_inertials(xml, seed)
+        found[f"random{seed}"] = with_inertials(xml, seed, massless=0.0)
         seed += 1
     return found
 

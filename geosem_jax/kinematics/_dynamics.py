@@ -189,6 +189,10 @@ def _sym_times(a: Comps, x: Comps) -> Comps:
 
 # --------------------------------------------------------------------------- array adapter
 
+_MAX_RUNS = 4
+"""Static row selections of up to this many consecutive runs are slices (fused into their
+consumers), longer ones one gather."""
+
 
 class _Ops:
     """What the passes need of arrays beyond arithmetic: constants, gathers, concatenation.
@@ -220,8 +224,18 @@ class _Ops:
         if len(index) == n_from and np.array_equal(index, np.arange(n_from)):
             return x
         if self.casadi:
-            return x[[int(i) for i in index]]
-        return x[index]
+            return x[[int(i) for i in index], 0]
+        # static rows: slices of the consecutive runs, concatenated (no gather kernel)
+        runs: list[tuple[int, int]] = []
+        for i in (int(i) for i in index):
+            if runs and runs[-1][1] == i:
+                runs[-1] = (runs[-1][0], i + 1)
+            else:
+                runs.append((i, i + 1))
+        if len(runs) > _MAX_RUNS:  # a scattered map: one gather kernel
+            return x.at[np.asarray(index)].get(mode="promise_in_bounds")
+        parts = [x[a:b] for a, b in runs]
+        return parts[0] if len(parts) == 1 else jnp.concatenate(parts)
 
     def pad(self, x: Any, n: int) -> Any:
         """``x`` (``n`` rows) with a zero row appended."""
