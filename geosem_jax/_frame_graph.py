@@ -20,6 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from geosem_jax._coordinate_adapters import coordinate_ops
 from geosem_jax._errors import SemanticError
 from geosem_jax._interpolation import PoseTrajectory
 from geosem_jax._operations import inverse
@@ -64,9 +65,42 @@ def _kernel(kernel: Any, *args: SE3) -> SE3:
     once per shape and dtype instead of once per edge (see `benchmarks/frame_graph.py`);
     inside an outer ``jit`` XLA inlines the calls, so the optimised HLO is the hand-written
     product's (``tests/test_frame_graph.py``). CasADi coordinates take the plain kernel."""
+    if not all(isinstance(arg, SE3) for arg in args):
+        # Foreign coordinates (NumPy matrices, jaxlie): their registered adapter computes
+        # (issue 28.17: an inverted NumPy/jaxlie edge raised AttributeError on `.ops`).
+        ops = coordinate_ops(args[0], "SE3", "Pose")
+        return ops.inverse(args[0]) if kernel is _inverse else ops.compose(*args)
     if all(arg.ops.is_jax for arg in args):
         return cast(SE3, _JITTED[kernel](*args))
     return cast(SE3, kernel(*args))
+
+
+def _lift(edge: Pose, batch_axes: tuple[int, ...]) -> Pose:
+    """``edge`` with its batch axes reshaped to ``batch_axes`` (the same elements, ones
+    inserted in front), unchecked."""
+    old = edge.batch_axes
+
+    def reshape(leaf: Any) -> Any:
+        return leaf.reshape(batch_axes + tuple(np.shape(leaf))[len(old) :])
+
+    return Pose._make(edge.semantics, jax.tree_util.tree_map(reshape, edge.coordinates))
+
+
+def _check_batches(
+    semantics: Any, coordinates: Any, step: Any, c: Any, start: Frame, end: Frame
+) -> None:
+    """``ValueError`` naming the lookup, the two partial poses and their batch shapes unless
+    they broadcast (issue 28.18: a raw ``mul got incompatible shapes`` before)."""
+    a = Pose._make(step, c).batch_axes
+    b = Pose._make(semantics, coordinates).batch_axes
+    try:
+        np.broadcast_shapes(a, b)
+    except ValueError:
+        raise ValueError(
+            f"the lookup of {format_frame(end)} w.r.t. {format_frame(start)} composes {step} "
+            f"(batch shape {a}) with {semantics} (batch shape {b}), and the batch shapes do "
+            "not broadcast"
+        ) from None
 
 
 class FrameLookupError(SemanticError):
@@ -283,6 +317,10 @@ class FrameGraph:
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("FrameGraph is immutable")
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # __setattr__ is disabled: rebuild from the edges (pickle, copy, deepcopy; issue 28.12).
+        return (FrameGraph, (self._edges,))
+
     # -- building -----------------------------------------------------------------------------
     def add(self, relation: Edge) -> "FrameGraph":
         """A new graph with the edge ``relation``: a Pose or a :class:`PoseTrajectory`.
@@ -407,12 +445,24 @@ class FrameGraph:
         start = self._structure.resolve(wrt, "wrt")
         end = self._structure.resolve(of, "of")
         path = self._structure.path(start, end) if start != end else ()
-        valid: Any = None if time is None else jnp.ones(jnp.shape(time), bool)
+        valid: Any = None
+        timed = time is not None and any(
+            isinstance(self._edges[index], PoseTrajectory) for _, index in path
+        )
+        time_axes: tuple[int, ...] = ()
+        if time is not None:
+            time_axes = tuple(np.shape(time))
+            valid = jnp.ones(time_axes, bool)
+        # The result's batch axes are (*time, *batch) with batch the broadcast of the edges'
+        # own batch axes: each edge is lifted to that rank (issue 28.3: a static batched edge
+        # was paired with the time axis of a trajectory's lookup).
+        rank = max((len(self._edges[index].batch_axes) for _, index in path), default=0)
         semantics: Any = None
         coordinates: Any = None
         # From the `of` end towards `wrt`, as the paper's outline: T_w_a @ (T_a_b @ T_b_of).
         for nxt, index in reversed(path):
             edge = self._edges[index]
+            edge_axes = edge.batch_axes
             if isinstance(edge, PoseTrajectory):
                 if time is None:
                     raise ValueError(
@@ -421,6 +471,12 @@ class FrameGraph:
                     )
                 edge, inside = edge.at(time)
                 valid = valid & inside
+                if len(edge_axes) < rank:
+                    edge = _lift(edge, (*time_axes, *(1,) * (rank - len(edge_axes)), *edge_axes))
+            elif timed:
+                edge = _lift(
+                    edge, ((1,) * len(time_axes) + (1,) * (rank - len(edge_axes))) + edge_axes
+                )
             # The edge as Pose(nxt w.r.t. the frame before it): stored that way, or inverted
             # (gs.inverse's rule on the semantics, SE3.inverse on the coordinates).
             step: Any = edge.semantics
@@ -430,6 +486,7 @@ class FrameGraph:
             if semantics is None:
                 semantics, coordinates = step, c
             else:
+                _check_batches(semantics, coordinates, step, c, start, end)
                 # gs.compose's rule in matrix order (step @ result), checked on the semantics.
                 semantics, coordinates = step @ semantics, _kernel(_product, c, coordinates)
         if semantics is None:

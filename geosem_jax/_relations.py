@@ -35,7 +35,7 @@ from geosem_jax._kinds import KINDS, Kind, kinds_with
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
 from geosem_jax._so3 import SO3, cross, quat_rotate
-from geosem_jax._validation import check_finite, check_trailing_shape
+from geosem_jax._validation import check_finite, check_trailing_shape, real_array
 
 _GROUPS: dict[str, Any] = {"SE3": SE3, "SO3": SO3}
 
@@ -140,12 +140,9 @@ class Relation(metaclass=Slotted):
             return coordinates
         if isinstance(coordinates, LieGroup):
             raise TypeError(f"{cls.__name__} coordinates must be a ({size},) array, not an SE3/SO3")
-        array = jnp.asarray(coordinates)
-        if not jnp.issubdtype(array.dtype, jnp.floating):
-            array = array.astype(jnp.result_type(float))
-        check_trailing_shape(f"{cls.__name__} coordinates", array, (size,))
-        check_finite(f"{cls.__name__} coordinates", array)
-        return array
+        # One validation for every entry point: real float32/float64 (complex and half
+        # precision refused, integers converted exactly), trailing shape, finite values.
+        return real_array(f"{cls.__name__} coordinates", coordinates, (size,))
 
     @classmethod
     def _make(cls, semantics: Semantics, coordinates: Any) -> Self:
@@ -251,6 +248,7 @@ class Relation(metaclass=Slotted):
                 f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
             )
         semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
+        _batch_shape("Change of coordinate frame", self, orientation)
         rotation, size = orientation.coordinates, self.spec.size
         if not isinstance(rotation, SO3):  # foreign coordinates: the adapter rotates
             ops, c = orientation._ops(), self._coordinates
@@ -265,6 +263,7 @@ class Relation(metaclass=Slotted):
         if not isinstance(position, Position):
             raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
         semantics = _rules.change_point_semantics(self._semantics, position.semantics)
+        _batch_shape("Change of point", self, position)
         ops = backend_for(self._coordinates, position.coordinates)
         c = ops.unstack(self._coordinates, self.spec.size)
         p = ops.unstack(position.coordinates, 3)
@@ -274,7 +273,14 @@ class Relation(metaclass=Slotted):
         """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)`` (Twist)."""
         self._require("integrate")
         semantics = _rules.integrate_semantics(self._semantics)
-        return Pose._make(semantics, SE3.exp(self._coordinates * dt))
+        c = self._coordinates
+        if is_casadi(c) or is_casadi(dt):
+            return Pose._make(semantics, SE3.exp(c * dt))
+        # dt has shape (*dt,) broadcasting against the twists' batch axes: one step per twist
+        # (issue 28.4: dt of shape (6,) scaled the six coordinates of each twist instead).
+        dt = real_array("integrate dt", dt)
+        _batch_shapes("Integration", self, "dt", tuple(np.shape(dt)))
+        return Pose._make(semantics, SE3.exp(jnp.asarray(dt, c.dtype)[..., None] * c))
 
     def __matmul__(self, other: Any) -> Any:
         """The strict matrix-order composition ``x @ y`` (``T_b_a @ T_a_c == T_b_c``) of the
@@ -320,12 +326,18 @@ def semantics_relation(semantics: Semantics) -> type[Relation]:
 
 def _batch_shape(operation: str, x: Relation, y: Relation) -> None:
     """Raise ``ValueError`` naming ``operation`` unless the batch shapes broadcast."""
+    _batch_shapes(operation, x, str(y.semantics), y.batch_axes)
+
+
+def _batch_shapes(operation: str, x: Relation, other: str, other_axes: tuple[int, ...]) -> None:
+    """Raise ``ValueError`` naming ``operation``, both operands and both shapes unless the
+    batch axes of ``x`` broadcast with ``other_axes`` (those of the operand ``other``)."""
     try:
-        np.broadcast_shapes(x.batch_axes, y.batch_axes)
+        np.broadcast_shapes(x.batch_axes, other_axes)
     except ValueError:
         raise ValueError(
-            f"{operation} of {x.semantics} and {y.semantics}: batch shapes {x.batch_axes} and "
-            f"{y.batch_axes} do not broadcast"
+            f"{operation} of {x.semantics} and {other}: batch shapes {x.batch_axes} and "
+            f"{other_axes} do not broadcast"
         ) from None
 
 

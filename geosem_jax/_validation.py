@@ -117,7 +117,7 @@ def check_dtype(name: str, dtype: Any) -> np.dtype:
     if dtype in SUPPORTED_DTYPES:
         return dtype
     if np.issubdtype(dtype, np.integer) or dtype == np.bool_:
-        return np.dtype(jnp.result_type(float))
+        return _default_float()
     supported = " or ".join(d.name for d in SUPPORTED_DTYPES)
     if np.issubdtype(dtype, np.complexfloating):
         raise TypeError(
@@ -125,6 +125,69 @@ def check_dtype(name: str, dtype: Any) -> np.dtype:
             f"pass the real part (x.real) if that is what you mean"
         )
     raise TypeError(f"{name} must be a real floating-point array ({supported}), got dtype {dtype}")
+
+
+def _default_float() -> np.dtype:
+    return np.dtype(jnp.result_type(float))
+
+
+def _exact_integers(name: str, values: np.ndarray, target: np.dtype) -> np.ndarray:
+    """``values`` (an integer array) converted to ``target``, or ``ValueError`` where a value
+    is not exactly representable there (JAX would wrap it past int32 or round it)."""
+    converted = values.astype(target)
+    mantissa = np.finfo(target).nmant + 1
+    large = np.abs(values.astype(np.float64)) >= 2.0**mantissa
+    if np.any(large):
+        wide = values[large].astype(object)
+        back = converted[large].astype(object)
+        inexact = [int(a) for a, b in zip(wide.ravel(), back.ravel(), strict=True) if int(b) != a]
+        if inexact:
+            raise ValueError(
+                f"{name} holds the integer {inexact[0]}, which {target.name} cannot represent "
+                f"exactly (integers beyond ±2**{mantissa}); pass floating-point values (or "
+                "enable jax_enable_x64 for float64)"
+            )
+    return converted
+
+
+def host_exact(name: str, value: Any) -> Any:
+    """``value`` with host integers converted exactly to JAX's default float (issue 28.7).
+
+    JAX converts a NumPy ``int64`` array to ``int32`` by wrapping (``3_000_000_000`` becomes
+    ``-1294967296``) and rounds integers beyond the float mantissa; here a host integer array
+    (or Python int, or a list of them) is converted on the host and refused with
+    ``ValueError`` if a value is not exactly representable. Other values pass unchanged,
+    except that Python/NumPy scalars and sequences become NumPy arrays; concrete JAX integer
+    arrays are checked the same way.
+    """
+    if isinstance(value, jax.core.Tracer) or isinstance(value, jax.ShapeDtypeStruct):
+        return value
+    if isinstance(value, jax.Array):
+        if value.dtype == jnp.bool_ or not jnp.issubdtype(value.dtype, jnp.integer):
+            return value
+        if not value.is_fully_addressable:
+            return value
+        return _exact_integers(name, np.asarray(value), _default_float())
+    if isinstance(value, bool | np.bool_) or value is None:
+        return value
+    if isinstance(value, int) and -(2**24) < value < 2**24:
+        return value  # the common small Python int: exact in every float
+    if not isinstance(value, np.ndarray | np.generic | int | list | tuple):
+        return value
+    try:
+        host = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):
+        return value
+    if host.dtype == object:
+        if any(isinstance(v, int) and not isinstance(v, bool) for v in host.ravel()):
+            raise ValueError(
+                f"{name} holds an integer too large for a fixed-width integer array; pass "
+                "floating-point values"
+            )
+        return value
+    if np.issubdtype(host.dtype, np.integer):
+        return _exact_integers(name, host, _default_float())
+    return host
 
 
 def real_array(
@@ -141,6 +204,7 @@ def real_array(
         if trailing is not None:
             check_trailing_shape(name, value, trailing)
         return jax.ShapeDtypeStruct(value.shape, dtype, sharding=value.sharding)
+    value = host_exact(name, value)
     try:
         array = jnp.asarray(value)
     except OverflowError:

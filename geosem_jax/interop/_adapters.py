@@ -23,6 +23,7 @@ from geosem_jax._base import batch_index
 from geosem_jax._coordinate_adapters import RotationAdapter, TransformAdapter, register_coordinates
 from geosem_jax._se3 import SE3
 from geosem_jax._so3 import SO3
+from geosem_jax._validation import check_dtype
 
 
 def _same_type(a: Any, b: Any, kind: str) -> None:
@@ -93,8 +94,20 @@ class JaxlieSO3Adapter(_JaxlieMethods, RotationAdapter):
 # -- NumPy matrices ---------------------------------------------------------------------------
 
 
-def _float(matrix: np.ndarray) -> np.ndarray:
-    return matrix if np.issubdtype(matrix.dtype, np.floating) else matrix.astype(np.float64)
+def _float(matrix: np.ndarray, name: str) -> np.ndarray:
+    """A private, read-only float copy of the user's matrix (issue 28.13: mutating the
+    caller's array afterwards must not change the relation behind its checks); complex and
+    half precision refused (``check_dtype``), integers converted exactly to float64."""
+    dtype = np.dtype(matrix.dtype)
+    if np.issubdtype(dtype, np.integer) or dtype == np.bool_:
+        if np.any(np.abs(matrix.astype(np.float64)) >= 2.0**53):
+            raise ValueError(f"{name} holds integers beyond ±2**53; pass floating-point values")
+        copy = matrix.astype(np.float64)
+    else:
+        check_dtype(name, dtype)
+        copy = np.array(matrix, copy=True)
+    copy.setflags(write=False)
+    return copy
 
 
 class _NumpyMethods:
@@ -119,7 +132,7 @@ class NumpyTransformAdapter(_NumpyMethods, TransformAdapter):
     """``numpy.ndarray`` homogeneous matrices ``(*batch, 4, 4)`` as Pose coordinates."""
 
     def validate(self, element: Any) -> Any:
-        element = _float(element)
+        element = _float(element, "Pose coordinates (a NumPy homogeneous matrix)")
         SE3.from_matrix(element)  # shape, finiteness, rotation block and bottom row
         return element
 
@@ -150,7 +163,7 @@ class NumpyRotationAdapter(_NumpyMethods, RotationAdapter):
     """``numpy.ndarray`` rotation matrices ``(*batch, 3, 3)`` as Orientation coordinates."""
 
     def validate(self, element: Any) -> Any:
-        element = _float(element)
+        element = _float(element, "Orientation coordinates (a NumPy rotation matrix)")
         SO3.from_matrix(element)  # shape, finiteness, R^T R == I and det R > 0
         return element
 

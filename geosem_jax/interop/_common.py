@@ -15,7 +15,7 @@ import numpy as np
 from geosem_jax._coordinate_adapters import KINDS, coordinate_ops
 from geosem_jax._relations import Relation
 from geosem_jax._semantics import CoordinatesSemantics
-from geosem_jax._validation import check_finite, check_trailing_shape
+from geosem_jax._validation import check_dtype, check_finite, check_trailing_shape
 
 
 def relation_or_coordinates(
@@ -71,9 +71,26 @@ def float_array(value: Any, name: str, trailing: tuple[int, ...]) -> np.ndarray:
     """``value`` as a float64 NumPy array of shape ``(*batch, *trailing)``; ``ValueError``
     naming ``name`` for another shape or non-finite values, ``TypeError`` for non-numbers."""
     try:
-        array = np.asarray(value, dtype=np.float64)
+        given = np.asarray(value)
+        if not (np.issubdtype(given.dtype, np.integer) or given.dtype == np.bool_):
+            check_dtype(name, given.dtype)  # complex, half precision: TypeError (issue 28.8)
+        array = given.astype(np.float64)
     except (TypeError, ValueError) as error:
+        if isinstance(error, TypeError) and str(error).startswith(name):
+            raise
         raise TypeError(f"{name} must be numbers, got {type(value).__name__}: {error}") from None
     check_trailing_shape(name, array, trailing)
     check_finite(name, array)
     return array
+
+
+NORMALIZE_HINT = "pass normalize=True to accept any non-zero quaternion and normalise it"
+
+
+def conversion_error(error: ValueError, source: str) -> ValueError:
+    """``error`` of a group constructor, reworded for a converter that has no ``normalize``
+    argument (issue 28.19: "pass normalize=True" named an argument the converter lacks)."""
+    text = str(error).replace(
+        NORMALIZE_HINT, f"normalise the quaternion of the {source} first (q / |q|)"
+    )
+    return ValueError(text)

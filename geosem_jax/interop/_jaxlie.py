@@ -10,7 +10,7 @@ from typing import Any
 from geosem_jax._relations import Orientation, Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._so3 import SO3
-from geosem_jax.interop._common import coordinates_of, relation_or_coordinates
+from geosem_jax.interop._common import conversion_error, coordinates_of, relation_or_coordinates
 
 
 def from_jaxlie(element: Any, semantics: Any = None) -> Any:
@@ -22,12 +22,15 @@ def from_jaxlie(element: Any, semantics: Any = None) -> Any:
     """
     import jaxlie
 
-    if isinstance(element, jaxlie.SE3):
-        coordinates: Any = SE3.from_parameters(element.wxyz_xyz)
-        return relation_or_coordinates(coordinates, semantics, Pose, "jaxlie.SE3")
-    if isinstance(element, jaxlie.SO3):
-        coordinates = SO3.from_quaternion_wxyz(element.wxyz)
-        return relation_or_coordinates(coordinates, semantics, Orientation, "jaxlie.SO3")
+    try:
+        if isinstance(element, jaxlie.SE3):
+            coordinates: Any = SE3.from_parameters(element.wxyz_xyz)
+            return relation_or_coordinates(coordinates, semantics, Pose, "jaxlie.SE3")
+        if isinstance(element, jaxlie.SO3):
+            coordinates = SO3.from_quaternion_wxyz(element.wxyz)
+            return relation_or_coordinates(coordinates, semantics, Orientation, "jaxlie.SO3")
+    except ValueError as error:
+        raise conversion_error(error, f"jaxlie.{type(element).__name__}") from None
     raise TypeError(f"from_jaxlie takes a jaxlie.SO3 or jaxlie.SE3, got {type(element).__name__}")
 
 

@@ -17,7 +17,12 @@ import numpy as np
 
 from geosem_jax._relations import Pose, Relation, Twist, Wrench
 from geosem_jax._se3 import SE3
-from geosem_jax.interop._common import float_array, native_coordinates, relation_or_coordinates
+from geosem_jax.interop._common import (
+    conversion_error,
+    float_array,
+    native_coordinates,
+    relation_or_coordinates,
+)
 
 _KINDS = ("SE3", "XYZQUAT", "Motion", "Force")
 
@@ -49,7 +54,12 @@ def from_pinocchio(obj: Any, semantics: Any = None) -> Any:
         xyzquat = float_array(obj, "XYZQUAT vector", (7,))
         xyzw = xyzquat[..., 3:]
         wxyz = np.concatenate([xyzw[..., 3:], xyzw[..., :3]], axis=-1)
-        se3 = SE3.from_quaternion_wxyz(jnp.asarray(wxyz), translation=jnp.asarray(xyzquat[..., :3]))
+        try:
+            se3 = SE3.from_quaternion_wxyz(
+                jnp.asarray(wxyz), translation=jnp.asarray(xyzquat[..., :3])
+            )
+        except ValueError as error:
+            raise conversion_error(error, "XYZQUAT vector") from None
         return relation_or_coordinates(se3, semantics, Pose, "XYZQUAT vector")
     single = not (isinstance(obj, Sequence) or type(obj).__name__.startswith("StdVec_"))
     if not single:

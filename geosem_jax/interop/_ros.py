@@ -21,6 +21,7 @@ into this library's ``wxyz`` through ``SE3.from_quaternion_xyzw`` (non-unit: ``V
 """
 
 import types
+import warnings
 from collections.abc import Mapping
 from typing import Any, cast
 
@@ -34,7 +35,8 @@ from geosem_jax._semantics import (
     TwistCoordinatesSemantics,
     WrenchCoordinatesSemantics,
 )
-from geosem_jax.interop._common import native_coordinates
+from geosem_jax._so3 import SO3
+from geosem_jax.interop._common import conversion_error, native_coordinates
 
 # message type -> (fields that identify it, relation); stamped types first.
 _MESSAGES: dict[str, tuple[tuple[str, ...], type[Relation]]] = {
@@ -74,8 +76,35 @@ def _get(msg: Any, path: str, kind: str) -> Any:
     return value
 
 
+def _float_precision(values: np.ndarray, path: str, kind: str) -> Any:
+    """``values`` (float64 message fields) in JAX's float dtype, with a ``ValueError`` naming
+    the field where they overflow it and a warning where float32 rounds them by more than
+    0.1 mm (issue 28.6: a ROS translation 500123.456 came back as 500123.469)."""
+    dtype = np.dtype(jnp.result_type(float))
+    with np.errstate(over="ignore"):
+        converted = values.astype(dtype)
+    if not np.all(np.isfinite(converted)):
+        raise ValueError(
+            f"geometry_msgs/{kind} field '{path}': {values.tolist()} overflows {dtype.name}"
+        )
+    error = float(np.max(np.abs(converted.astype(np.float64) - values), initial=0.0))
+    if error > 1e-4:
+        warnings.warn(
+            f"geometry_msgs/{kind} field '{path}': {values.tolist()} is rounded by up to "
+            f"{error:.3g} in {dtype.name}; enable jax_enable_x64 for float64 coordinates, or "
+            "express the pose w.r.t. a nearer frame",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return jnp.asarray(converted)
+
+
 def _number(msg: Any, path: str, kind: str) -> float:
     value = _get(msg, path, kind)
+    if isinstance(value, complex | np.complexfloating):
+        raise TypeError(
+            f"geometry_msgs/{kind} field '{path}' must be a real number, got complex {value!r}"
+        )
     if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
         raise TypeError(
             f"geometry_msgs/{kind} field '{path}' must be a number, got {type(value).__name__}"
@@ -165,9 +194,15 @@ def from_ros(
         xyz = _numbers(msg, where + linear, "xyz", kind)
         xyzw = _numbers(msg, where + angular, "xyzw", kind)
         try:
-            se3 = SE3.from_quaternion_xyzw(jnp.asarray(xyzw), translation=jnp.asarray(xyz))
+            rotation = SO3.from_quaternion_xyzw(jnp.asarray(xyzw))
         except ValueError as error:
+            error = conversion_error(error, f"geometry_msgs/{kind}")
             raise ValueError(f"geometry_msgs/{kind} field '{where}{angular}': {error}") from None
+        translation = _float_precision(np.asarray(xyz), f"{where}{linear}", kind)
+        try:
+            se3 = SE3.from_rotation_translation(rotation, translation)
+        except ValueError as error:
+            raise ValueError(f"geometry_msgs/{kind} field '{where}{linear}': {error}") from None
         semantics = PoseCoordinatesSemantics(
             point, point, body or point, frame, frame, ref_body or frame, frame
         )
@@ -180,7 +215,10 @@ def from_ros(
         )
     six = _numbers(msg, where + linear, "xyz", kind) + _numbers(msg, where + angular, "xyz", kind)
     semantics_class = TwistCoordinatesSemantics if relation is Twist else WrenchCoordinatesSemantics
-    return relation(semantics_class(point, body or point, ref_body, frame), jnp.asarray(six))
+    values = np.asarray(six)
+    _float_precision(values[:3], where + linear, kind)
+    _float_precision(values[3:], where + angular, kind)
+    return relation(semantics_class(point, body or point, ref_body, frame), values)
 
 
 def _message_dict(relation: Relation, kind: str, stamp: Any) -> dict[str, Any]:

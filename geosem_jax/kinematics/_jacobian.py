@@ -11,6 +11,7 @@ from jaxtyping import Array, Float
 from geosem_jax._backend import is_casadi
 from geosem_jax._relations import Twist
 from geosem_jax._semantics import TwistCoordinatesSemantics
+from geosem_jax._validation import real_array
 
 __all__ = ["JointJacobian", "JointValues"]
 
@@ -71,7 +72,7 @@ class JointJacobian:
             import casadi
 
             return Twist._make(self._semantics, casadi.mtimes(self._matrix, cast(Any, qdot)))
-        qdot = jnp.asarray(qdot)
+        qdot = real_array("qdot", qdot)  # complex/half refused, integers exact (issue 28.8)
         if qdot.ndim < 1 or qdot.shape[-1] != dof:
             raise ValueError(f"qdot must have shape (*batch, {dof}), got shape {qdot.shape}")
         return Twist._make(self._semantics, jnp.einsum("...ij,...j->...i", self._matrix, qdot))

@@ -11,6 +11,7 @@
 
 import decimal
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import jax
@@ -28,28 +29,64 @@ __all__ = ["STACKED_ANCHORS_MAX_BATCH", "computed_once_all", "cos_sin", "materia
 # ---------------------------------------------------------------------------------------------
 
 
-def _split_half_pi(bits: int, dtype: Any) -> tuple[float, float, float]:
-    """``pi/2 = c1 + c2 + c3`` (Cody-Waite): ``c1``, ``c2`` of ``bits`` significant bits.
+def _split_half_pi(bits: int, dtype: Any, count: int = 2) -> tuple[float, ...]:
+    """``pi/2 = c_1 + ... + c_count + rest`` (Cody-Waite): ``count`` parts of ``bits``
+    significant bits each, then the rest rounded to ``dtype``.
 
-    With ``|k| < 2**(mantissa - bits)`` the products ``k * c1`` and ``k * c2`` are exact, so
-    ``x - k c1 - k c2 - k c3`` is ``x mod pi/2`` to about the precision of ``dtype``.
+    With ``|k| < 2**(mantissa - bits)`` the products ``k * c_i`` are exact, so
+    ``x - k c_1 - ... - k rest`` is ``x mod pi/2`` to about the precision of ``dtype``.
     """
-    decimal.getcontext().prec = 60
+    decimal.getcontext().prec = 80
     rest = decimal.Decimal(_PI_DIGITS) / 2
     parts = []
-    for _ in range(2):
+    for _ in range(count):
         mantissa, exponent = math.frexp(float(rest))
         head = decimal.Decimal(round(mantissa * 2**bits)) * decimal.Decimal(2) ** (exponent - bits)
         parts.append(float(head))
         rest -= head
     parts.append(float(np.asarray(float(rest), dtype)))
-    return parts[0], parts[1], parts[2]
+    return tuple(parts)
 
 
-_PI_DIGITS = "3.14159265358979323846264338327950288419716939937510582097494459230781640629"
-_HALF_PI_PARTS = {
-    np.dtype(np.float32): _split_half_pi(12, np.float32),
-    np.dtype(np.float64): _split_half_pi(33, np.float64),
+_PI_DIGITS = (
+    "3.14159265358979323846264338327950288419716939937510582097494459230781640628620899862803"
+)
+
+
+@dataclass(frozen=True)
+class _Reduction:
+    """The two passes of the range reduction of :func:`cos_sin` for one dtype.
+
+    Pass 1 reduces a large ``x`` by ``k = round(x / (pi/2))``: ``k`` is split exactly into
+    two halves of ``split_bits`` (Veltkamp), and ``pi/2`` into ``wide`` parts of as many
+    bits, so every product ``k_half * part`` is exact and the remainder keeps the precision
+    of ``dtype`` for ``|x| < bound`` (``|k| < 2**mantissa``: beyond it ``x`` has no digits
+    left below a quarter turn). ``k`` may be off by one from rounding ``x / (pi/2)``, so
+    pass 2 reduces the remainder once more by a plain three-part Cody-Waite (``narrow``).
+    """
+
+    veltkamp: float
+    wide: tuple[float, ...]
+    narrow: tuple[float, ...]
+    bound: float
+
+
+def _reduction(dtype: Any) -> _Reduction:
+    mantissa = np.finfo(dtype).nmant + 1
+    split = (mantissa + 1) // 2  # float32: 12, float64: 27 (k_lo has split - 1 bits)
+    k_bits = mantissa
+    parts = -(-(k_bits + mantissa + 4) // (mantissa - split))  # enough bits of pi/2
+    return _Reduction(
+        veltkamp=float(2**split + 1),
+        wide=_split_half_pi(mantissa - split, dtype, parts),
+        narrow=_split_half_pi(mantissa - 14, dtype),
+        bound=float(2.0**k_bits * math.pi / 2),
+    )
+
+
+_REDUCTIONS = {
+    np.dtype(np.float32): _reduction(np.float32),
+    np.dtype(np.float64): _reduction(np.float64),
 }
 # Taylor coefficients of sin(r)/r and cos(r) in r**2 on |r| <= pi/4: truncation error
 # (pi/4)**11/11! = 2e-9 (float32) and (pi/4)**17/17! = 5e-17 (float64).
@@ -75,15 +112,32 @@ def cos_sin(x: jax.Array) -> tuple[jax.Array, jax.Array]:
     angles up to ``|x| < 1e4``. Other dtypes use ``jnp.cos``/``jnp.sin``.
     """
     dtype = np.dtype(x.dtype)
-    if dtype not in _HALF_PI_PARTS:
+    if dtype not in _REDUCTIONS:
         return jnp.cos(x), jnp.sin(x)
-    c1, c2, c3 = _HALF_PI_PARTS[dtype]
+    reduction = _REDUCTIONS[dtype]
+    # Pass 1 (issue 28.5: a float32 continuous joint at q = 3e4 was off by 8e-4, NaN at
+    # 1e10): r = x - k pi/2 with k split exactly in two halves and pi/2 in parts whose
+    # products with either half are exact.
     k = jnp.round(x * (2.0 / math.pi))
-    r = ((x - k * c1) - k * c2) - k * c3
+    big = k * reduction.veltkamp
+    k_hi = big - (big - k)
+    k_lo = k - k_hi
+    r = x
+    for part in reduction.wide[:-1]:
+        r = (r - k_hi * part) - k_lo * part
+    r = r - k * reduction.wide[-1]
+    # Pass 2: the rounding of x / (pi/2) may leave k off by one.
+    k2 = jnp.round(r * (2.0 / math.pi))
+    c1, c2, c3 = reduction.narrow
+    r = ((r - k2 * c1) - k2 * c2) - k2 * c3
+    # Beyond the bound the joint angle has no digits left below a turn: NaN, not a wrong pose.
+    r = jnp.where(jnp.abs(x) < reduction.bound, r, jnp.nan)
     r2 = r * r
     sin_r = r * horner(r2, _SIN_SERIES[dtype])
     cos_r = horner(r2, _COS_SERIES[dtype])
-    quadrant = k - 4.0 * jnp.floor(0.25 * k)  # k mod 4, exact in floating point
+    # (k + k2) mod 4, exact in floating point
+    quadrant = (k - 4.0 * jnp.floor(0.25 * k)) + (k2 - 4.0 * jnp.floor(0.25 * k2))
+    quadrant = quadrant - 4.0 * jnp.floor(0.25 * quadrant)
     odd = (quadrant == 1.0) | (quadrant == 3.0)
     sin = jnp.where(odd, cos_r, sin_r)
     cos = jnp.where(odd, sin_r, cos_r)

@@ -34,6 +34,7 @@ from geosem_jax._quaternion import quat_from_zyx as _quat_zyx
 from geosem_jax._quaternion import quat_rotate as _quat_rotate
 from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
+from geosem_jax._validation import host_exact
 from geosem_jax.kinematics._joints import Components, Folded, JointType, snap
 from geosem_jax.kinematics._kernels import (
     STACKED_ANCHORS_MAX_BATCH,
@@ -251,7 +252,7 @@ class Model:
             return ops, tuple(q[i] for i in range(self.dof)), (), None
         if isinstance(q, jax.ShapeDtypeStruct):
             raise ValueError("q must be an array, not a ShapeDtypeStruct (trace under eval_shape)")
-        q = jnp.asarray(q)
+        q = jnp.asarray(host_exact("q", q))  # integers exactly, never wrapped (issue 28.7)
         if jnp.issubdtype(q.dtype, jnp.complexfloating):
             raise TypeError(
                 f"q must hold real joint values (float32 or float64, or integers/bools, which "

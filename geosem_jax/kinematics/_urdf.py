@@ -31,6 +31,7 @@ import dataclasses
 import math
 import os
 import sys
+import unicodedata
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Iterator
@@ -123,6 +124,8 @@ class UrdfModel:
     def __post_init__(self) -> None:
         """Check that links and joints form a single tree."""
         _check_tree(self.links, self.joints)
+        _check_normalised_names("link", self.links)
+        _check_normalised_names("joint", tuple(joint.name for joint in self.joints))
         _check_mimic(self.joints)
 
     @property
@@ -415,12 +418,48 @@ def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, 
     return tuple(kept)
 
 
+def _code_points(name: str) -> str:
+    return " ".join(f"U+{ord(c):04X}" for c in name)
+
+
+def _check_normalised_names(what: str, names: tuple[str, ...]) -> None:
+    """Raise ``UrdfError`` where two distinct names are one label after Unicode NFC
+    normalisation (issue 28.10: labels are compared in NFC, so ``"é"`` and ``"e\u0301"``
+    would be one frame, and a target on the second would solve the first)."""
+    seen: dict[str, str] = {}
+    for name in names:
+        key = unicodedata.normalize("NFC", name)
+        other = seen.setdefault(key, name)
+        if other != name:
+            raise UrdfError(
+                f"{what}s {other!r} ({_code_points(other)}) and {name!r} ({_code_points(name)}) "
+                f"differ in the URDF but are the same label after Unicode NFC normalisation "
+                f"(the library compares labels in NFC); rename one of them"
+            )
+
+
+def _mimic_range(joint: UrdfJoint) -> None:
+    """Raise ``UrdfError`` for a mimic multiplier or offset beyond float32's range (issue
+    28.11: ``multiplier="1e300"`` made float32 forward kinematics NaN even at ``q = 0``)."""
+    assert joint.mimic is not None
+    limit = float(np.finfo(np.float32).max) / 4
+    for attribute in ("multiplier", "offset"):
+        value = getattr(joint.mimic, attribute)
+        if abs(value) > limit:
+            raise UrdfError(
+                f"joint {joint.name!r}: <mimic {attribute}={value!r}> is beyond the float32 "
+                f"range of the kinematics (|{attribute}| <= {limit:.3g}); a joint value "
+                "multiplier * q + offset that large has no meaningful angle or position"
+            )
+
+
 def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:
     """Raise ``UrdfError`` unless every mimic joint's master is a moving, non-mimic joint."""
     by_name = {joint.name: joint for joint in joints}
     for joint in joints:
         if joint.mimic is None:
             continue
+        _mimic_range(joint)
         master = by_name.get(joint.mimic.joint)
         what = f"joint {joint.name!r}: <mimic joint={joint.mimic.joint!r}>"
         if master is None:
