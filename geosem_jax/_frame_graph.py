@@ -218,6 +218,7 @@ class _Structure:
             raise FrameLookupError(
                 f"Lookup of frame {name!r} ({role}) in the frame graph",
                 [_unknown(repr(name), hint, self._frames)],
+                hint=f"did you mean {' or '.join(hint)}?" if hint else None,
             )
         if (
             isinstance(name, tuple)
@@ -233,6 +234,7 @@ class _Structure:
             raise FrameLookupError(
                 f"Lookup of frame {text} ({role}) in the frame graph",
                 [_unknown(text, close, self._frames)],
+                hint=_near_misses([frame], list(self._frames), unknown=True),
             )
         raise TypeError(
             f"a frame is named by its point name (str) or its (point, orientation_frame, body) "
@@ -246,14 +248,16 @@ class _Structure:
         if cached is not None:
             return cached
         if not self.connected(start, end):
+            of_side, wrt_side = self.component_of(end), self.component_of(start)
             raise FrameLookupError(
                 f"Lookup of the pose of {format_frame(end)} w.r.t. {format_frame(start)} in "
                 "the frame graph",
                 [
                     f"{format_frame(end)} and {format_frame(start)} are not connected: "
-                    f"{format_frame(end)} is connected to [{_listing(self.component_of(end))}] "
-                    f"and {format_frame(start)} to [{_listing(self.component_of(start))}]"
+                    f"{format_frame(end)} is connected to [{_listing(of_side)}] "
+                    f"and {format_frame(start)} to [{_listing(wrt_side)}]"
                 ],
+                hint=_near_misses(of_side, wrt_side),
             )
         came_from: dict[Frame, tuple[Frame, int] | None] = {start: None}
         queue = [start]
@@ -280,6 +284,67 @@ def _unknown(text: str, close: Sequence[str], frames: Sequence[Frame]) -> str:
     if close:
         return f"{text} names no frame of the graph; the closest known: {', '.join(close)}"
     return f"{text} names no frame of the graph; the known frames: [{_listing(list(frames))}]"
+
+
+_ROLES = ("point", "orientation frame", "body")
+_NEAR_PAIRS = 40_000  # frame pairs compared by spelling (beyond: exact one-label misses only)
+
+
+def _differing(a: Frame, b: Frame) -> list[int]:
+    return [i for i in range(3) if a[i] != b[i]]
+
+
+def _alike(x: str, y: str) -> bool:
+    """Two labels a user would take for one: equal but for case, or close in spelling."""
+    return x.casefold() == y.casefold() or difflib.SequenceMatcher(None, x, y).ratio() >= 0.75
+
+
+def _near_misses(
+    side: Sequence[Frame], other: Sequence[Frame], unknown: bool = False
+) -> str | None:
+    """The hint naming frames of ``side`` and ``other`` that differ in one label, or whose
+    differing labels look alike, e.g. ``(camera,[camera])|camera`` and
+    ``(camera,[camera])|Camera`` share the point and frame but not the body (issue 27.3).
+    ``unknown``: ``side`` is a frame the graph does not hold (a "did you mean")."""
+    found: list[tuple[int, Frame, Frame]] = []
+    if len(side) * len(other) <= _NEAR_PAIRS:
+        for a in side:
+            for b in other:
+                differ = _differing(a, b)
+                if differ and (len(differ) == 1 or all(_alike(a[i], b[i]) for i in differ)):
+                    found.append((len(differ), a, b))
+    else:  # large components: only frames equal in two labels, found by an index
+        index: dict[tuple[int, str, str], list[Frame]] = {}
+        for b in other:
+            for skip in range(3):
+                kept = [b[i] for i in range(3) if i != skip]
+                index.setdefault((skip, kept[0], kept[1]), []).append(b)
+        for a in side:
+            for skip in range(3):
+                kept = [a[i] for i in range(3) if i != skip]
+                found.extend((1, a, b) for b in index.get((skip, kept[0], kept[1]), []) if b != a)
+    if not found:
+        return None
+    found.sort(key=lambda item: item[0])
+    lines = []
+    for _, a, b in found[:3]:
+        differ = _differing(a, b)
+        same = [_ROLES[i] for i in range(3) if i not in differ]
+        pairs = list(dict.fromkeys(f"{a[i]!r} vs {b[i]!r}" for i in differ))
+        roles = " and ".join(_ROLES[i] for i in differ)
+        relation = (
+            f"share the {' and '.join(same)} but not the {roles}"
+            if same
+            else (f"differ only in the spelling of the {roles}")
+        )
+        line = f"{format_frame(a)} and {format_frame(b)} {relation} ({', '.join(pairs)})"
+        lines.append(line + (f": did you mean {format_frame(b)}?" if unknown else ""))
+    advice = (
+        ""
+        if unknown
+        else ": one of their edges probably misspells a label; fix it so that they are one frame"
+    )
+    return "; ".join(lines) + advice
 
 
 class FrameGraph:

@@ -362,8 +362,32 @@ def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> S
             f"be equal to the coordinate frame [{x.coordinate_frame}] of {x}"
         )
     reasons.extend(_expressed_reasons(orientation, KINDS["Orientation"]))
-    report(_subject("{}.change_coordinate_frame({})", x, orientation), reasons, COORD_SEMANTIC)
+    hint = None
+    if reasons:
+        hint = _change_coordinate_frame_hint(x, orientation)
+    report(
+        _subject("{}.change_coordinate_frame({})", x, orientation), reasons, COORD_SEMANTIC, hint
+    )
     return x._with_frame(orientation.ref_orientation_frame)
+
+
+def _change_coordinate_frame_hint(x: Semantics, orientation: Semantics) -> Callable[[], str]:
+    """What to pass to ``change_coordinate_frame`` instead (issue 27.3)."""
+    current = x.coordinate_frame
+    needed = (
+        f"change_coordinate_frame takes the Orientation of the current coordinate frame "
+        f"[{current}] w.r.t. the new one"
+    )
+    if orientation.ref_orientation_frame == current and orientation.orientation_frame != current:
+        return _subject(
+            "{} is the orientation of [{}] w.r.t. [{}], the wrong way round; {}: pass its "
+            "inverse, x.change_coordinate_frame(gs.inverse(orientation))",
+            orientation,
+            orientation.orientation_frame,
+            current,
+            needed,
+        )
+    return _subject("{} (Orientation([{}] w.r.t. the new frame))", needed, current)
 
 
 def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
@@ -380,8 +404,27 @@ def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
         reasons.append(
             f"The reference body {p.ref_body} of {p} has to be equal to the body {x.body} of {x}"
         )
-    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC)
+    hint = _change_point_hint(x, p) if reasons else None
+    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC, hint)
     return type(x)._new((p.point, x.body, x.ref_body))
+
+
+def _change_point_hint(x: Semantics, p: Semantics) -> Callable[[], str]:
+    """What to pass to ``change_point`` instead (issue 27.3)."""
+    needed = (
+        f"change_point takes the Position of the new point w.r.t. the point {x.point} of {x}, "
+        f"both points of the body {x.body} (Position(new|{x.body},{x.point}|{x.body}))"
+    )
+    if p.point == x.point and p.ref_point != x.point:
+        return _subject(
+            "{} is the position of {} w.r.t. {}, the wrong way round; {}: pass its inverse, "
+            "x.change_point(gs.inverse(position))",
+            p,
+            p.point,
+            p.ref_point,
+            needed,
+        )
+    return _subject("{}", needed)
 
 
 def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:

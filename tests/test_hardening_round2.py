@@ -32,19 +32,8 @@ VECTOR_RELATIONS = [
 
 
 def _vector(cls: type, size: int, options: dict, coordinates: object) -> object:
-    if size == 6:
-        return cls.of("e", "C", "D", coordinates, **options)
-    if cls is gs.Position:
-        return cls.of("a", "b", coordinates)
-    return (
-        cls.of("C", "D", coordinates, coordinate_frame="r")
-        if cls
-        in (
-            gs.LinearVelocity,
-            gs.AngularVelocity,
-        )
-        else cls.of("e", "C", "D", coordinates, coordinate_frame="r")
-    )
+    fields = cls.semantics_class.fields
+    return cls(cls.semantics_class(*[f"l{i}" for i in range(len(fields))]), coordinates)
 
 
 def _line(times: np.ndarray) -> gs.PoseTrajectory:
@@ -355,3 +344,49 @@ def test_batch_mismatches_name_the_operation_and_both_shapes() -> None:
     )
     with pytest.raises(ValueError, match=r"lookup of \(b,\[b\]\)\|b.*\(3,\).*\(4,\)"):
         graph.pose("b", "w")
+
+
+# -- 27.3: errors that name the near miss and the fix ---------------------------------------------
+
+_I = gs.SE3.identity()
+
+
+def test_lookup_failing_on_one_label_names_the_near_miss() -> None:
+    graph = gs.FrameGraph(
+        [
+            gs.Pose.of("camera", "wrist", _I),
+            gs.Pose.of("wrist", "base", _I),
+            gs.Pose.of("object", "camera", _I, ref_body="Camera"),
+        ]
+    )
+    with pytest.raises(gs.FrameLookupError) as raised:
+        graph.pose("object", "base")
+    text = str(raised.value)
+    assert "not connected" in text
+    assert (
+        "(camera,[camera])|Camera and (camera,[camera])|camera share the point and "
+        "orientation frame but not the body ('Camera' vs 'camera')"
+    ) in text
+
+
+def test_misspelt_frames_get_did_you_mean() -> None:
+    graph = gs.FrameGraph([gs.Pose.of("camera", "wrist", _I), gs.Pose.of("object", "camrea", _I)])
+    with pytest.raises(gs.FrameLookupError, match="'camrea' vs 'camera'"):
+        graph.pose("object", "wrist")
+    with pytest.raises(gs.FrameLookupError, match=r"did you mean \(wrist,\[wrist\]\)\|wrist\?"):
+        graph.pose("wirst", "camera")
+    with pytest.raises(gs.FrameLookupError, match=r"not the body.*did you mean \(camera"):
+        graph.pose(("camera", "camera", "Camera"), "wrist")
+
+
+def test_change_point_and_change_coordinate_frame_say_what_to_pass() -> None:
+    twist = gs.Twist.of("e", "C", "D", np.zeros(6), coordinate_frame="r")
+    backwards = gs.Position.of("e", "f", np.zeros(3), body="C", ref_body="C", coordinate_frame="r")
+    with pytest.raises(gs.SemanticError, match=r"wrong way round.*gs\.inverse\(position\)"):
+        twist.change_point(backwards)
+    other_body = gs.Position.of("f", "e", np.zeros(3), body="X", ref_body="C", coordinate_frame="r")
+    with pytest.raises(gs.SemanticError, match=r"Position\(new\|C,e\|C\)"):
+        twist.change_point(other_body)
+    inverted = gs.Orientation.of("s", "r", gs.SO3.identity())
+    with pytest.raises(gs.SemanticError, match=r"wrong way round.*gs\.inverse\(orientation\)"):
+        twist.change_coordinate_frame(inverted)
