@@ -12,6 +12,12 @@ Rows (group ``graph``):
   same composition written by hand on the bare coordinates (the same 199 arguments), which
   traces the SE3 kernels once per edge where the graph traces them once per shape.
   Bar: 100 ms.
+- ``compile``: wall time of ``jax.jit(f).lower(x).compile()`` (trace, lower and XLA compile)
+  of a chain of 200 ``SE3 @`` products, geosem against jaxlie side by side (bar: geosem <=
+  2x jaxlie), and of a lookup along a path of 200 and of 1000 edges, a third of them stored
+  inverted (bars: 2 s and 10 s). Issue 28.14: before each traced product became its own
+  kernel (an ``optimization_barrier``), XLA:CPU fused the chain into one loop and compiled
+  200 products in 37 s (jaxlie 0.76 s), a 200-edge lookup in 39 s, 1000 edges not in 300 s.
 """
 
 import statistics
@@ -189,9 +195,74 @@ def _trace_rows(config: Config) -> list[Row]:
     return rows
 
 
+COMPILE_CHAIN = 200
+COMPILE_LOOKUPS = (200, 1000)
+
+
+def _compile_seconds(fn: Any, *args: Any) -> float:
+    started = time.perf_counter()
+    jax.jit(fn).lower(*args).compile()
+    return time.perf_counter() - started
+
+
+def _compile_rows(config: Config) -> list[Row]:
+    if not config.wants(GROUP, "compile"):
+        return []
+    import jaxlie
+
+    n = COMPILE_CHAIN
+    p = np.tile(np.array([1.0, 0, 0, 0, 0.1, 0, 0], config.dtype), (n, 1))
+
+    def chain_geosem(p: Any) -> Any:
+        T = gs.SE3.from_parameters(p[0])
+        for i in range(1, n):
+            T = T @ gs.SE3.from_parameters(p[i])
+        return T.parameters()
+
+    def chain_jaxlie(p: Any) -> Any:
+        T = jaxlie.SE3(p[0])
+        for i in range(1, n):
+            T = T @ jaxlie.SE3(p[i])
+        return T.wxyz_xyz
+
+    rows: list[Row] = []
+
+    def row(op: str, impl: str, size: int, seconds: float) -> Row:
+        return {
+            "group": GROUP,
+            "op": op,
+            "impl": impl,
+            "N": size,
+            "dtype": config.dtype,
+            "seconds_median": seconds,
+            "seconds_min": seconds,
+            "throughput_per_s": 1.0 / seconds,
+            "samples": 1,
+        }
+
+    for impl, fn in (("jaxlie", chain_jaxlie), ("geosem", chain_geosem)):
+        rows.append(row("compile_chain", impl, n, _compile_seconds(fn, p)))
+    rng = np.random.default_rng(config.seed)
+    for edges in COMPILE_LOOKUPS:
+        poses = []
+        for i in range(1, edges + 1):
+            T = gs.SE3.exp(rng.normal(size=6).astype(config.dtype))
+            child, parent = (f"f{i}", f"f{i - 1}") if i % 3 else (f"f{i - 1}", f"f{i}")
+            poses.append(gs.Pose(_semantics(child, parent), T))
+        graph = gs.FrameGraph(poses)
+        end = f"f{edges}"
+
+        def lookup(g: gs.FrameGraph, end: str = end) -> Any:
+            return g.pose(end, "f0").coordinates.parameters()
+
+        rows.append(row("compile_lookup", "graph", edges, _compile_seconds(lookup, graph)))
+    return rows
+
+
 def frame_graph(config: Config) -> list[Row]:
-    """Frame-graph lookup vs the hand-written composition, and the trace cost of a lookup."""
-    return _lookup_rows(config) + _trace_rows(config)
+    """Frame-graph lookup vs the hand-written composition, the trace cost of a lookup, and
+    compile times of long chains of products."""
+    return _lookup_rows(config) + _trace_rows(config) + _compile_rows(config)
 
 
 GROUPS = {GROUP: frame_graph}
@@ -217,4 +288,18 @@ def summarize(rows: list[Row], config: Config) -> str:
             f"(min {graph['seconds_min'] * 1e3:.1f}; bar 100 ms); the same composition by "
             f"hand {hand['seconds_median'] * 1e3:.1f} ms (min {hand['seconds_min'] * 1e3:.1f})"
         )
+    chain = {r["impl"]: r for r in mine if r["op"] == "compile_chain"}
+    if chain:
+        g, j = chain["geosem"]["seconds_median"], chain["jaxlie"]["seconds_median"]
+        lines.append(
+            f"compile of a chain of {chain['geosem']['N']} SE3 @: geosem {g:.2f} s, jaxlie "
+            f"{j:.2f} s, ratio {g / j:.2f} (bar 2)"
+        )
+    for r in mine:
+        if r["op"] == "compile_lookup":
+            bar = 2.0 if r["N"] <= 200 else 10.0
+            lines.append(
+                f"compile of a lookup along {r['N']} edges: {r['seconds_median']:.2f} s "
+                f"(bar {bar:g} s)"
+            )
     return "\n".join(lines)

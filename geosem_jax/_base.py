@@ -312,7 +312,14 @@ class LieGroup(abc.ABC):
                 f"cannot compose {type(self).__name__} with {type(other).__name__}; "
                 f"`@` takes a {type(self).__name__} or points of shape (*batch, 3)"
             )
-        return type(self)._from_components(self._compose_components(self._c, other._c))
+        result = type(self)._from_components(self._compose_components(self._c, other._c))
+        if isinstance(result._p, jax.core.Tracer):
+            # Each traced product is its own kernel (issue 28.14): XLA:CPU fused a chain of
+            # products into one loop whose body grew with the chain, and compiled it in time
+            # superlinear in its length (200 products: 37 s, jaxlie 0.76 s). The barrier
+            # leaves values and derivatives unchanged (benchmarks/lie.py, row compose_chain).
+            result = type(self)._from_stored(jax.lax.optimization_barrier(result._p))
+        return result
 
     @staticmethod
     @abc.abstractmethod

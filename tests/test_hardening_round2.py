@@ -390,3 +390,24 @@ def test_change_point_and_change_coordinate_frame_say_what_to_pass() -> None:
     inverted = gs.Orientation.of("s", "r", gs.SO3.identity())
     with pytest.raises(gs.SemanticError, match=r"wrong way round.*gs\.inverse\(orientation\)"):
         twist.change_coordinate_frame(inverted)
+
+
+# -- 28.14: compile time of long chains of products ---------------------------------------------
+
+
+def test_each_traced_product_is_its_own_kernel() -> None:
+    """A chain of products must not fuse into one loop whose body grows with the chain
+    (XLA:CPU compiled that superlinearly: 200 products took 37 s, jaxlie 0.76 s); the timings
+    are ``benchmarks/lie.py``'s ``compose_chain`` rows. Lowering only: no compile here."""
+    n = 12
+
+    def chain(p: jax.Array) -> jax.Array:
+        T = gs.SE3.from_parameters(p[0])
+        for i in range(1, n):
+            T = T @ gs.SE3.from_parameters(p[i])
+        return T.parameters()
+
+    p = np.tile(np.array([1.0, 0, 0, 0, 0.1, 0, 0], np.float32), (n, 1))
+    text = jax.jit(chain).lower(p).as_text()
+    assert text.count("optimization_barrier") == n - 1
+    np.testing.assert_allclose(np.asarray(jax.jit(chain)(p))[4], 0.1 * n, rtol=1e-5)
