@@ -41,6 +41,7 @@ nav:
   - The paper's four use cases: use_cases.md
   - Conventions: conventions.md
   - Kinematics: kinematics.md
+  - Full-tree kinematics: trees.md
   - Frame graph: frame_graph.md
   - Solvers: solvers.md
   - Interop: interop.md

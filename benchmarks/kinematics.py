@@ -217,16 +217,8 @@ def kinematics(config: Config) -> list[Row]:
 
 
 # ------------------------------------------------------------------------------------------
-# Trees: the 30+-joint humanoid of the tests, and generated trees for compile times
+# The test suite's fixture robots (benchmarks/tree.py builds its random tree from them)
 # ------------------------------------------------------------------------------------------
-
-TREE_GROUP = "tree"
-TREE_OPS = ("tree_fk", "tree_jac4", "tree_compile")
-TREE_FULL_SIZES = (10_000,)
-TREE_QUICK_SIZES = (1_000,)
-TREE_BAR_PIN = 20.0
-COMPILE_JOINTS = (100, 500)
-COMPILE_BARS = {100: 3.0, 500: 15.0}
 
 
 def _robots() -> Any:
@@ -241,177 +233,7 @@ def _robots() -> Any:
     return importlib.import_module("robots")
 
 
-def _humanoid() -> tuple[str, Any]:
-    import geosem_jax as gs
-
-    xml = _robots().ROBOTS["humanoid"]
-    return xml, gs.KinematicTree.from_urdf(xml)
-
-
-def _tree_configurations(tree: Any, n: int, seed: int) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
-    upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
-    return rng.uniform(lower, upper, size=(n, tree.dof))
-
-
-def _limb_chains(tree: Any) -> Any:
-    """All link poses as separate chains, base to each leaf (the torso is shared work)."""
-    leaves = [
-        link for link in tree.links if not any(tree.parent_link(o) == link for o in tree.links)
-    ]
-    chains = [tree.chain(leaf) for leaf in leaves]
-    columns = [np.array([tree.joint_names.index(j) for j in c.joint_names]) for c in chains]
-
-    def fk(q: jax.Array) -> list[Any]:
-        return [c.forward_kinematics(q[..., idx]) for c, idx in zip(chains, columns, strict=True)]
-
-    return fk, len(chains)
-
-
-def _pinocchio_tree(xml: str, tree: Any, jacobian_links: tuple[str, ...] = ()) -> Any:
-    """A loop of ``forwardKinematics + updateFramePlacements`` (or frame Jacobians)."""
-    model = pin.buildModelFromXML(xml, mimic=True)
-    data = model.createData()
-    frames = [model.getFrameId(link, pin.BODY) for link in jacobian_links]
-    columns = []
-    for joint in tree.joint_names:
-        columns.append(model.idx_qs[model.getJointId(joint)])
-
-    def to_pin(q: np.ndarray) -> np.ndarray:
-        out = np.zeros((len(q), model.nq))
-        out[:, columns] = q  # no continuous joints in the humanoid's mimic masters
-        for joint_id in range(1, model.njoints):
-            if model.nqs[joint_id] == 2:
-                value = q[:, tree.joint_names.index(model.names[joint_id])]
-                out[:, model.idx_qs[joint_id]] = np.cos(value)
-                out[:, model.idx_qs[joint_id] + 1] = np.sin(value)
-        return out
-
-    def fk_loop(q: np.ndarray) -> None:
-        for sample in q:
-            pin.forwardKinematics(model, data, sample)
-            pin.updateFramePlacements(model, data)
-
-    def jac_loop(q: np.ndarray) -> None:
-        for sample in q:
-            pin.computeJointJacobians(model, data, sample)
-            pin.updateFramePlacements(model, data)
-            for frame in frames:
-                pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
-
-    return to_pin, fk_loop, jac_loop
-
-
-def _tree_rows(op: str, config: Config) -> list[Row]:
-    xml, tree = _humanoid()
-    links = _robots().END_LINKS["humanoid"]
-    dtype = jnp.dtype(config.dtype)
-    rows: list[Row] = []
-    for n in config.sizes_for(TREE_FULL_SIZES, TREE_QUICK_SIZES):
-        q64 = _tree_configurations(tree, n, config.seed)
-        q = jax.device_put(jnp.asarray(q64, dtype))
-        n_pin = min(n, PIN_SAMPLE)
-        extra: dict[str, Any] = {"links": len(tree.links), "dof": tree.dof}
-        if op == "tree_fk":
-            limbs, n_chains = _limb_chains(tree)
-            n_out = len(tree.links) - 1  # the base's pose is the identity, a constant
-            packed = jax.device_put(jnp.ones((n_out, n, 8), dtype))
-            cases = [
-                Case("geosem", tree.forward_kinematics, (q,)),
-                Case("geosem_limb_chains", limbs, (q,), meta={"chains": n_chains}),
-                # the floor: XLA:CPU writing the same per-link (N, 8) outputs, computing nothing
-                Case("xla_outputs_only", _outputs_only, (packed,), meta={"outputs": n_out}),
-            ]
-        else:
-            extra["jacobian_links"] = list(links)
-            cases = [Case("geosem", lambda q: [tree.jacobian(q, link) for link in links], (q,))]
-        if pin is not None:
-            to_pin, fk_loop, jac_loop = _pinocchio_tree(xml, tree, links)
-            q_pin = np.ascontiguousarray(to_pin(q64[:n_pin]))
-            cases.append(
-                Case("pinocchio", fk_loop if op == "tree_fk" else jac_loop, (q_pin,), jit=False)
-            )
-        config.log(f"  {TREE_GROUP}.{op} N={n}: {', '.join(c.impl for c in cases)}")
-        timings = time_cases(cases, config)
-        for case in cases:
-            timing = timings[case.impl]
-            row_extra = dict(extra, **case.meta)
-            if case.impl == "pinocchio":
-                call = (
-                    "forwardKinematics + updateFramePlacements"
-                    if op == "tree_fk"
-                    else "computeJointJacobians + updateFramePlacements + 4 getFrameJacobian"
-                )
-                row_extra.update(dtype_computed="float64", call=call)
-                if n_pin < n:
-                    timing = _scaled(timing, n / n_pin)
-                    row_extra["extrapolated_from"] = n_pin
-            rows.append(make_row(TREE_GROUP, op, case.impl, n, config.dtype, timing, **row_extra))
-    return rows
-
-
-def _outputs_only(packed: jax.Array) -> list[jax.Array]:
-    """One scaled slice ``packed[k] * 2`` per row: XLA:CPU's cost of that many outputs."""
-    return [packed[k] * 2.0 for k in range(packed.shape[0])]
-
-
-def _compile_rows(config: Config) -> list[Row]:
-    """Compile time of full-tree FK and a leaf Jacobian of generated trees, beside a jit
-    that only returns one scaled slice of an input per link (XLA:CPU's cost of that many
-    ``(N, 8)`` outputs)."""
-    import geosem_jax as gs
-
-    rows: list[Row] = []
-    n = 1_000
-    for joints in COMPILE_JOINTS:
-        tree = gs.KinematicTree.from_urdf(
-            _robots().random_tree(np.random.default_rng(joints), joints)
-        )
-        q = jax.device_put(jnp.asarray(_tree_configurations(tree, n, config.seed), config.dtype))
-        leaf = tree.links[-1]
-        n_links = len(tree.links)
-
-        packed_input = jax.device_put(jnp.ones((n_links, n, 8), config.dtype))
-
-        cases = [
-            Case("geosem_fk", tree.forward_kinematics, (q,)),
-            Case("geosem_jacobian", lambda q, tree=tree, leaf=leaf: tree.jacobian(q, leaf), (q,)),
-            Case("xla_outputs_only", _outputs_only, (packed_input,)),
-        ]
-        config.log(
-            f"  {TREE_GROUP}.tree_compile joints={joints}: {', '.join(c.impl for c in cases)}"
-        )
-        timings = time_cases(cases, config)
-        for case in cases:
-            rows.append(
-                make_row(
-                    TREE_GROUP,
-                    "tree_compile",
-                    case.impl,
-                    n,
-                    config.dtype,
-                    timings[case.impl],
-                    joints=joints,
-                    links=n_links,
-                    dof=tree.dof,
-                    compile_bar_s=COMPILE_BARS[joints],
-                )
-            )
-    return rows
-
-
-def trees(config: Config) -> list[Row]:
-    """Kinematic trees: full-tree FK and 4 Jacobians of the humanoid, compile times."""
-    rows: list[Row] = []
-    for op in TREE_OPS:
-        if not config.wants(TREE_GROUP, op):
-            continue
-        rows += _compile_rows(config) if op == "tree_compile" else _tree_rows(op, config)
-    return rows
-
-
-GROUPS = {GROUP: kinematics, TREE_GROUP: trees}
+GROUPS = {GROUP: kinematics}
 
 
 # ------------------------------------------------------------------------------------------
@@ -420,8 +242,8 @@ GROUPS = {GROUP: kinematics, TREE_GROUP: trees}
 
 
 def summarize(rows: list[Row], config: Config) -> str:
-    """The chain summary and the tree summary."""
-    return "\n".join(t for t in (_summarize_chain(rows), summarize_trees(rows)) if t)
+    """The chain summary (the tree group is ``benchmarks/tree.py``)."""
+    return _summarize_chain(rows)
 
 
 def _summarize_chain(rows: list[Row]) -> str:
@@ -459,47 +281,4 @@ def _summarize_chain(rows: list[Row]) -> str:
             f"{op:<8} {n:>7} {fmt(g['throughput_per_s'], 11, 1e6)} {fmt(pin_rate, 14, 1e6)} "
             f"{fmt(jaxlie_rate, 11, 1e6)} {fmt(vs_pin, 11)} {fmt(vs_jaxlie, 14)}  {bar}"
         )
-    return "\n".join(lines)
-
-
-def summarize_trees(rows: list[Row]) -> str:
-    """Tree rows: FK and Jacobian ratios at the largest N, compile times against the bars."""
-    mine = [r for r in rows if r["group"] == TREE_GROUP]
-    if not mine:
-        return ""
-    lines = []
-    for op in ("tree_fk", "tree_jac4"):
-        by_impl = {r["impl"]: r for r in mine if r["op"] == op}
-        g, p = by_impl.get("geosem"), by_impl.get("pinocchio")
-        if g is None:
-            continue
-        line = f"{op}: N={g['N']} geosem {g['throughput_per_s'] / 1e6:.3f} M/s"
-        if p is not None:
-            ratio = g["throughput_per_s"] / p["throughput_per_s"]
-            line += f", {ratio:.1f}x pinocchio"
-            if op == "tree_fk":
-                line += f" ({'PASS' if ratio >= TREE_BAR_PIN else 'FAIL'} >= {TREE_BAR_PIN:g}x)"
-        floor = by_impl.get("xla_outputs_only")
-        if floor is not None and p is not None:
-            line += (
-                f"; writing the {floor['outputs']} outputs alone (xla_outputs_only): "
-                f"{floor['throughput_per_s'] / p['throughput_per_s']:.1f}x pinocchio"
-            )
-        limbs = by_impl.get("geosem_limb_chains")
-        if limbs is not None:
-            ratio = g["throughput_per_s"] / limbs["throughput_per_s"]
-            line += f", {ratio:.2f}x the limb chains ({'PASS' if ratio >= 1.0 else 'FAIL'} >= 1x)"
-        lines.append(line)
-    for r in mine:
-        if r["op"] == "tree_compile":
-            bar = r["compile_bar_s"]
-            verdict = (
-                ""
-                if r["impl"] == "xla_outputs_only"
-                else (f" ({'PASS' if r['compile_s'] <= bar else 'FAIL'} <= {bar:g} s)")
-            )
-            lines.append(
-                f"tree_compile: {r['joints']} joints ({r['links']} links) {r['impl']}: "
-                f"{r['compile_s']:.2f} s{verdict}"
-            )
     return "\n".join(lines)

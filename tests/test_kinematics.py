@@ -155,6 +155,7 @@ def test_vectorised_evaluation_matches_pinocchio(
     ``a cos(v/2) + b sin(v/2)`` and ``t0 + v d``, needs the unused constants of each type to
     be exact zeros."""
     monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
+    monkeypatch.setattr(_model, "FULL_TREE_KERNEL", "vectorized")
     name = "prismatic_fixed_chain"
     chain = _chain(name)
     q = _configurations(chain, rng, 2)

@@ -4,8 +4,8 @@ Oracle: pinocchio's URDF loader (``buildModelFromXML(xml, mimic=True)`` for mimi
 ``mimic=False`` with the mimic joints' values set by hand, whose Jacobian columns are then added
 into the masters' by hand), ``framesForwardKinematics`` for the link poses and
 ``computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)`` for the Jacobians. Fixtures: the robots of
-``robots.ROBOTS`` and random trees (``robots.random_tree``); both evaluation strategies of the
-model (unrolled, vectorised) are checked.
+``robots.ROBOTS`` and random trees (``robots.random_tree``); every full-tree kernel of the
+model (unrolled, level by level, vectorised) is checked.
 """
 
 import copy
@@ -32,9 +32,13 @@ N_CONFIGS = 4
 RANDOM_SEEDS = tuple(range(5))
 
 
-@pytest.fixture(params=["unrolled", "vectorized"])
+@pytest.fixture(params=["unrolled", "levels", "vectorized"])
 def strategy(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Run the test with each evaluation strategy of the model."""
+    """Run the test with each full-tree kernel of the model (``levels``: the level-by-level
+    kernel, links' paths unrolled; ``vectorized``: paths vectorised too)."""
+    monkeypatch.setattr(_model, "FULL_TREE_KERNEL", request.param)
+    if request.param == "unrolled":
+        monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", 10**6)
     if request.param == "vectorized":
         monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
     return str(request.param)
@@ -487,3 +491,75 @@ def test_urdf_spec_defaults_match_pinocchio() -> None:
     for link in tree.links:
         _close(_matrix(tree.pose(q, link)), poses[link], F64.oracle)
         _close(tree.jacobian(q, link).matrix, jacobians[link], F64.oracle)
+
+
+# ---------------------------------------------------------------------------------------------
+# The level-by-level kernel
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def large_tree() -> tuple[str, gs.KinematicTree]:
+    """A random tree of more moving joints than the unrolled kernel takes: the level kernel's."""
+    xml = robots.random_tree(np.random.default_rng(7), 90)
+    tree = gs.KinematicTree.from_urdf(xml)
+    assert tree._model.n_moving > _model.UNROLL_MAX_JOINTS
+    assert tree._model.full_tree_kernel() == "levels"
+    return xml, tree
+
+
+@pytest.mark.usefixtures("x64")
+def test_level_kernel_matches_pinocchio_on_a_large_random_tree(
+    large_tree: tuple[str, gs.KinematicTree], rng: np.random.Generator
+) -> None:
+    xml, tree = large_tree
+    q = _configurations(tree, rng, 3)
+    expected, jacobians = pinocchio_oracle(xml, tree, q, tree.links, mimic=_loads_with_mimic(xml))
+    poses = tree.forward_kinematics(q)
+    assert poses.coordinates.batch_axes == (3, len(tree.links))
+    for link in tree.links:
+        _close(_matrix(poses[link]), expected[link], F64.oracle)
+    deepest = max(tree.links, key=lambda link: len(tree.chain(link).joint_names))
+    for link in (deepest, tree.links[len(tree.links) // 2]):
+        _close(_matrix(tree.pose(q, link)), expected[link], F64.oracle)
+        _close(tree.jacobian(q, link).matrix, jacobians[link], F64.oracle)
+    # batch shapes the tiles do not divide evenly, and a batched base pose
+    q5 = _configurations(tree, rng, 5).reshape(5, 1, tree.dof)
+    flat = tree.forward_kinematics(q5[:, 0])
+    _close(
+        np.asarray(tree.forward_kinematics(q5).coordinates)[:, 0], np.asarray(flat.coordinates), 0.0
+    )
+
+
+def test_level_schedule_reads_only_the_level_above(
+    large_tree: tuple[str, gs.KinematicTree],
+) -> None:
+    _, tree = large_tree
+    model = tree._model
+    schedule = model.level_schedule()
+    seen = sorted(int(i) for level in schedule.levels for i in level.steps)
+    assert seen == list(range(len(model.steps)))
+    for depth, level in enumerate(schedule.levels):
+        assert level.depth == depth
+        np.testing.assert_array_equal(level.links, level.steps + 1)
+        for step, anchor, row in zip(level.steps, level.anchors, level.anchor_rows, strict=True):
+            assert model.steps[step].anchor == anchor
+            if depth == 0:
+                assert anchor == -1 and row == -1
+            else:
+                assert schedule.levels[depth - 1].steps[row] == anchor
+                assert model.steps[anchor].kind.moves
+    order = np.array([0, *(schedule.order + 1)])
+    np.testing.assert_array_equal(order[schedule.link_order], np.arange(len(model.links)))
+
+
+@pytest.mark.parametrize("kernel", ["levels", "unrolled", "vectorized"])
+def test_full_tree_fk_compiles_to_one_output_array(
+    kernel: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(_model, "FULL_TREE_KERNEL", kernel)
+    tree = gs.KinematicTree.from_urdf(robots.ROBOTS["quadruped"])
+    lowered = jax.jit(tree.forward_kinematics).lower(jnp.zeros((16, tree.dof), jnp.float32))
+    (output,) = jax.tree_util.tree_leaves(lowered.out_info)
+    assert output.shape == (16, len(tree.links), 8)
+    assert f"-> f32[16,{len(tree.links)},8]" in lowered.compile().as_text().split("ENTRY", 1)[1].split("\n")[0]

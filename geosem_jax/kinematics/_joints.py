@@ -21,10 +21,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, cast
 
+import jax.numpy as jnp
+import numpy as np
+
+from geosem_jax._backend import computed_once
 from geosem_jax._numerics import sum_of_products as _sp
 from geosem_jax._quaternion import quat_multiply as _quat_multiply
 from geosem_jax._quaternion import quat_rotate as _quat_rotate
 from geosem_jax._vector import cross as _cross
+from geosem_jax.kinematics._kernels import cos_sin
 
 __all__ = ["JOINT_TYPES", "REFUSED_JOINT_TYPES", "Folded", "JointType", "joint_type"]
 
@@ -67,6 +72,9 @@ class JointType:
     limited: bool
     _local: Callable[[Folded, Any], Components]
     _column: Callable[[Any, Any, Any], Components]
+    motion: "ScalarMotion"
+    """The batched formula of the level kernel (``_levels``) for joints of this type: types
+    sharing one formula are evaluated together, one formula per depth of the tree."""
 
     @property
     def wraps(self) -> bool:
@@ -134,6 +142,89 @@ def _prismatic_local(folded: Folded, value: Any) -> Components:
     return folded.a + tuple(_sp((t,), (d, value)) for t, d in zip(folded.t0, folded.d, strict=True))
 
 
+class ScalarMotion:
+    """The level kernel's one formula for the joint types of one scalar (or none):
+    revolute, continuous, prismatic and fixed.
+
+    For ``k`` steps at once: rotation ``a cos(v/2) + b sin(v/2)`` and translation ``t0 + v d``
+    from the folded constants (:class:`Folded`), with ``cos = 1`` for the non-angular types and
+    ``v = 0`` for fixed ones (whose ``b`` and ``d`` are exact zeros, as an angular joint's ``d``
+    and a prismatic joint's ``b``). Arrays are in the level kernel's tiled layout
+    ``(M, k, T)``: the batch of ``M * T`` configurations in ``M`` tiles of ``T`` lanes, the
+    steps on the middle axis (see ``_levels``).
+
+    A joint type of another shape (several values, ``nq != nv``) brings its own formula object
+    with the same three methods: :meth:`values` (the joint data of all its steps, computed
+    once from ``q``), :meth:`constants` and :meth:`local` (the transforms of a contiguous
+    slice of those steps).
+    """
+
+    name = "scalar"
+
+    def values(self, q: Any, steps: list[Any], dtype: Any) -> Any:
+        """``(cos(v/2), sin(v/2), v)`` of the ``steps`` as one materialised ``(3, M, k, T)``
+        array, from the tiled joint vector ``q`` ``(M, dof, T)``; ``step.column`` is the
+        offset of the step's value in ``q`` (``-1``: fixed, value 0)."""
+        dof = q.shape[1]
+        columns = np.array([s.column if s.column >= 0 else dof for s in steps], np.int64)
+        if np.all(columns < dof) and np.array_equal(
+            columns, np.arange(columns[0], columns[0] + len(columns))
+        ):
+            picked = q[:, int(columns[0]) : int(columns[0]) + len(columns)]
+        else:
+            padded = jnp.concatenate([q, jnp.zeros((q.shape[0], 1, q.shape[2]), q.dtype)], 1)
+            picked = padded[:, columns]
+        multiplier = np.array([s.multiplier if s.column >= 0 else 0.0 for s in steps])
+        offset = np.array([s.offset if s.column >= 0 else 0.0 for s in steps])
+        if np.all(multiplier[columns < dof] == 1.0) and np.all(offset == 0.0):
+            v = picked
+        else:
+            v = jnp.asarray(multiplier[:, None], dtype) * picked + jnp.asarray(
+                offset[:, None], dtype
+            )
+        v = v.astype(dtype)
+        cos, sin = cos_sin(0.5 * v)
+        angular = np.array([s.kind.moves and s.kind.angular for s in steps])
+        if not np.all(angular):
+            cos = jnp.where(jnp.asarray(angular[:, None]), cos, 1.0)
+        return computed_once(jnp.stack([cos, sin, v]))
+
+    def constants(self, steps: list[Any], dtype: Any) -> dict[str, Any]:
+        """The folded constants ``a``, ``b`` (4 arrays ``(k, 1)`` each), ``t0``, ``d`` (3 each)
+        of the ``steps`` (NumPy, ``dtype``)."""
+
+        def stack(field: str, width: int) -> tuple[Any, ...]:
+            values = np.array([getattr(s.folded, field) for s in steps], np.float64)
+            return tuple(values[:, k, None].astype(dtype) for k in range(width))
+
+        return {"a": stack("a", 4), "b": stack("b", 4), "t0": stack("t0", 3), "d": stack("d", 3)}
+
+    def local(self, values: Any, constants: dict[str, Any], rows: slice) -> Components:
+        """``T_anchor_child`` of the steps ``rows`` (7 arrays ``(M, k, T)``; constants that
+        are all ``0`` or all ``±1`` on the slice are folded away)."""
+        cos, sin, v = values[0, :, rows], values[1, :, rows], values[2, :, rows]
+        a = [_dropping_zeros(c[rows]) for c in constants["a"]]
+        b = [_dropping_zeros(c[rows]) for c in constants["b"]]
+        t0 = [_dropping_zeros(c[rows]) for c in constants["t0"]]
+        d = [_dropping_zeros(c[rows]) for c in constants["d"]]
+        rotation = tuple(_sp((ak, cos), (bk, sin)) for ak, bk in zip(a, b, strict=True))
+        translation = tuple(_sp((tk,), (dk, v)) for tk, dk in zip(t0, d, strict=True))
+        return rotation + translation
+
+
+def _dropping_zeros(constant: Any) -> Any:
+    """A constant array as is, or the Python float it is when all its entries are equal to
+    ``0`` or ``1`` (so :func:`~geosem_jax._numerics.sum_of_products` folds it)."""
+
+    flat = np.asarray(constant).reshape(-1)
+    if flat.size and np.all(flat == flat[0]) and float(flat[0]) in (0.0, 1.0, -1.0):
+        return float(flat[0])
+    return jnp.asarray(constant)
+
+
+SCALAR_MOTION = ScalarMotion()
+
+
 def _no_column(axis: Any, origin: Any, point: Any) -> Components:
     return (0.0,) * 6
 
@@ -151,10 +242,12 @@ def _prismatic_column(axis: Any, origin: Any, point: Any) -> Components:
 JOINT_TYPES: dict[str, JointType] = {
     jt.name: jt
     for jt in (
-        JointType("revolute", True, True, True, _angular_local, _angular_column),
-        JointType("continuous", True, True, False, _angular_local, _angular_column),
-        JointType("prismatic", True, False, True, _prismatic_local, _prismatic_column),
-        JointType("fixed", False, False, False, _fixed_local, _no_column),
+        JointType("revolute", True, True, True, _angular_local, _angular_column, SCALAR_MOTION),
+        JointType("continuous", True, True, False, _angular_local, _angular_column, SCALAR_MOTION),
+        JointType(
+            "prismatic", True, False, True, _prismatic_local, _prismatic_column, SCALAR_MOTION
+        ),
+        JointType("fixed", False, False, False, _fixed_local, _no_column, SCALAR_MOTION),
     )
 }
 """The joint types the URDF loader accepts, by their URDF ``type`` name."""

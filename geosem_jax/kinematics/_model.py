@@ -41,6 +41,7 @@ from geosem_jax.kinematics._kernels import (
     cos_sin,
     materialize,
 )
+from geosem_jax.kinematics._levels import LevelSchedule, level_link_poses
 from geosem_jax.kinematics._urdf import UrdfError, UrdfJoint, UrdfModel
 from geosem_jax.kinematics._vectorized import VectorizedTree
 
@@ -49,8 +50,19 @@ __all__ = ["IDENTITY", "UNROLL_MAX_JOINTS", "Model", "Step", "tree_order"]
 IDENTITY: Components = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 UNROLL_MAX_JOINTS = 48
-"""Models with up to this many moving joints are evaluated by the unrolled kernel (fastest for
-robots; its compile time grows with the joints), larger ones by the vectorised kernel."""
+"""Full-tree FK of models with up to this many moving joints takes the unrolled kernel
+(fastest for robots; its compile time grows with the joints), larger ones the level kernel
+(``_levels``); a link's pose or Jacobian is unrolled over its path when the path has up to
+this many moving joints, else vectorised."""
+
+
+LEVELS_MAX_DEPTH = 64
+"""Full-tree FK of models with more levels than this (moving joints on one path, long
+chains) takes the vectorised kernel, whose compiled size grows with ``log(depth)``."""
+
+FULL_TREE_KERNEL: str | None = None
+"""Force the kernel of full-tree FK (``"levels"``, ``"unrolled"``, ``"vectorized"``; tests and
+benchmarks); ``None``: :meth:`Model.full_tree_kernel`'s rule."""
 
 
 class _MathOps:
@@ -226,6 +238,25 @@ class Model:
         self.step_of: dict[str, int] = {step.link: i for i, step in enumerate(steps)}
         self.n_moving = sum(1 for step in steps if step.kind.moves)
         self._vectorized: VectorizedTree | None = None
+        self._levels: LevelSchedule | None = None
+
+    def level_schedule(self) -> LevelSchedule:
+        """The steps by depth (see ``_levels``): per-level index arrays of the links, their
+        anchors and joints, for passes over the tree level by level (built once)."""
+        if self._levels is None:
+            self._levels = LevelSchedule(self.steps)
+        return self._levels
+
+    def full_tree_kernel(self) -> str:
+        """The kernel of :meth:`link_poses`: ``"levels"``, ``"unrolled"`` or ``"vectorized"``
+        (:data:`FULL_TREE_KERNEL` when set, else the rule measured in ``benchmarks/tree.py``)."""
+        if FULL_TREE_KERNEL is not None:
+            return FULL_TREE_KERNEL
+        if self.n_moving <= UNROLL_MAX_JOINTS:
+            return "unrolled"
+        if self.level_schedule().depth > LEVELS_MAX_DEPTH:
+            return "vectorized"
+        return "levels"
 
     @property
     def dof(self) -> int:
@@ -296,13 +327,15 @@ class Model:
         the Jacobian). Unrolled over the steps, in tree order.
         """
         links = tuple(links)
-        if ops.is_jax and self.vectorized:
-            return self._frames_vectorized(q, links, root, with_moving)
         needed = self.needed(links)
         if with_moving:
             for link in links:
                 if link != self.base:
                     needed.update(self.steps[self.step_of[link]].moving_path)
+        if ops.is_jax and sum(self.steps[i].kind.moves for i in needed) > UNROLL_MAX_JOINTS:
+            # Only paths through more moving joints than the unrolled kernel compiles quickly
+            # (long chains) take the vectorised kernel; one link's path costs that path only.
+            return self._frames_vectorized(q, links, root, with_moving)
         wanted = set(links)
         half_angles = self._half_angles(ops, q, needed)
         stacked = ops.is_jax and bool(q) and np.size(q[0]) <= STACKED_ANCHORS_MAX_BATCH
@@ -324,12 +357,6 @@ class Model:
                 out[step.link] = pose
         return out
 
-    @property
-    def vectorized(self) -> bool:
-        """Whether JAX evaluation uses the vectorised kernel (more than
-        :data:`UNROLL_MAX_JOINTS` moving joints)."""
-        return self.n_moving > UNROLL_MAX_JOINTS
-
     def packed_poses(self, q: tuple[Any, ...], root: Components) -> tuple[Any, dict[str, int]]:
         """The vectorised kernel's poses of all links but the base as one SE3 batched
         ``(links, *batch)``, and each link's row (JAX only)."""
@@ -343,7 +370,12 @@ class Model:
     ) -> SE3:
         """The poses of all :attr:`links` w.r.t. the frame of ``root`` as one SE3 batched
         ``(*batch, L)`` (JAX only; ``q`` from :meth:`prepare`)."""
-        if self.vectorized:
+        kernel = self.full_tree_kernel()
+        if kernel == "levels":
+            return level_link_poses(
+                self.level_schedule(), self.steps, cast(Columns, q).array, root, batch, dtype
+            )
+        if kernel == "vectorized":
             packed, rows = self.packed_poses(q, root)
             base = SE3._from_components(materialize(JAX, root, batch, dtype, None))._p
             stored = jnp.concatenate([packed._p, jnp.broadcast_to(base, packed._p.shape[1:])[None]])
