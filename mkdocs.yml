@@ -31,6 +31,10 @@ plugins:
             show_root_full_path: false
             show_source: false
             members_order: source
+            inherited_members: true
+            force_inspection: true
+            relative_crossrefs: true
+            scoped_crossrefs: true
             filters: ["!^_"]
             heading_level: 3
             separate_signature: true

@@ -2,7 +2,7 @@
 
 Every formula in ``_quaternion.py``, ``_so3.py`` and ``_se3.py`` is written once on
 *components* (tuples of scalars or same-shaped arrays) and calls only the functions of a
-:class:`Backend`. :func:`backend_for` picks JAX (``jax.numpy``) or CasADi (symbolic
+[`Backend`][]. [`backend_for`][] picks JAX (``jax.numpy``) or CasADi (symbolic
 ``SX``/``MX``/``DM``) from the *types* of the components. CasADi is imported only when a
 CasADi value is actually seen, so ``import geosem_jax`` never imports it.
 """
@@ -35,7 +35,7 @@ class Backend:
     unstack: Callable[[Any, int], tuple[Any, ...]]
     """A ``(*batch, n)`` array (or ``n``-vector) -> its ``n`` components."""
     once: Callable[[Any], Any]
-    """The value itself, evaluated once per element (see :func:`computed_once`)."""
+    """The value itself, evaluated once per element (see [`computed_once`][])."""
     is_jax: bool
 
 
@@ -52,7 +52,7 @@ def interleave_lanes(components: Sequence[Any]) -> jax.Array:
     """The components as one ``(*batch, n)`` array, entry ``i`` of the last axis selected
     from component ``i`` by a lane index (``where(lane == i, c_i, ...)``).
 
-    The same array as :func:`_jax_vector`, packed differently: XLA:CPU writes it in the
+    The same array as `_jax_vector`, packed differently: XLA:CPU writes it in the
     row-major layout directly, where the stack-and-move idiom computes planar and then
     transposes. Better when the components are already materialised arrays and many such
     outputs are written (every link of a tree); worse when the packing fuses with the

@@ -1,6 +1,6 @@
-"""The matrix Lie group interface (:class:`LieGroup`) and the machinery SO3 and SE3 share.
+"""The matrix Lie group interface ([`LieGroup`][]) and the machinery SO3 and SE3 share.
 
-:class:`LieGroup` declares the whole interface both groups implement (as jaxlie's
+[`LieGroup`][] declares the whole interface both groups implement (as jaxlie's
 ``MatrixLieGroup``): dimensions declared once (``matrix_dim``, ``parameters_dim``,
 ``tangent_dim``, ``storage_dim``), constructors, accessors, group operations, tangent-space
 maps and Jacobians; what can be written once for both groups is written here (identity,
@@ -48,7 +48,7 @@ def batch_index(index: Any) -> tuple[Any, ...]:
 
 
 class LieGroup(abc.ABC):
-    """Base of :class:`SO3` and :class:`SE3`: immutable, jittable pytrees with batch axes."""
+    """Base of [`SO3`][] and [`SE3`][]: immutable, jittable pytrees with batch axes."""
 
     __slots__ = ("_p",)
     _p: Any
@@ -81,7 +81,7 @@ class LieGroup(abc.ABC):
     @classmethod
     def _from_components(cls, components: tuple[Any, ...], interleaved: bool = False) -> Self:
         """From ``parameters_dim`` components (broadcast against each other); JAX arrays
-        packed by :func:`~geosem_jax._backend.interleave_lanes` when ``interleaved``."""
+        packed by `interleave_lanes` when ``interleaved``."""
         ops = backend_for(*components)
         if ops.is_jax:
             padding = (0.0,) * (cls.storage_dim - cls.parameters_dim)
@@ -119,10 +119,12 @@ class LieGroup(abc.ABC):
 
     # -- pytree -------------------------------------------------------------------------------
     def tree_flatten(self) -> tuple[tuple[Any, ...], None]:
+        """JAX's pytree protocol: the one parameter array is the only leaf, no aux data."""
         return (self._p,), None
 
     @classmethod
     def tree_unflatten(cls, aux: None, children: tuple[Any, ...]) -> Self:
+        """JAX's pytree protocol: the group element whose parameter array is ``children[0]``."""
         return cls._from_stored(children[0])
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -144,7 +146,7 @@ class LieGroup(abc.ABC):
 
     @property
     def shape(self) -> tuple[int, ...]:
-        """Alias of :attr:`batch_axes`."""
+        """Alias of [`batch_axes`][]."""
         return self.batch_axes
 
     @property
@@ -335,7 +337,7 @@ class LieGroup(abc.ABC):
     @staticmethod
     @abc.abstractmethod
     def vee(matrix: Any) -> Any:
-        """Inverse of :meth:`hat`: ``vee(hat(t)) == t``."""
+        """Inverse of [`hat`][]: ``vee(hat(t)) == t``."""
 
     @staticmethod
     def _matrix_entries(matrix: Any, entries: tuple[tuple[int, int], ...]) -> Any:

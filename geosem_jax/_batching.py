@@ -1,7 +1,7 @@
 """Large and sharded batches: run a batched function shard by shard, or chunk by chunk.
 
 FK, Jacobians and ``solve_ik`` act on every element of a batch independently, so a batch
-sharded over devices needs no communication at all. :func:`over_batch_shards` makes that
+sharded over devices needs no communication at all. [`over_batch_shards`][] makes that
 explicit: when an argument's leading (batch) axis is sharded by a ``NamedSharding`` — a
 concrete ``jax.Array``, or under ``jit`` a value whose type carries an explicit mesh axis —
 the function runs under ``jax.shard_map`` on each device's rows, and every output comes back

@@ -4,15 +4,15 @@ The paper extends an existing geometry library with semantics by implementing "a
 number of functions, which make the connection between semantic operations (for instance
 composition) and actual coordinate representation calculations (for instance multiplication
 of homogeneous transformation matrices)". Here those functions are a
-:class:`CoordinatesAdapter`: register one for a foreign type with
-:func:`register_coordinates`, and ``gs.Pose(semantics, foreign_transform)`` /
+[`CoordinatesAdapter`][]: register one for a foreign type with
+[`register_coordinates`][], and ``gs.Pose(semantics, foreign_transform)`` /
 ``gs.Orientation(semantics, foreign_rotation)`` run every semantic rule unchanged (they
 live once, in ``_rules.py``) while the coordinates are computed by the adapter, and results
 come back in the foreign type.
 
-The relations look an adapter up by :func:`coordinate_ops` where they validate coordinates
+The relations look an adapter up by [`coordinate_ops`][] where they validate coordinates
 and where they compose, invert, act on points or split a pose; this library's own ``SE3``
-and ``SO3`` are served by the same protocol (:data:`NATIVE`). Adapters for jaxlie and for
+and ``SO3`` are served by the same protocol ([`NATIVE`][]). Adapters for jaxlie and for
 NumPy matrices (``geosem_jax.interop``) are registered on first use; this module imports no
 foreign library.
 """

@@ -1,6 +1,6 @@
 """Semantic errors, warnings, check modes and the single verdict reporter.
 
-Every semantic rule of the library reports its verdict through :func:`report`. A passing
+Every semantic rule of the library reports its verdict through [`report`][]. A passing
 check logs ``"<subject> is OK."`` at DEBUG level on the ``geosem_jax`` logger; a failing one
 builds the paper's message::
 
@@ -8,15 +8,15 @@ builds the paper's message::
     * <reason 1>
     * <reason 2>
 
-and raises :class:`SemanticError`, emits a :class:`SemanticWarning` or does nothing, according
+and raises [`SemanticError`][], emits a [`SemanticWarning`][] or does nothing, according
 to the context-local check mode (``"raise"``, ``"warn"`` or ``"off"``). A failing composition
 adds a hint line after the paper's message naming the first labels that differ.
 
-The check mode is held in a :class:`contextvars.ContextVar` and mirrored into a JAX
+The check mode is held in a `contextvars.ContextVar` and mirrored into a JAX
 configuration state that is part of the jit cache key: a function traced under one mode is
 traced again under another, so the compilation cache never hides a semantic error, whether
 the relations are arguments of the jitted function or closed over by it. The JAX state is
-thread-local (as JAX's own context managers); :func:`get_checks` re-aligns it with the
+thread-local (as JAX's own context managers); [`get_checks`][] re-aligns it with the
 context variable when a mode was set in another context of the same thread (an asyncio
 task), and relations passed as arguments also carry the mode in their aux data.
 """
@@ -113,7 +113,7 @@ class SemanticError(TypeError):
 
 
 class SemanticWarning(UserWarning):
-    """The warning emitted instead of :class:`SemanticError` in ``"warn"`` check mode.
+    """The warning emitted instead of [`SemanticError`][] in ``"warn"`` check mode.
 
     It carries the same ``operation``, ``reasons``, ``level`` and ``hint`` attributes as the
     error.
@@ -165,7 +165,7 @@ def set_checks(mode: CheckMode) -> None:
 def checks(mode: CheckMode) -> Iterator[None]:
     """Context manager that sets the check mode for the enclosed block, then restores it.
 
-    The mode is context-local (a :class:`contextvars.ContextVar`): other threads and other
+    The mode is context-local (a `contextvars.ContextVar`): other threads and other
     asyncio tasks keep their own setting. It is part of the jit cache key, so a function
     jitted under one mode is traced (and checked) again under another.
     """
@@ -182,7 +182,7 @@ def checks(mode: CheckMode) -> Iterator[None]:
 def _stacklevel_outside_package() -> int:
     """Return the ``warnings.warn`` stacklevel of the first frame outside the package.
 
-    Level 1 is the caller of this function (:func:`report`), so the warning points at the
+    Level 1 is the caller of this function ([`report`][]), so the warning points at the
     user's line that called into the library, however deep the library call chain was.
     """
     frame = sys._getframe(1)
@@ -214,8 +214,8 @@ def report(
 
     A passing check logs ``"<subject> is OK."`` at DEBUG level (with
     ``extra={"geosem_level": level}``) and prints it to the streams of the enclosing
-    :func:`print_checks` blocks. A failing one raises :class:`SemanticError` (mode
-    ``"raise"``), emits a :class:`SemanticWarning` (mode ``"warn"``) or does nothing (mode
+    [`print_checks`][] blocks. A failing one raises [`SemanticError`][] (mode
+    ``"raise"``), emits a [`SemanticWarning`][] (mode ``"warn"``) or does nothing (mode
     ``"off"``). Nothing is logged in mode ``"off"``.
     """
     mode = _mode.get()
@@ -247,7 +247,7 @@ def print_checks(stream: TextIO | None = None) -> Iterator[None]:
 
     Lines read ``Semantic output: Composition of … is OK.`` (coordinate-free rules) or
     ``CoordSemantic output: … is OK.`` (coordinate-frame rules); ``stream`` defaults to
-    ``sys.stdout`` (looked up when a line is printed). Context-local like :func:`checks`:
+    ``sys.stdout`` (looked up when a line is printed). Context-local like [`checks`][]:
     other threads and tasks print nothing, and no logger setting is touched.
     """
     token = _print_streams.set(_print_streams.get() + (stream,))

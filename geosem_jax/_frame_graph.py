@@ -1,6 +1,6 @@
 """A frame graph: a semantic tf tree whose lookups are resolved while JAX traces.
 
-A :class:`FrameGraph` holds Poses (and :class:`PoseTrajectory` time series) as edges between
+A [`FrameGraph`][] holds Poses (and [`PoseTrajectory`][] time series) as edges between
 frames, the ``(point, orientation_frame, body)`` ends of each Pose. Its structure (frames,
 edges, semantics) is static pytree metadata and its coordinates are the leaves, so a lookup
 finds its path in Python while JAX traces and composes the edges: their semantics with the
@@ -207,7 +207,7 @@ class _Structure:
 
     def path(self, start: Frame, end: Frame) -> tuple[tuple[Frame, int], ...]:
         """The frames after ``start`` on the unique path to ``end``, each with the edge index
-        that reaches it. Raises :class:`FrameLookupError` if they are not connected."""
+        that reaches it. Raises [`FrameLookupError`][] if they are not connected."""
         cached = self._paths.get((start, end))
         if cached is not None:
             return cached
@@ -251,8 +251,8 @@ def _unknown(text: str, close: Sequence[str], frames: Sequence[Frame]) -> str:
 class FrameGraph:
     """A forest of frames joined by Poses: ``FrameGraph(relations=())``.
 
-    ``relations`` are :class:`Pose` and :class:`PoseTrajectory` edges, added in order
-    (:meth:`add`). The graph is immutable; :meth:`add` and :meth:`add_robot` return new graphs.
+    ``relations`` are [`Pose`][] and [`PoseTrajectory`][] edges, added in order
+    ([`add`][]). The graph is immutable; [`add`][] and [`add_robot`][] return new graphs.
     As a pytree its leaves are the edges' coordinates (and sample times) and its static aux
     data the edges' semantics, so ``jax.jit`` traces a lookup once per graph structure.
 
@@ -285,11 +285,11 @@ class FrameGraph:
 
     # -- building -----------------------------------------------------------------------------
     def add(self, relation: Edge) -> "FrameGraph":
-        """A new graph with the edge ``relation``: a Pose or a :class:`PoseTrajectory`.
+        """A new graph with the edge ``relation``: a Pose or a [`PoseTrajectory`][].
 
         The edge joins the Pose's frame ``(point, orientation_frame, body)`` to its reference
         frame. An edge between two frames the graph already connects (a loop) raises
-        :class:`SemanticError` naming the existing path: every lookup has one answer.
+        [`SemanticError`][] naming the existing path: every lookup has one answer.
         """
         if not isinstance(relation, (Pose, PoseTrajectory)):
             raise TypeError(
@@ -399,10 +399,10 @@ class FrameGraph:
         ``pose(x, x)`` is the identity with ``x``'s semantics.
 
         Without ``time`` the path must hold only static edges. With ``time`` (a scalar or an
-        array of shape ``(*time,)``) every :class:`PoseTrajectory` on the path is interpolated
-        at it (:meth:`PoseTrajectory.at`) and the result is ``(pose, valid)``: ``valid``
+        array of shape ``(*time,)``) every [`PoseTrajectory`][] on the path is interpolated
+        at it ([`PoseTrajectory.at`][]) and the result is ``(pose, valid)``: ``valid``
         (shape ``(*time,)``) is false where ``time`` lies outside an edge's span. Unknown or
-        disconnected frames raise :class:`FrameLookupError` while tracing.
+        disconnected frames raise [`FrameLookupError`][] while tracing.
         """
         start = self._structure.resolve(wrt, "wrt")
         end = self._structure.resolve(of, "of")
@@ -466,7 +466,7 @@ class FrameGraph:
         is the graph frame whose orientation frame is ``relation``'s coordinate frame — so the
         rule of ``change_coordinate_frame`` checks it. Position, LinearVelocity,
         AngularVelocity, Twist, Force, Torque and Wrench only (a Pose is looked up with
-        :meth:`pose`). With ``time``, returns ``(relation, valid)`` as :meth:`pose` does.
+        [`pose`][]). With ``time``, returns ``(relation, valid)`` as [`pose`][] does.
         """
         if not isinstance(relation, _VECTOR_RELATIONS):
             raise TypeError(

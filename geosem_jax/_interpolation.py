@@ -1,7 +1,7 @@
 """Geodesic interpolation of poses and orientations, and time-stamped pose trajectories.
 
 ``interpolate(a, b, alpha)`` is the Lie-group geodesic ``a @ exp(alpha * log(a^-1 @ b))``
-between two relations of the same semantics; :class:`PoseTrajectory` is a time series of one
+between two relations of the same semantics; [`PoseTrajectory`][] is a time series of one
 Pose, evaluated at any time by interpolating between its two neighbouring samples.
 """
 
@@ -35,7 +35,7 @@ def interpolate(a: _M, b: _M, alpha: Any) -> _M:
 
     ``interpolate(a, b, t).coordinates == a.coordinates @ exp(t * log(a.coordinates^-1 @
     b.coordinates))`` for two Poses (SE3: the screw motion) or two Orientations (SO3: slerp)
-    of *equal* semantics — anything else raises :class:`SemanticError` naming each differing
+    of *equal* semantics — anything else raises [`SemanticError`][] naming each differing
     label. ``alpha`` broadcasts against the batch axes of ``a`` and ``b`` (shape
     ``(*batch,)``, or a scalar); values outside ``[0, 1]`` extrapolate along the geodesic.
     """
@@ -63,8 +63,8 @@ class PoseTrajectory:
     """A Pose sampled at increasing times: ``PoseTrajectory(times, pose)``.
 
     ``times`` has shape ``(T,)`` and is strictly increasing and finite (checked when the
-    values are concrete, with a ``ValueError``); ``pose`` is one :class:`Pose` batched over a
-    leading time axis, batch axes ``(T, *batch)``. :meth:`at` interpolates along the SE3
+    values are concrete, with a ``ValueError``); ``pose`` is one [`Pose`][] batched over a
+    leading time axis, batch axes ``(T, *batch)``. [`at`][] interpolates along the SE3
     geodesic between the two samples around ``t`` and reports whether ``t`` lies in
     ``[times[0], times[-1]]``; outside it the first or last sample holds (clamped). A pytree:
     ``times`` and the pose's coordinates are its leaves.

@@ -1,9 +1,9 @@
 """The nine relation kinds, each declared once: labels, chaining parts, coordinates, operations.
 
-Everything else about a kind is derived from its :class:`Kind` entry in :data:`KINDS`: the
+Everything else about a kind is derived from its [`Kind`][] entry in [`KINDS`][]: the
 ``XSemantics`` / ``XCoordinatesSemantics`` classes (fields, positional order, attributes,
 printed notation, which operation methods exist), the relation classes (coordinate type and
-size, operation methods) and the rule tables of :mod:`geosem_jax._rules` (composable kinds,
+size, operation methods) and the rule tables of `geosem_jax._rules` (composable kinds,
 power pairs, representation constraints, the wording of the chaining messages).
 
 The module is data plus a registry of the classes built from it; it imports nothing else of
@@ -61,7 +61,7 @@ class Kind:
         shared: labels both operands of a composition must share (the point of velocities).
         coordinates: ``"SE3"``, ``"SO3"`` or ``"vector"``.
         size: length of a coordinate vector (3 or 6); the tangent size for SO3/SE3.
-        operations: which of :data:`OPERATIONS` apply.
+        operations: which of `OPERATIONS` apply.
         power_with: the kind this one pairs with into a power (a wrench with a twist).
         same_frame: label pairs a representation needs to name one frame (SE3: the point
             and the orientation frame).

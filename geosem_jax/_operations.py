@@ -1,7 +1,7 @@
 """The public free functions: ``compose``, ``inverse``, ``power``, ``expect`` and ``check``.
 
 Each works on every level: coordinate-free semantics, coordinate semantics and full
-relations. The rules themselves live once in :mod:`geosem_jax._rules`.
+relations. The rules themselves live once in `geosem_jax._rules`.
 """
 
 from collections.abc import Callable
@@ -22,7 +22,7 @@ def compose(x: _X, y: _X) -> _X:
     """Compose two relations in either argument order; the order is read from the semantics.
 
     ``compose(Pose(a wrt b), Pose(b wrt c)) == compose(Pose(b wrt c), Pose(a wrt b))`` is
-    ``Pose(a wrt c)`` with coordinates ``T_c_b @ T_b_a``. Raises :class:`SemanticError`
+    ``Pose(a wrt c)`` with coordinates ``T_c_b @ T_b_a``. Raises [`SemanticError`][]
     when neither order chains, or when both do (ambiguous).
     """
     if isinstance(x, Relation) and isinstance(y, Relation):
@@ -56,7 +56,7 @@ def power(wrench: Any, twist: Any) -> Any:
 def expect(x: _X, semantics: Semantics) -> _X:
     """Check at an interface that ``x`` has the ``semantics`` expected there; return ``x``.
 
-    Raises :class:`SemanticError` naming every label that differs. Accepts a relation
+    Raises [`SemanticError`][] naming every label that differs. Accepts a relation
     (compared through its coordinate semantics) or a semantics object.
     """
     actual = x.semantics if isinstance(x, Relation) else x
@@ -68,7 +68,7 @@ def expect(x: _X, semantics: Semantics) -> _X:
 
 @dataclass(frozen=True)
 class Verdict:
-    """The outcome of :func:`check`: ``ok``, the ``error`` if any, and the abstract ``output``."""
+    """The outcome of [`check`][]: ``ok``, the ``error`` if any, and the abstract ``output``."""
 
     ok: bool
     error: SemanticError | None
@@ -82,13 +82,13 @@ class Verdict:
 
 
 def check(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Verdict:
-    """Check a whole program without numbers: run ``fn`` under :func:`jax.eval_shape`.
+    """Check a whole program without numbers: run ``fn`` under `jax.eval_shape`.
 
     ``args`` may be relations holding ``jax.ShapeDtypeStruct`` coordinates (see
     ``SE3.abstract``), concrete relations or semantics objects. The semantic rules run while
     ``fn`` is traced; no arithmetic is executed. The checks run in ``"raise"`` mode whatever
-    the ambient mode (a check always checks). Returns a :class:`Verdict`; errors other than
-    :class:`SemanticError` propagate.
+    the ambient mode (a check always checks). Returns a [`Verdict`][]; errors other than
+    [`SemanticError`][] propagate.
     """
     try:
         with checks("raise"):

@@ -1,6 +1,6 @@
 """Unit-quaternion kernels on components ``(w, x, y, z)`` (Hamilton product).
 
-Written once on component tuples through a :class:`~geosem_jax._backend.Backend`, so that SO3,
+Written once on component tuples through a `Backend`, so that SO3,
 SE3, the kinematics and the CasADi expressions use the very same formulas.
 """
 

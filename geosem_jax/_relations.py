@@ -1,14 +1,14 @@
 """Full geometric relations: coordinate semantics (static) joined with coordinates (leaves).
 
-A relation is a pytree whose only child is its coordinates (an :class:`SE3`, an
-:class:`SO3`, or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
+A relation is a pytree whose only child is its coordinates (an [`SE3`][], an
+[`SO3`][], or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
 expression) and whose aux data is its
-:class:`~geosem_jax._semantics.CoordinatesSemantics`. Each relation class is declared by one
+`CoordinatesSemantics`. Each relation class is declared by one
 statement naming its kind (``class Pose(Relation, kind="Pose")``); its semantics class,
 coordinate type and size, and which operation methods apply come from the kind's entry in
-:data:`geosem_jax._kinds.KINDS` (the methods are written once on :class:`Relation`, visible
+`geosem_jax._kinds.KINDS` (the methods are written once on [`Relation`][], visible
 to type checkers, and refuse kinds whose entry does not list them). Every operation first
-runs the semantic rule of :mod:`geosem_jax._rules` on the semantics — at trace time, since
+runs the semantic rule of `geosem_jax._rules` on the semantics — at trace time, since
 they are static — and then computes the coordinates; the compiled program is therefore the
 program on bare coordinates.
 """
@@ -289,7 +289,7 @@ class Relation(metaclass=Slotted):
         return semantics_relation(semantics)._make(semantics, coordinates)
 
     def inverse(self) -> Self:
-        """The inverse relation (rule of :func:`geosem_jax._rules.inverse_semantics`)."""
+        """The inverse relation (rule of `geosem_jax._rules.inverse_semantics`)."""
         semantics = _rules.inverse_semantics(self._semantics)
         c = self._coordinates
         if self.spec.coordinates != "vector":

@@ -4,10 +4,10 @@ Each rule accepts coordinate-free semantics (``XSemantics``) or coordinate seman
 (``XCoordinatesSemantics``), never a mix. At the coordinate level a rule first runs the
 coordinate-free rule on ``.semantics`` (verdict level ``"Semantic"``) and then its own
 coordinate-frame rule (verdict level ``"CoordSemantic"``), as the paper's C++ library does.
-Each verdict goes through :func:`geosem_jax._errors.report`; in ``"warn"`` / ``"off"`` check
+Each verdict goes through `geosem_jax._errors.report`; in ``"warn"`` / ``"off"`` check
 mode a rule still returns a result, so computation goes on.
 
-The composition ``order`` returned by :func:`compose_semantics` is ``"xy"`` when the
+The composition ``order`` returned by [`compose_semantics`][] is ``"xy"`` when the
 coordinates combine in matrix order ``x @ y`` (the point part of ``x`` is the reference part
 of ``y``; the result is ``y``'s point part w.r.t. ``x``'s reference part) and ``"yx"`` when
 they combine as ``y @ x``.
@@ -44,7 +44,7 @@ __all__ = [
 ]
 
 Semantics = Any
-"""A semantics object of :mod:`geosem_jax._semantics` (this module sits below it and reads
+"""A semantics object of `geosem_jax._semantics` (this module sits below it and reads
 only its labels, ``kind``, ``is_coordinate``, ``semantics`` and ``coordinate_frame``)."""
 
 SEMANTIC = "Semantic"
@@ -436,7 +436,7 @@ def _power_free(wrench: Semantics, twist: Semantics, has_point: bool) -> None:
 def power_semantics(wrench: Semantics, twist: Semantics) -> None:
     """Check that ``wrench`` and ``twist`` may be paired into a power.
 
-    Pairs (:data:`POWER_PAIRS`): (Wrench, Twist), (Force, LinearVelocity), (Torque,
+    Pairs ([`POWER_PAIRS`][]): (Wrench, Twist), (Force, LinearVelocity), (Torque,
     AngularVelocity). Same point, same body and, at the coordinate level, same coordinate
     frame.
     """

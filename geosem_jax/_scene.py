@@ -5,7 +5,7 @@ on body ``B`` and end-effector frame ``{e}`` on body ``E`` paints a cylinder; ``
 frame on the cylinder (body ``O1``), ``{o2}`` a frame on the spray gun (body ``O2``). The three
 known poses give, by one inverse and two compositions, the end-effector pose
 ``Pose((e,[e])|E,(b,[b])|B,[b]) = [[0,0,-1;0,1,0;1,0,0][0.1,0.5,0.5]]`` (Listing 2), which the
-shipped robot reaches (:func:`spray_robot_chain`).
+shipped robot reaches ([`spray_robot_chain`][]).
 """
 
 import functools

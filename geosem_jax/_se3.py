@@ -179,7 +179,7 @@ class SE3(LieGroup):
     def from_rotation_translation(
         cls, rotation: SO3, translation: Float[Array, "*batch 3"]
     ) -> Self:
-        """``[[R, t], [0, 1]]`` from an :class:`SO3` and translations ``(*batch, 3)``."""
+        """``[[R, t], [0, 1]]`` from an [`SO3`][] and translations ``(*batch, 3)``."""
         if not isinstance(rotation, SO3):
             raise TypeError(f"rotation must be an SO3, got {type(rotation).__name__}")
         ops = backend_for(translation, *rotation.wxyz_components)
@@ -206,7 +206,7 @@ class SE3(LieGroup):
     @accepts_shape_structs
     def from_parameters(cls, wxyz_xyz: Float[Array, "*batch 7"], normalize: bool = False) -> Self:
         """From the interleaved layout ``wxyz_xyz``, shape ``(*batch, 7)`` (the quaternion as
-        in :meth:`SO3.from_quaternion_wxyz`)."""
+        in [`SO3.from_quaternion_wxyz`][])."""
         ops = backend_for(wxyz_xyz)
         if ops.is_jax:
             wxyz_xyz = real_array("wxyz_xyz parameters", wxyz_xyz, (7,), finite=False)
@@ -242,7 +242,7 @@ class SE3(LieGroup):
     def from_quaternion_wxyz(
         cls, wxyz: Any, translation: Any = None, normalize: bool = False
     ) -> Self:
-        """From unit quaternions ``wxyz`` ``(*batch, 4)`` (as :meth:`SO3.from_quaternion_wxyz`)
+        """From unit quaternions ``wxyz`` ``(*batch, 4)`` (as [`SO3.from_quaternion_wxyz`][])
         and optional translations."""
         return cls._with_translation(SO3.from_quaternion_wxyz(wxyz, normalize), translation)
 
@@ -393,7 +393,7 @@ class SE3(LieGroup):
 
     @staticmethod
     def vee(matrix: Float[Array, "*batch 4 4"]) -> Float[Array, "*batch 6"]:
-        """Inverse of :meth:`hat`: ``vee(hat(xi)) == xi``."""
+        """Inverse of [`hat`][]: ``vee(hat(xi)) == xi``."""
         return LieGroup._matrix_entries(matrix, ((0, 3), (1, 3), (2, 3), (2, 1), (0, 2), (1, 0)))
 
     @classmethod

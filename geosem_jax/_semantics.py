@@ -2,14 +2,14 @@
 
 Each class is declared by one statement naming its kind, ``class PoseSemantics(Semantics,
 kind="Pose")``; its fields (in positional-argument order), label attributes, printed
-notation and operation methods come from the kind's entry in :data:`geosem_jax._kinds.KINDS`.
+notation and operation methods come from the kind's entry in `geosem_jax._kinds.KINDS`.
 
 Objects hold label names only (no arrays). They are frozen, compare by value (the class
 included), are hashable with the hash computed once, and print in the paper's notation, e.g.
 ``Pose((a,[a])|C,(b,[b])|D)`` or ``Pose((a,[a])|C,(b,[b])|D,[b])``. Every class is a JAX
 pytree node without children whose aux data is the object itself, so semantics pass through
 ``jax.jit`` / ``jax.eval_shape`` unchanged and take part in the jit cache key. The operation
-methods delegate to the rules of :mod:`geosem_jax._rules`, written once for both levels.
+methods delegate to the rules of `geosem_jax._rules`, written once for both levels.
 """
 
 import inspect
@@ -115,7 +115,7 @@ class Semantics(metaclass=Slotted):
 
     Class attributes:
         kind: the relation type, e.g. ``"Pose"``.
-        spec: its :class:`~geosem_jax._kinds.Kind` entry.
+        spec: its `Kind` entry.
         is_coordinate: whether the class carries a coordinate frame.
         fields: the label roles in positional-argument order.
     """

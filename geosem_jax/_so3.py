@@ -74,7 +74,7 @@ def so3_exp(ops: Backend, omega: Vec3) -> Quat:
 
 def so3_angle(ops: Backend, omega: Vec3) -> tuple[Any, Any]:
     """``(t**2, t)`` of a rotation vector: ``t`` safe (``1``) in the series region of
-    :func:`so3_exp` and exact where ``t**2`` overflows (the one shared by exp's kernels)."""
+    [`so3_exp`][] and exact where ``t**2`` overflows (the one shared by exp's kernels)."""
     theta_sq = dot(omega, omega)
     return theta_sq, safe_norm(ops, omega, theta_sq, theta_sq < threshold_sq(ops, theta_sq))
 
@@ -98,7 +98,7 @@ def so3_log(ops: Backend, q: Quat) -> Vec3:
 
 
 def so3_log_parts(ops: Backend, q: Quat) -> tuple[Vec3, Any, Any]:
-    """``(omega, theta_sq, cot_half)`` of :func:`so3_log`: also the squared angle and
+    """``(omega, theta_sq, cot_half)`` of [`so3_log`][]: also the squared angle and
     ``cot(theta/2) = w / n`` (finite everywhere; only meaningful away from ``theta = 0``)."""
     sign = ops.where(q[0] < 0, -1.0, 1.0)
     w, x, y, z = (sign * q[0], sign * q[1], sign * q[2], sign * q[3])
@@ -120,7 +120,7 @@ _B_SERIES = alternating_series(3)  # (t - sin t) / t^3
 def coefficient_a(ops: Backend, theta_sq: Any, theta: Any = None) -> Any:
     """``(1 - cos t) / t**2``, computed as ``0.5 * sinc(t/2)**2`` (no cancellation).
 
-    ``theta``: the safe angle of :func:`~geosem_jax._numerics.safe_norm`, when the caller has
+    ``theta``: the safe angle of `safe_norm`, when the caller has
     it (then the exact branch uses it instead of ``sqrt(t**2)``).
     """
 
@@ -135,7 +135,7 @@ def coefficient_a(ops: Backend, theta_sq: Any, theta: Any = None) -> Any:
 def coefficient_b(ops: Backend, theta_sq: Any, theta: Any = None) -> Any:
     """``(t - sin t) / t**3``, with ``sin t = 2 sin(t/2) cos(t/2)``: the half-angle sine and
     cosine that ``exp`` evaluates anyway, so that XLA shares them; ``theta`` as in
-    :func:`coefficient_a`."""
+    [`coefficient_a`][]."""
 
     def exact(t_sq: Any) -> Any:
         t = ops.sqrt(t_sq) if theta is None else theta
@@ -202,7 +202,7 @@ and normalised (``[0, 0, 0.383, 0.924]`` is off by 2.3e-4); worse ones need
 
 def check_quaternion(wxyz: Any, normalize: bool) -> None:
     """Refuse zero quaternions, and without ``normalize`` those that are not rounded unit
-    quaternions (see :data:`QUATERNION_ROUNDING`)."""
+    quaternions (see `QUATERNION_ROUNDING`)."""
     require(
         wxyz,
         lambda xp, q: xp.sum(q * q, axis=-1) == 0,
@@ -243,7 +243,7 @@ def check_rotation_matrix(matrix: Any) -> None:
 
 
 def largest_angle(dtype: Any) -> float:
-    """The largest rotation-vector component :func:`so3_exp` takes in ``dtype``:
+    """The largest rotation-vector component [`so3_exp`][] takes in ``dtype``:
     ``sqrt(eps) / (2 tiny)`` (≈ 1.5e34 in float32, 3.3e299 in float64). The angle ``t`` is
     then below ``sqrt(eps) / tiny``: where ``sin(t/2)/t`` underflows (XLA flushes it to zero),
     ``|sin(t/2)| < sqrt(eps)`` and the quaternion ``(cos(t/2), 0)`` is still of unit norm to
@@ -254,7 +254,7 @@ def largest_angle(dtype: Any) -> float:
 
 def check_representable_angle(name: str, omega: Any, dtype: Any = None) -> None:
     """Refuse rotation vectors ``(*batch, 3)`` (or angles, last axis 1) with a component
-    above :func:`largest_angle` of ``dtype`` (default: ``omega``'s), naming ``name``, the
+    above [`largest_angle`][] of ``dtype`` (default: ``omega``'s), naming ``name``, the
     limit and the remedy."""
     limit = largest_angle(omega.dtype if dtype is None else dtype)
     require(
@@ -285,7 +285,7 @@ class SO3(LieGroup):
     def from_quaternion_wxyz(cls, wxyz: Float[Array, "*batch 4"], normalize: bool = False) -> Self:
         """From unit quaternions ``(w, x, y, z)``, shape ``(*batch, 4)``, normalised here.
 
-        Norms off by less than :data:`QUATERNION_ROUNDING` (rounded, hand-typed quaternions)
+        Norms off by less than `QUATERNION_ROUNDING` (rounded, hand-typed quaternions)
         are accepted; ``normalize=True`` accepts any non-zero quaternion.
         """
         ops = backend_for(wxyz)
@@ -469,7 +469,7 @@ class SO3(LieGroup):
 
     @staticmethod
     def vee(matrix: Float[Array, "*batch 3 3"]) -> Float[Array, "*batch 3"]:
-        """Inverse of :meth:`hat`: ``vee(hat(omega)) == omega``."""
+        """Inverse of [`hat`][]: ``vee(hat(omega)) == omega``."""
         return LieGroup._matrix_entries(matrix, ((2, 1), (0, 2), (1, 0)))
 
     @classmethod

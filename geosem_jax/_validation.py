@@ -11,7 +11,7 @@ What is checked, and when:
 - **inside ``jit``/``vmap``** the values are tracers and cannot be inspected: by default they
   are *not* checked (the compiled kernel carries no checks). Opt in with
   ``gs.value_checks(True)`` under ``jax.experimental.checkify.checkify``, or with
-  :func:`checkify`, which does both: every value rule then becomes a ``checkify`` check.
+  [`checkify`][], which does both: every value rule then becomes a ``checkify`` check.
   The setting is part of JAX's jit cache key, so a function traced without checks is traced
   again with them.
 """
@@ -41,7 +41,7 @@ def value_checks(enabled: bool = True) -> Iterator[None]:
     The rules are the eager ones (finiteness, rotation matrices, unit quaternions, bottom rows,
     non-zero axes). A staged check needs ``jax.experimental.checkify.checkify`` around the
     jitted function (``err, out = checkify.checkify(jax.jit(f))(x); err.throw()``); see
-    :func:`checkify`. The setting enters JAX's jit cache key; it is thread-local.
+    [`checkify`][]. The setting enters JAX's jit cache key; it is thread-local.
     """
     if not isinstance(enabled, bool):
         raise TypeError(f"value_checks takes True or False, got {enabled!r}")
@@ -50,7 +50,7 @@ def value_checks(enabled: bool = True) -> Iterator[None]:
 
 
 def value_checks_enabled() -> bool:
-    """Whether :func:`value_checks` is on in this context."""
+    """Whether [`value_checks`][] is on in this context."""
     return bool(_VALUE_CHECKS.value)
 
 
@@ -81,7 +81,7 @@ def require(
     """Raise ``ValueError(rule + details)`` where ``bad(xp, value)`` holds anywhere.
 
     ``bad`` is written once against the array namespace ``xp``: NumPy for concrete values
-    (checked now), ``jax.numpy`` for traced ones when :func:`value_checks` is on (a staged
+    (checked now), ``jax.numpy`` for traced ones when [`value_checks`][] is on (a staged
     ``checkify`` check); otherwise traced values pass.
     """
     if is_concrete(value):
@@ -93,7 +93,7 @@ def require(
 
 
 def check_finite(name: str, value: Any) -> None:
-    """Raise ``ValueError`` if ``value`` holds NaN or infinity (see :func:`require`)."""
+    """Raise ``ValueError`` if ``value`` holds NaN or infinity (see [`require`][])."""
     require(
         value,
         lambda xp, a: ~xp.isfinite(a),

@@ -2,7 +2,7 @@
 
 A 3-vector is a tuple of three components and a 3x3 matrix a tuple of three rows; components
 are arrays, CasADi expressions or Python floats (exact constants that the constant-aware sums
-of :func:`~geosem_jax._numerics.sum_of_products` fold away).
+of `sum_of_products` fold away).
 """
 
 from typing import Any

@@ -1,7 +1,7 @@
 """The public face of the backend adapter: elementwise maths for JAX arrays and CasADi graphs.
 
 Every Lie-group formula of ``geosem_jax`` is written once on components and calls only a
-:class:`Backend`; layers built on top (the ``solvers`` package, users' own costs) write their
+[`Backend`][]; layers built on top (the ``solvers`` package, users' own costs) write their
 formulas the same way, so one formula serves ``jax.numpy`` arrays and CasADi ``SX``/``MX``:
 
 ```python

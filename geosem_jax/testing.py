@@ -59,7 +59,7 @@ def assert_semantics(fn: Callable[..., Any], *args: Any, expected: Any, **kwargs
 def assert_semantic_error(
     fn: Callable[..., Any], *args: Any, match: str | None = None, **kwargs: Any
 ) -> SemanticError:
-    """Assert that tracing ``fn(*args, **kwargs)`` raises a :class:`SemanticError`.
+    """Assert that tracing ``fn(*args, **kwargs)`` raises a [`SemanticError`][].
 
     ``match`` is a regular expression searched in the error message (``re.search``).
     Returns the error for further assertions (``error.reasons``, ``error.level``).

@@ -3,7 +3,7 @@
 The NLP is ``min_q Σ_k w_k² |r_k(FK_k(q))|² (+ rest_weight |q - rest|²)`` subject to
 ``lower <= q <= upper`` (a locked joint has both bounds at its value), with the targets'
 parameters a parameter of the NLP. ``r_k`` is the residual of each target's kind from
-:mod:`solvers._targets` — the same formula the JAX solver uses — evaluated on CasADi ``SX``
+`solvers._targets` — the same formula the JAX solver uses — evaluated on CasADi ``SX``
 link poses built by the model's semantic kinematics, so the semantics are checked while the
 graph is built and cost nothing per solve. The graph is built once per model, targets' kinds
 and links, and solver options.
@@ -59,8 +59,8 @@ def solve_ik_casadi(
 ) -> IKSolution:
     """Joint values that bring the model's links to ``targets``, solved by a CasADi NLP solver.
 
-    Takes the same ``model``, ``targets``, ``q0`` and :class:`solvers.IKOptions` as
-    :func:`solvers.solve_ik` (a ``dict`` for ``options`` is the earlier form: ``nlpsol``
+    Takes the same ``model``, ``targets``, ``q0`` and [`solvers.IKOptions`][] as
+    [`solvers.solve_ik`][] (a ``dict`` for ``options`` is the earlier form: ``nlpsol``
     options). Here ``max_iterations`` caps IPOPT's iterations per start (default 200),
     ``solver``/``solver_tolerance``/``nlpsol_options`` configure ``casadi.nlpsol``. Starts:
     ``q0``, then — while the FK check of the best solution so far fails — ``num_seeds - 1 +
@@ -68,7 +68,7 @@ def solve_ik_casadi(
     ``rest``, each solve is followed by one from its result without the rest term, so the
     targets are met exactly.
 
-    ``converged`` is decided by the same forward-kinematics check as :func:`solve_ik` (one
+    ``converged`` is decided by the same forward-kinematics check as [`solve_ik`][] (one
     path builds both results). A solve that fails (an exception or non-finite numbers from the
     solver) keeps the start it was given and counts ``iterations = -1``: every field is finite
     and defined. Non-finite targets or ``q0`` raise ``ValueError``; called inside ``jax.jit``
@@ -168,7 +168,7 @@ def _refuse_tracers(problem: Problem, q0: Any) -> None:
 def _verified(
     problem: Problem, q: np.ndarray, iterations: np.ndarray, tolerances: Any
 ) -> IKSolution:
-    """:func:`build_solution` of host results, jitted on the padded batch bucket (as the JAX
+    """[`build_solution`][] of host results, jitted on the padded batch bucket (as the JAX
     solver's kernel: a new batch size within a bucket compiles nothing)."""
     n = max(1, math.prod(problem.batch))
     size = padded_size(n)
@@ -235,7 +235,7 @@ def ik_nlp_expressions(
 
 
 def nlpsol_options(solver: str, max_iterations: int, tolerance: float) -> dict[str, Any]:
-    """The ``nlpsol`` options :func:`solve_ik_casadi` uses (quiet, no timing records)."""
+    """The ``nlpsol`` options [`solve_ik_casadi`][] uses (quiet, no timing records)."""
     options: dict[str, Any] = {"print_time": False, "record_time": False}
     if solver == "ipopt":
         options.update(
@@ -257,7 +257,7 @@ def _build_solve(model: Any, key: _NLPKey) -> Any:
 
     It runs the NLP solver from ``q0``, clips the solution to the bounds (IPOPT may end a hair
     outside a bound it relaxed; the limits are hard) and evaluates each target's error measure
-    (:func:`solvers._targets.errors`, the formula of the final check) in the same call. Its
+    (`solvers._targets.errors`, the formula of the final check) in the same call. Its
     ``stats()`` are the solver's.
     """
     import casadi

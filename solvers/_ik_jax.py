@@ -1,12 +1,12 @@
 """Batched gradient-based inverse kinematics in JAX: Levenberg–Marquardt with restarts.
 
-Residual: the targets' residuals stacked (:mod:`solvers._targets`, one formula per kind).
+Residual: the targets' residuals stacked (`solvers._targets`, one formula per kind).
 Its Jacobian: ``dr/dq = dr/dξ @ J`` with ``J`` the model's geometric Jacobian of the link
 (``(v, ω)`` of the link origin in the base frame) and ``dr/dξ`` the derivative of the same
 residual formula under that perturbation, ``T ↦ (exp(δω) R, t + δt)``, by forward-mode
 autodiff. Each iteration solves ``(JᵀJ + λc I) dq = -Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``,
 ``dq = -Jᵀy``, when there are fewer residual rows than joints) on the joints the projected
-step may move (:func:`movable_joints`: not those at a limit that the descent direction pushes
+step may move ([`movable_joints`][]: not those at a limit that the descent direction pushes
 outwards), wraps and clips the step into the joint limits and keeps it if the cost fell
 (λ shrinks) or rejects it (λ grows); ``c`` is the current cost.
 
@@ -15,7 +15,7 @@ Starts ("slots"): a fixed number ``M`` of LM problems run side by side in one
 joint vectors within the limits); each further pass gives every target that is still
 unconverged ``restart_seeds[p]`` starts, in rounds of ``M // restart_seeds[p]`` targets: its
 best joints so far with the joints that move a target it still misses
-(:func:`target_support`) redrawn at random within the limits.
+([`target_support`][]) redrawn at random within the limits.
 A target stops as soon as one of its starts converges; among the converged starts of a target
 the one nearest ``q0`` is kept. Random starts are drawn from a key folded with the target's
 own coordinates, so a target's result does not depend on the batch it is solved in (single,
@@ -73,20 +73,20 @@ def solve_ik(
         model: a ``gs.KinematicChain`` (or any model with ``links``, ``pose(q, link)``,
             ``jacobian(q, link)``, ``pose_semantics(link)``, ``joint_names``, limits).
         targets: one target or a sequence of targets on different links — ``gs.Pose``,
-            ``gs.Position``, ``gs.Orientation``, :class:`solvers.AxisTarget`,
-            :class:`solvers.Weighted` — each with the semantics of a link of the model w.r.t.
+            ``gs.Position``, ``gs.Orientation``, [`solvers.AxisTarget`][],
+            [`solvers.Weighted`][] — each with the semantics of a link of the model w.r.t.
             its base (``model.pose_semantics(link)``); batched over the leading axes of their
             coordinates (broadcast against each other). Anything else raises
             ``SemanticError``/``TypeError`` here, before any numeric work.
         q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default: the middle of the
             joint limits. Among converged starts, the solution nearest ``q0`` is returned.
-        options: :class:`solvers.IKOptions`; ``overrides`` change single fields
+        options: [`solvers.IKOptions`][]; ``overrides`` change single fields
             (``solve_ik(chain, target, num_seeds=4)``); ``initial_damping`` is ``damping``.
 
-    Returns an :class:`IKSolution` batched like the targets. Non-finite targets or ``q0`` raise
+    Returns an [`IKSolution`][] batched like the targets. Non-finite targets or ``q0`` raise
     ``ValueError`` eagerly; inside ``jit`` nothing raises (a NaN target ends unconverged).
     For one concrete target (batch ``()``, called outside any trace) the fields are NumPy
-    arrays, unpacked from one kernel call (the latency path, :func:`_solve_on_host`); a batch
+    arrays, unpacked from one kernel call (the latency path, `_solve_on_host`); a batch
     returns JAX arrays.
 
     Compiled once per model, targets' kinds and links, seeds schedule, locked-joint names,
@@ -162,7 +162,7 @@ def _traced(*values: Any) -> bool:
 
 @functools.lru_cache(maxsize=64)
 def _flat_solver(static: "_Static") -> Any:
-    """:func:`_solve_flat` for ``static``, one function object per kernel (see
+    """`_solve_flat` for ``static``, one function object per kernel (see
     ``geosem_jax.batching.over_batch_shards``)."""
     return functools.partial(_solve_flat, static)
 
@@ -207,7 +207,7 @@ def _solve_flat(
 
 
 POLL_SECONDS = 2e-3
-"""How long :func:`_solve_on_host` polls for its result before it blocks on it. A thread
+"""How long `_solve_on_host` polls for its result before it blocks on it. A thread
 that blocks and is woken by XLA's worker costs ~0.05–0.08 ms on a virtual machine (the idle
 vCPU's wake-up), half the spray pose's whole solve; polling spends that time computing
 nothing instead, holding the GIL (other Python threads wait at most this long; measurements:
@@ -226,7 +226,7 @@ def _solve_on_host(
 ) -> IKSolution:
     """One concrete target (batch ``()``) through the packed kernel (``_kernel(...,
     packed=True)``): its inputs in one array per dtype, its results in one float and one
-    int32 array, unpacked here into an :class:`IKSolution` of NumPy arrays. (Each input and
+    int32 array, unpacked here into an [`IKSolution`][] of NumPy arrays. (Each input and
     output of an XLA:CPU call costs microseconds; the unpacked kernel's 8 inputs and 9 outputs
     cost more than its LM iterations.)"""
     dtype = parameters.dtype
@@ -243,7 +243,7 @@ def _solve_on_host(
 
 @functools.lru_cache(maxsize=64)
 def _solution_layout(static: "_Static", dtype: np.dtype) -> tuple[Any, tuple[Any, ...]]:
-    """Where :func:`pack_solution` puts each leaf of a single target's :class:`IKSolution`:
+    """Where [`pack_solution`][] puts each leaf of a single target's [`IKSolution`][]:
     its pytree structure and, per leaf, ``(packed in the int32 array, start, stop, shape,
     dtype)``."""
     dof, n_targets = len(static.model.joint_names), len(static.specs)
@@ -263,7 +263,7 @@ def _solution_layout(static: "_Static", dtype: np.dtype) -> tuple[Any, tuple[Any
 
 def pack_solution(solution: IKSolution) -> tuple[jax.Array, jax.Array]:
     """The leaves of ``solution`` raveled into one array of its float dtype and one int32
-    array (the bool and integer leaves), in leaf order; :func:`unpack_solution` inverts it."""
+    array (the bool and integer leaves), in leaf order; [`unpack_solution`][] inverts it."""
     leaves = jax.tree_util.tree_leaves(solution)
     dtype = solution.q.dtype
     floats = [jnp.ravel(x) for x in leaves if x.dtype == dtype]
@@ -272,8 +272,8 @@ def pack_solution(solution: IKSolution) -> tuple[jax.Array, jax.Array]:
 
 
 def unpack_solution(layout: tuple[Any, tuple[Any, ...]], floats: Any, ints: Any) -> IKSolution:
-    """The :class:`IKSolution` of ``layout`` (:func:`_solution_layout`) from the arrays of
-    :func:`pack_solution`, as NumPy arrays (views of one host copy each)."""
+    """The [`IKSolution`][] of ``layout`` (`_solution_layout`) from the arrays of
+    [`pack_solution`][], as NumPy arrays (views of one host copy each)."""
     tree, places = layout
     arrays = (np.asarray(floats), np.asarray(ints))
     leaves = []
@@ -336,11 +336,11 @@ except ImportError:  # a JAX without it: never "top level"
 
 @functools.lru_cache(maxsize=64)
 def _kernel(static: _Static, top_level: bool, packed: bool = False) -> Any:
-    """The jitted solver for ``static``; with :func:`compiler_options` when ``top_level``.
+    """The jitted solver for ``static``; with [`compiler_options`][] when ``top_level``.
 
     ``packed``: the kernel of one target (``static.single``) on the packed inputs of
-    :func:`solve_packed_inputs`, returning :func:`pack_solution`'s two arrays
-    (:func:`_solve_on_host`)."""
+    [`solve_packed_inputs`][], returning [`pack_solution`][]'s two arrays
+    (`_solve_on_host`)."""
     if packed:
 
         def function(floats: jax.Array, max_iterations: jax.Array, key: jax.Array) -> Any:
@@ -356,8 +356,8 @@ def _kernel(static: _Static, top_level: bool, packed: bool = False) -> Any:
 def solve_packed_inputs(
     static: _Static, floats: jax.Array, max_iterations: jax.Array, key: jax.Array
 ) -> IKSolution:
-    """:func:`_solver` of one target (``static.single``) on the packed float input of
-    :func:`_solve_on_host`: the target parameters ``(n_targets * 7)``, ``q0``, the four
+    """`_solver` of one target (``static.single``) on the packed float input of
+    `_solve_on_host`: the target parameters ``(n_targets * 7)``, ``q0``, the four
     scalars, the locked and the rest values, in that order."""
     dof, n_targets = len(static.model.joint_names), len(static.specs)
     parameters, q0, scalars, locked, rest = jnp.split(
@@ -377,7 +377,7 @@ def solve_packed_inputs(
 
 @functools.lru_cache(maxsize=64)
 def _solver(static: _Static) -> Any:
-    """The solver function of ``static`` (traced by :func:`_kernel`): ``(parameters (B,
+    """The solver function of ``static`` (traced by `_kernel`): ``(parameters (B,
     n_targets, 7), q0 (B, dof), key, scalars (4,), max_iterations, n, locked (dof,), rest
     (dof,)) -> IKSolution`` for the first ``n`` of ``B`` rows (unbatched when
     ``static.single``)."""
@@ -449,7 +449,7 @@ with these options they compile in about 0.6x the time and a single solve runs f
 
 @functools.lru_cache(maxsize=1)
 def compiler_options() -> dict[str, Any] | None:
-    """:data:`CPU_COMPILER_OPTIONS` when JAX's default backend is the CPU and its XLA knows
+    """[`CPU_COMPILER_OPTIONS`][] when JAX's default backend is the CPU and its XLA knows
     them (probed once by compiling a one-op program), else ``None`` (XLA's defaults)."""
     if jax.default_backend() != "cpu":
         return None
@@ -712,7 +712,7 @@ def task_rows(
     in target order; each target's ``(position, rotation)`` errors, shape ``(n_targets, 2,
     M)``, and each target link's pose (batch ``(M,)``).
 
-    :func:`task_jacobian` is applied to the link Jacobian's six rows at once: each entry of
+    [`task_jacobian`][] is applied to the link Jacobian's six rows at once: each entry of
     its one "column" is a whole row ``(dof, M)``, which the per-slot components ``(M,)``
     broadcast against (about a quarter fewer XLA kernels than per-entry components).
     """
@@ -744,7 +744,7 @@ compile time does not grow with the size."""
 
 
 def uses_dense_systems(static: _Static) -> bool:
-    """Whether the LM systems of ``static`` are solved on dense arrays (:data:`UNROLLED_MAX`)."""
+    """Whether the LM systems of ``static`` are solved on dense arrays ([`UNROLLED_MAX`][])."""
     n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
     return min(n_rows, len(static.model.joint_names)) > UNROLLED_MAX
 
@@ -844,7 +844,7 @@ def _levenberg_marquardt(
 
     def solve_step(system: jax.Array, q: jax.Array, lam: jax.Array, weight: Any) -> jax.Array:
         """The projected LM step ``dq`` (``q_next = clip(q - dq)``) from the best iterate's
-        system, on the joints :func:`movable_joints` leaves free."""
+        system, on the joints [`movable_joints`][] leaves free."""
         if dense:
             dense_gradient = jnp.einsum("mic,mi->mc", system[..., 1:], system[..., 0])
             if static.has_rest:

@@ -25,7 +25,7 @@ LEGACY_NAMES = {"initial_damping": "damping", "tolerance": "solver_tolerance"}
 
 @dataclasses.dataclass(frozen=True)
 class IKOptions:
-    """Options of :func:`solvers.solve_ik` and :func:`solvers.solve_ik_casadi`.
+    """Options of [`solvers.solve_ik`][] and [`solvers.solve_ik_casadi`][].
 
     Every field is checked on construction (``ValueError`` naming the field); fields the
     model must confirm (``locked_joints`` names, ``rest`` shape) are checked when solving.
@@ -40,9 +40,9 @@ class IKOptions:
     """Random starts per *still unconverged* target in each further pass (``()``: none). A
     restart keeps the best joints so far except those that move a target still missed."""
     position_tolerance: float | None = None
-    """Metres; ``None``: by the targets' dtype (:data:`DEFAULT_TOLERANCES`)."""
+    """Metres; ``None``: by the targets' dtype ([`DEFAULT_TOLERANCES`][])."""
     rotation_tolerance: float | None = None
-    """Radians; ``None``: by the targets' dtype (:data:`DEFAULT_TOLERANCES`)."""
+    """Radians; ``None``: by the targets' dtype ([`DEFAULT_TOLERANCES`][])."""
     damping: float = 1e-3
     """Initial LM damping, relative to the squared residual."""
     locked_joints: Mapping[str, float] = dataclasses.field(default_factory=dict)

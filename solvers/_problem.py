@@ -295,7 +295,7 @@ def build_solution(
 
     ``q`` ``(*batch, dof)`` and ``iterations`` ``batch`` may be NumPy (CasADi) or JAX (also
     traced); the verification is the model's JAX forward kinematics with the targets' own
-    error measures (:func:`solvers._targets.errors`). ``link_poses``: the coordinates of
+    error measures (`solvers._targets.errors`). ``link_poses``: the coordinates of
     each target link's pose at ``q`` when the solver has them from that same forward
     kinematics (``solve_ik``: the evaluation that accepted ``q``), else computed here.
     """

@@ -1,13 +1,13 @@
 """IK targets: what each kind constrains, written once for JAX and CasADi.
 
 A target is a ``gs.Pose`` (6-D), a ``gs.Position`` (the link origin), a ``gs.Orientation``, an
-:class:`AxisTarget` (the link origin and the direction of one link axis; rotation about it
-free) or a :class:`Weighted` one of these. The link it constrains is found from its semantics:
+[`AxisTarget`][] (the link origin and the direction of one link axis; rotation about it
+free) or a [`Weighted`][] one of these. The link it constrains is found from its semantics:
 it must be the relation of a link of the model w.r.t. the model's base, in the base frame,
 with the model's labels (``model.pose_semantics(link)``).
 
 Each kind has ONE residual and ONE error measure, written on the public ``SE3``/``SO3`` API
-and :mod:`geosem_jax.backend`, so JAX arrays (the LM solver) and CasADi expressions (the
+and [`geosem_jax.backend`][], so JAX arrays (the LM solver) and CasADi expressions (the
 IPOPT solver) run the same formula. Every kind is carried as an ``SE3`` target (a Position has
 the identity rotation, an Orientation zero translation); ``T`` is the link pose ``FK(q)``:
 

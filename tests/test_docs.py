@@ -5,6 +5,7 @@ The site's toolchain (mkdocs, material, mkdocstrings) is part of the ``test`` ex
 """
 
 import importlib
+import inspect
 import json
 import re
 import subprocess
@@ -73,6 +74,61 @@ def test_every_public_name_is_in_the_api_reference(site: Path, package: str) -> 
     documented = _inventory(site)
     missing = [n for n in _public_names(package) if f"{package}.{n}" not in documented]
     assert not missing, f"public names of {package} missing from the API reference: {missing}"
+
+
+def _public_members(package: str) -> list[str]:
+    """``package.Class.member`` for every public method and property of every public class
+    (inherited ones included), as a user reads them from ``dir``."""
+    module = importlib.import_module(package)
+    members = []
+    for name in _public_names(package):
+        value = getattr(module, name)
+        if not isinstance(value, type) or issubclass(value, BaseException):
+            continue
+        for member in dir(value):
+            if member.startswith("_"):
+                continue
+            attribute = inspect.getattr_static(value, member)
+            origin = next((c for c in value.__mro__ if member in vars(c)), None)
+            if origin is None or not origin.__module__.startswith(package.split(".")[0]):
+                continue  # from object, NamedTuple, Mapping, …: not ours to document
+            if callable(attribute) or isinstance(attribute, property | classmethod | staticmethod):
+                members.append(f"{package}.{name}.{member}")
+    return members
+
+
+@pytest.mark.parametrize("package", ["geosem_jax", "solvers", "geosem_jax.interop"])
+def test_every_public_member_is_in_the_api_reference(site: Path, package: str) -> None:
+    documented = _inventory(site)
+    missing = [n for n in _public_members(package) if n not in documented]
+    assert not missing, f"public members of {package} missing from the API reference: {missing}"
+
+
+def test_the_reference_holds_the_names_users_look_up_and_no_private_one(site: Path) -> None:
+    documented = _inventory(site)
+    for name in (
+        "geosem_jax.SE3.compose",
+        "geosem_jax.SE3.identity",
+        "geosem_jax.SE3.right_jacobian",
+        "geosem_jax.SO3.exp",
+        "geosem_jax.KinematicTree.jacobian",
+        "solvers.solve_ik",
+        "solvers.IKOptions",
+    ):
+        assert name in documented, name
+    private = sorted(n for n in documented if any(p.startswith("_") for p in n.split(".")))
+    assert not private, f"private names in objects.inv: {private[:10]}"
+
+
+def test_no_docstring_role_is_printed_as_text(site: Path) -> None:
+    """Docstrings cross-reference with Markdown references, which the site renders as links;
+    a reST role (``:class:`X` ``) would be printed literally."""
+    role = re.compile(r":(class|func|meth|attr|data|mod|obj|exc):(`|<code>)")
+    printed = {
+        str(page.relative_to(site)): len(role.findall(page.read_text()))
+        for page in site.rglob("*.html")
+    }
+    assert not {page: n for page, n in printed.items() if n}, printed
 
 
 def test_the_front_page_shows_the_main_jobs_plot(site: Path) -> None:

@@ -1,7 +1,7 @@
 """MkDocs hook: the API reference, generated from the packages' exports at build time.
 
-For each package in :data:`PACKAGES`, a page ``reference/<package>.md`` lists one
-mkdocstrings block (``::: package.Name``) per public name (see :func:`public_names`).
+For each package in `PACKAGES`, a page ``reference/<package>.md`` lists one
+mkdocstrings block (``::: package.Name``) per public name (see `public_names`).
 A public submodule (``geosem_jax.testing``) gets a page of its own, built the same way. So a
 name another module adds to a façade ``__init__.py`` appears in the reference with no edit
 here; ``tests/test_docs.py`` checks that against the built site's ``objects.inv``.
@@ -10,6 +10,8 @@ here; ``tests/test_docs.py`` checks that against the built site's ``objects.inv`
 import importlib
 import inspect
 import types
+import zlib
+from pathlib import Path
 from typing import Any
 
 from mkdocs.structure.files import File, Files
@@ -106,3 +108,26 @@ def on_files(files: Files, config: Any) -> Files:
     for uri, content in _PAGES.items():
         files.append(File.generated(config, uri, content=content))
     return files
+
+
+def _is_private(name: str) -> bool:
+    return any(part.startswith("_") for part in name.split("."))
+
+
+def on_post_build(config: Any) -> None:
+    """Drop private paths from the site's ``objects.inv``.
+
+    mkdocstrings registers each documented object under its public path
+    (``geosem_jax.SE3``) and under the module that defines it (``geosem_jax._se3.SE3``); only
+    the public one is API, so only it goes into the inventory other sites link against.
+    """
+    path = Path(config["site_dir"]) / "objects.inv"
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    header_end = 0
+    for _ in range(4):  # four header lines, then the zlib stream
+        header_end = data.index(b"\n", header_end) + 1
+    lines = zlib.decompress(data[header_end:]).decode().splitlines(keepends=True)
+    kept = [line for line in lines if not _is_private(line.split(" ", 1)[0])]
+    path.write_bytes(data[:header_end] + zlib.compress("".join(kept).encode()))

@@ -2,14 +2,14 @@
 
 Each ``from_<library>(obj, semantics=None)`` gives this library's coordinates (``SO3``,
 ``SE3`` or a ``(*batch, 6)`` array) or, with ``semantics``, the relation; ROS messages carry
-frame ids, so :func:`from_ros` always gives a relation. Each ``to_<library>(x)`` takes
+frame ids, so [`from_ros`][] always gives a relation. Each ``to_<library>(x)`` takes
 coordinates or a relation. The foreign libraries are imported only inside these functions:
 ``import geosem_jax.interop`` imports none of them, and none is a dependency.
 
 Foreign coordinates under the relations (the paper's §7): ``gs.Pose(semantics, T)`` and
 ``gs.Orientation(semantics, R)`` also accept ``jaxlie.SE3``/``jaxlie.SO3`` and NumPy
 ``(*batch, 4, 4)``/``(*batch, 3, 3)`` matrices, and any type registered with
-:func:`register_coordinates` and a :class:`TransformAdapter`/:class:`RotationAdapter`; the
+[`register_coordinates`][] and a [`TransformAdapter`][]/[`RotationAdapter`][]; the
 semantic rules run unchanged and results come back in the foreign type.
 
 Conventions handled here, so that callers never reorder by hand:

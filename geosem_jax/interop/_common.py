@@ -1,11 +1,11 @@
-"""What every converter of :mod:`geosem_jax.interop` shares: coordinates or a relation.
+"""What every converter of [`geosem_jax.interop`][] shares: coordinates or a relation.
 
 Every ``from_<library>(obj, semantics=None)`` converts the foreign object to this library's
-coordinates (:class:`~geosem_jax.SO3`, :class:`~geosem_jax.SE3` or a ``(*batch, 6)`` array)
+coordinates ([`SO3`][geosem_jax.SO3], [`SE3`][geosem_jax.SE3] or a ``(*batch, 6)`` array)
 and, when ``semantics`` is given, wraps them in the relation those semantics name — with the
 construction checks of that relation. Every ``to_<library>(x)`` takes coordinates or a
 relation and reads the coordinates (the semantics cannot travel where the foreign type has no
-place for them; ROS messages are the exception, see :mod:`geosem_jax.interop._ros`).
+place for them; ROS messages are the exception, see `geosem_jax.interop._ros`).
 """
 
 from typing import Any
@@ -55,7 +55,7 @@ def native_coordinates(x: Any) -> Any:
 
 
 def coordinates_of(x: Any, accepted: tuple[type, ...], target: str) -> Any:
-    """The coordinates of a relation (see :func:`native_coordinates`), or ``x`` itself;
+    """The coordinates of a relation (see [`native_coordinates`][]), or ``x`` itself;
     ``TypeError`` unless of an ``accepted`` type."""
     coordinates = native_coordinates(x)
     if not isinstance(coordinates, accepted):

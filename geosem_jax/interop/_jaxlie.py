@@ -1,4 +1,4 @@
-"""jaxlie ``SO3``/``SE3`` <-> :class:`~geosem_jax.SO3`/:class:`~geosem_jax.SE3` (and relations).
+"""jaxlie ``SO3``/``SE3`` <-> [`SO3`][geosem_jax.SO3]/[`SE3`][geosem_jax.SE3] (and relations).
 
 Both libraries store quaternions ``wxyz`` and SE3 as ``wxyz_xyz`` 7-vectors, and both put the
 linear part first in SE3 tangents ``(v, omega)``, so the conversion copies parameters: batch

@@ -12,7 +12,7 @@ shape). The message type is recognised by its fields:
 - ``WrenchStamped`` (``header.frame_id``, ``wrench.force``, ``wrench.torque``) and
   ``Wrench``: a Wrench ``(f, tau)``.
 
-Labels (see :func:`from_ros`): a transform from ``header.frame_id`` (parent) to
+Labels (see [`from_ros`][]): a transform from ``header.frame_id`` (parent) to
 ``child_frame_id`` (child) is ``T_parent_child`` (``p_parent = T @ p_child``), so it is the
 Pose of the child w.r.t. the parent, ``Pose((child,[child])|child,(parent,[parent])|parent,
 [parent])`` — bodies default to the frame names. A stamped twist's or wrench's

@@ -1,4 +1,4 @@
-"""scipy ``Rotation`` <-> :class:`~geosem_jax.SO3` / :class:`~geosem_jax.Orientation`.
+"""scipy ``Rotation`` <-> [`SO3`][geosem_jax.SO3] / [`Orientation`][geosem_jax.Orientation].
 
 scipy stores quaternions ``xyzw`` (scalar last); this library ``wxyz``. A ``Rotation`` holding
 a batch of any shape (``Rotation.shape``) converts to an ``SO3`` of the same batch axes, and
@@ -16,7 +16,7 @@ from geosem_jax.interop._common import coordinates_of, relation_or_coordinates
 
 
 def from_scipy(rotation: Any, semantics: Any = None) -> Any:
-    """An ``SO3`` (or, with ``semantics``, an :class:`~geosem_jax.Orientation`) from a
+    """An ``SO3`` (or, with ``semantics``, an [`Orientation`][geosem_jax.Orientation]) from a
     ``scipy.spatial.transform.Rotation``.
 
     ``from_scipy(r).as_matrix() == r.as_matrix()``; batch axes ``r.shape`` (``()`` for a

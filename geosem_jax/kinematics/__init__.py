@@ -4,10 +4,10 @@
 - ``_joints``: the one table of joint types (local transform, Jacobian column, limits);
 - ``_model``: the folded model of a tree or path and its unrolled evaluation (JAX, CasADi);
 - ``_vectorized``: the evaluation for large trees, whose compiled size does not grow with it;
-- ``_tree`` / ``_chain``: :class:`KinematicTree` and its serial view :class:`KinematicChain`;
-- ``_jacobian``: :class:`JointJacobian`;
-- ``_link_relations``: :class:`LinkPoses` (every link's pose over one array) and its generic
-  base :class:`LinkRelations`.
+- ``_tree`` / ``_chain``: [`KinematicTree`][] and its serial view [`KinematicChain`][];
+- ``_jacobian``: [`JointJacobian`][];
+- ``_link_relations``: [`LinkPoses`][] (every link's pose over one array) and its generic
+  base [`LinkRelations`][].
 """
 
 from geosem_jax.kinematics._chain import KinematicChain as KinematicChain

@@ -27,7 +27,7 @@ class KinematicChain(ModelView):
     ``p_base = T @ p_link``.
 
     Only the joints on the path from ``base`` to ``tip`` are used; the rest of the robot may
-    be anything the loader accepts. The degrees of freedom (:attr:`joint_names`, the columns
+    be anything the loader accepts. The degrees of freedom (`joint_names`, the columns
     of ``q``) are the independent moving joints of the path, base to tip, then the masters of
     the path's mimic joints whose master is not on the path (e.g. the driven finger joint of a
     gripper for a chain through the other finger), in the order of their first mimic joint.
@@ -89,11 +89,11 @@ class KinematicChain(ModelView):
         return self._model.links
 
     def pose_semantics(self, link: str | None = None) -> PoseCoordinatesSemantics:
-        """The semantics of :meth:`pose` for ``link`` (default: the tip)."""
+        """The semantics of [`pose`][] for ``link`` (default: the tip)."""
         return self._pose_semantics[self._link_or_tip(link)]
 
     def twist_semantics(self, link: str | None = None) -> TwistCoordinatesSemantics:
-        """The semantics of :meth:`jacobian` (and its twists) for ``link`` (default: the tip)."""
+        """The semantics of [`jacobian`][] (and its twists) for ``link`` (default: the tip)."""
         return self._twist_semantics[self._link_or_tip(link)]
 
     def __repr__(self) -> str:
@@ -105,7 +105,7 @@ class KinematicChain(ModelView):
     # -- kinematics ---------------------------------------------------------------------------
     def forward_kinematics(self, q: JointValues, chunk_size: int | None = None) -> LinkPoses:
         """The pose of every link of the chain w.r.t. the base: a
-        :class:`~geosem_jax.LinkPoses` (``Mapping[str, Pose]`` over one ``SE3`` batched
+        [`LinkPoses`][geosem_jax.LinkPoses] (``Mapping[str, Pose]`` over one ``SE3`` batched
         ``(*batch, L)``, links base to tip).
 
         ``Pose((link,[link])|link,(base,[base])|base,[base])`` with the default labels.
@@ -136,14 +136,14 @@ class KinematicChain(ModelView):
     def pose_and_jacobian(
         self, q: JointValues, link: str | None = None
     ) -> tuple[Pose, JointJacobian]:
-        """:meth:`pose` and :meth:`jacobian` of ``link`` from one pass over the chain."""
+        """[`pose`][] and [`jacobian`][] of ``link`` from one pass over the chain."""
         return self._pose_and_jacobian(q, self._link_or_tip(link))
 
     def casadi_function(self, link: str | None = None) -> Any:
         """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T`` = ``T_base_link``, 4x4.
 
-        Built from :meth:`pose` on a CasADi ``SX`` symbol, so the semantics are those of
-        :meth:`pose_semantics`; inputs and outputs are named ``"q"`` and ``"T"``.
+        Built from [`pose`][] on a CasADi ``SX`` symbol, so the semantics are those of
+        [`pose_semantics`][]; inputs and outputs are named ``"q"`` and ``"T"``.
         """
         return self._casadi_function(self._link_or_tip(link))
 

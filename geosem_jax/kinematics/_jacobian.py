@@ -84,10 +84,12 @@ class JointJacobian:
 
     @property
     def dtype(self) -> Any:
+        """The dtype of the matrix (float32 or float64)."""
         return self._matrix.dtype
 
     @property
     def ndim(self) -> int:
+        """``len(shape)``: the batch axes plus two."""
         return len(self.shape)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
@@ -98,7 +100,7 @@ class JointJacobian:
         return self._matrix[index]
 
     def __matmul__(self, qdot: JointValues) -> Twist:
-        """``J @ qdot`` is :meth:`twist`: the Twist with this Jacobian's semantics."""
+        """``J @ qdot`` is [`twist`][]: the Twist with this Jacobian's semantics."""
         return self.twist(qdot)
 
     def __repr__(self) -> str:

@@ -5,13 +5,13 @@ A joint of the tree moves its child link frame w.r.t. its parent link frame as
 joint value (``v = q[i]`` for an independent joint, ``multiplier * q[master] + offset`` for a
 mimic joint). Every kinematics routine (the unrolled kernel, the vectorised kernel for large
 trees, CasADi, the Jacobians, the URDF parser's limit handling, the solvers' wrapping) reads a
-type's behaviour from its :class:`JointType` entry in :data:`JOINT_TYPES`; adding a joint type
+type's behaviour from its [`JointType`][] entry in [`JOINT_TYPES`][]; adding a joint type
 is adding one entry there.
 
 Evaluation is *folded*: the constant transform in front of the motion (the origin, and any
 fixed joints between the last moving joint and this one) is multiplied into the type's
-constants once, in float64, when the model is built (:meth:`JointType.fold`); at run time
-:meth:`JointType.local` combines those constants with the joint value. Constants are Python
+constants once, in float64, when the model is built ([`JointType.fold`][]); at run time
+[`JointType.local`][] combines those constants with the joint value. Constants are Python
 floats (exact zeros and ones then cost nothing, see ``_numerics.sum_of_products``) or, in the
 vectorised kernel, float arrays of shape ``(joints, 1)``; the formulas are the same.
 """
@@ -175,5 +175,5 @@ REFUSED_JOINT_TYPES: dict[str, str] = {
 
 
 def joint_type(name: str) -> JointType:
-    """The entry of :data:`JOINT_TYPES` for a URDF type name (``KeyError`` if none)."""
+    """The entry of [`JOINT_TYPES`][] for a URDF type name (``KeyError`` if none)."""
     return JOINT_TYPES[name]

@@ -1,11 +1,11 @@
 """Numerical kernels of the forward kinematics: half-angle cosines and sines, materialisation.
 
 - ``cos(v/2)`` and ``sin(v/2)`` of all angular joints come from one shared range reduction and
-  two short polynomials (:func:`cos_sin`), much faster than XLA:CPU's ``cos``/``sin`` beyond
+  two short polynomials ([`cos_sin`][]), much faster than XLA:CPU's ``cos``/``sin`` beyond
   ``|x| > pi/4``, and are evaluated once for all joints in one kernel;
 - XLA:CPU re-evaluates a shared elementwise value inside every fused consumer, so the running
-  transform of a chain is materialised after every moving joint (:func:`computed_once_all`),
-  as one stacked array up to :data:`STACKED_ANCHORS_MAX_BATCH` configurations (one kernel per
+  transform of a chain is materialised after every moving joint ([`computed_once_all`][]),
+  as one stacked array up to [`STACKED_ANCHORS_MAX_BATCH`][] configurations (one kernel per
   joint) and component by component above it. Measurements: ``benchmarks/README.md``.
 """
 
@@ -106,7 +106,7 @@ kernel in a few µs, but its loop over a stacked output branches per element."""
 
 
 def computed_once_all(components: tuple[Any, ...], stacked: bool = True) -> tuple[Any, ...]:
-    """The components, their arrays evaluated once per element (:func:`computed_once`): by
+    """The components, their arrays evaluated once per element ([`computed_once`][]): by
     ONE kernel when ``stacked`` (stack, materialise, unstack), else one kernel each. Python
     floats stay constants."""
     arrays = [c for c in components if not isinstance(c, float)]

@@ -1,8 +1,8 @@
-"""One relation per link over one array: :class:`LinkRelations` and :class:`LinkPoses`.
+"""One relation per link over one array: [`LinkRelations`][] and [`LinkPoses`][].
 
 A tree's forward kinematics is one relation per link (a Pose; link twists, a Twist) that all
 share one array: the coordinates of every link stacked on a *link axis*, the last batch axis
-(``(*batch, L)``). :class:`LinkRelations` is that array with the links' names and semantics
+(``(*batch, L)``). [`LinkRelations`][] is that array with the links' names and semantics
 as static metadata, read as an immutable ``Mapping[str, relation]``:
 
 - ``rel[link]`` is the relation of ``link``: its semantics and a static slice of the array
@@ -17,7 +17,7 @@ as static metadata, read as an immutable ``Mapping[str, relation]``:
 
 A subclass names its relation class (``class LinkPoses(LinkRelations, relation=Pose)``);
 nothing else is needed. Link twists, say, are ``class LinkTwists(LinkRelations,
-relation=Twist)`` over an array ``(*batch, L, 6)``: :meth:`LinkRelations._make` builds one from
+relation=Twist)`` over an array ``(*batch, L, 6)``: `LinkRelations._make` builds one from
 the stacked coordinates, the links and one ``TwistCoordinatesSemantics`` per link.
 """
 
@@ -46,7 +46,7 @@ def _at_link(coordinates: Any, index: int) -> Any:
 
 
 def _rebuild(cls: Any, links: Any, semantics: Any, coordinates: Any) -> Any:
-    """Unpickle (see :meth:`LinkRelations.__reduce__`)."""
+    """Unpickle (see `LinkRelations.__reduce__`)."""
     return cls._make(links, semantics, coordinates)
 
 
@@ -148,7 +148,7 @@ class LinkRelations(Mapping[str, R], Generic[R]):
 
     @property
     def semantics(self) -> tuple[CoordinatesSemantics, ...]:
-        """The semantics of each link's relation, in the order of :attr:`links`."""
+        """The semantics of each link's relation, in the order of `links`."""
         return self._semantics
 
     @property
@@ -168,7 +168,7 @@ class LinkPoses(LinkRelations[Pose], relation=Pose):
 
     ``poses[link]`` is ``Pose((link,[link])|link,(base,[base])|base,[base])`` (with the
     model's labels; w.r.t. the base pose's reference when one was given) whose coordinates are
-    row ``links.index(link)`` of :attr:`coordinates`, one ``SE3`` batched ``(*batch, L)``:
+    row ``links.index(link)`` of `coordinates`, one ``SE3`` batched ``(*batch, L)``:
     ``poses.coordinates[..., i]`` is ``T_base_link`` of ``poses.links[i]``.
     """
 

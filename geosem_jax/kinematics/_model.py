@@ -1,6 +1,6 @@
 """The compiled kinematic model behind trees and chains: its joints, folded, in tree order.
 
-A :class:`Model` is built once from a parsed URDF and a set of links (a whole subtree for
+A [`Model`][] is built once from a parsed URDF and a set of links (a whole subtree for
 ``KinematicTree``, a path for ``KinematicChain``). Everything structural is resolved in Python
 before anything is traced:
 
@@ -11,13 +11,13 @@ before anything is traced:
   a mimic joint's value is ``multiplier * q[master] + offset``;
 - every joint's constant origin, and any fixed joints between the last moving joint (its
   *anchor*) and it, are folded in float64 into the constants of its joint type
-  (:meth:`~geosem_jax.kinematics._joints.JointType.fold`), so a link's pose is
+  (`fold`), so a link's pose is
   ``pose(anchor) @ local(value)`` with one joint-type formula per link.
 
-The same :meth:`Model.frames` serves batched JAX arrays and CasADi expressions (the backend is
+The same [`Model.frames`][] serves batched JAX arrays and CasADi expressions (the backend is
 picked from the type of ``q``). For JAX, the half-angle cosines and sines of all angular joints
 are computed in one kernel and the pose of every moving joint's child is materialised once
-(see ``_kernels``); above :data:`UNROLL_MAX_JOINTS` moving joints the vectorised evaluation of
+(see ``_kernels``); above [`UNROLL_MAX_JOINTS`][] moving joints the vectorised evaluation of
 ``_vectorized`` is used instead, whose compiled size does not grow with the number of joints.
 """
 
@@ -327,7 +327,7 @@ class Model:
     @property
     def vectorized(self) -> bool:
         """Whether JAX evaluation uses the vectorised kernel (more than
-        :data:`UNROLL_MAX_JOINTS` moving joints)."""
+        [`UNROLL_MAX_JOINTS`][] moving joints)."""
         return self.n_moving > UNROLL_MAX_JOINTS
 
     def packed_poses(self, q: tuple[Any, ...], root: Components) -> tuple[Any, dict[str, int]]:
@@ -341,8 +341,8 @@ class Model:
     def link_poses(
         self, q: tuple[Any, ...], root: Components, batch: tuple[int, ...], dtype: Any
     ) -> SE3:
-        """The poses of all :attr:`links` w.r.t. the frame of ``root`` as one SE3 batched
-        ``(*batch, L)`` (JAX only; ``q`` from :meth:`prepare`)."""
+        """The poses of all `links` w.r.t. the frame of ``root`` as one SE3 batched
+        ``(*batch, L)`` (JAX only; ``q`` from [`prepare`][])."""
         if self.vectorized:
             packed, rows = self.packed_poses(q, root)
             base = SE3._from_components(materialize(JAX, root, batch, dtype, None))._p
@@ -387,7 +387,7 @@ class Model:
     def _half_angles(
         self, ops: Backend, q: tuple[Any, ...], needed: set[int]
     ) -> dict[int, tuple[Any, Any]]:
-        """``{step: (cos(v/2), sin(v/2))}`` of the needed angular steps, by :func:`cos_sin` on
+        """``{step: (cos(v/2), sin(v/2))}`` of the needed angular steps, by [`cos_sin`][] on
         all of them at once and materialised together: one XLA:CPU kernel, not two per joint."""
         if not ops.is_jax:
             return {}
@@ -441,7 +441,7 @@ class Model:
         self, frames: Mapping[str, Components], link: str
     ) -> list[tuple[Any, ...]]:
         """The ``dof`` columns ``(v, ω)`` of the Jacobian of ``link``'s origin, in the frame
-        of the poses in ``frames`` (which :meth:`frames` gave ``with_moving``). A mimic
+        of the poses in ``frames`` (which [`frames`][] gave ``with_moving``). A mimic
         joint's column, times its multiplier, is added into its master's."""
         columns: list[tuple[Any, ...]] = [(0.0,) * 6 for _ in range(self.dof)]
         if link == self.base:

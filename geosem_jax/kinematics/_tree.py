@@ -22,15 +22,15 @@ class KinematicTree(ModelView):
     """Every link of a URDF robot below ``base``, with semantic kinematics.
 
     The joint vector ``q`` (shape ``(*batch, dof)``) holds the independent moving joints
-    (:attr:`joint_names`) depth first from the base, the children of a link in the order of
+    (`joint_names`) depth first from the base, the children of a link in the order of
     their joint names: urdfdom's, and so pinocchio's, order (with no continuous joints,
     pinocchio's ``q`` is this ``q``; pinocchio stores a continuous joint as ``(cos, sin)``).
-    Mimic joints (:attr:`mimic`) are not degrees of freedom: their value is
+    Mimic joints (`mimic`) are not degrees of freedom: their value is
     ``multiplier * q[master] + offset``. If ``base`` is not the root, masters of mimic joints
     outside the subtree are appended after the subtree's own joints.
 
     The pose of a link is ``Pose((link,[link])|link,(base,[base])|base,[base])`` (labels as
-    for :class:`KinematicChain`); with ``base_pose``, a ``Pose((base,[base])|base,
+    for [`KinematicChain`][]); with ``base_pose``, a ``Pose((base,[base])|base,
     (w,[w])|W,[w])`` of the base w.r.t. a world frame (a floating base), the poses are
     ``gs.compose(base_pose, pose)``, w.r.t. ``w`` (the semantics are checked by that rule:
     a base pose of other frames raises ``SemanticError``). Batched, ``jit``/``vmap``/``grad``
@@ -79,19 +79,19 @@ class KinematicTree(ModelView):
         return self._model.parent_link(self._link(link))
 
     def pose_semantics(self, link: str) -> PoseCoordinatesSemantics:
-        """The semantics of :meth:`pose` for ``link`` (without ``base_pose``)."""
+        """The semantics of [`pose`][] for ``link`` (without ``base_pose``)."""
         return self._pose_semantics[self._link(link)]
 
     def twist_semantics(self, link: str) -> TwistCoordinatesSemantics:
-        """The semantics of :meth:`jacobian` (and its twists) for ``link``."""
+        """The semantics of [`jacobian`][] (and its twists) for ``link``."""
         return self._twist_semantics[self._link(link)]
 
     # -- kinematics ---------------------------------------------------------------------------
     def forward_kinematics(
         self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
     ) -> LinkPoses:
-        """The pose of every link: a :class:`~geosem_jax.LinkPoses` (``Mapping[str, Pose]``
-        in :attr:`links` order) over one ``SE3`` batched ``(*batch, L)``, in one kernel.
+        """The pose of every link: a [`LinkPoses`][geosem_jax.LinkPoses] (``Mapping[str, Pose]``
+        in `links` order) over one ``SE3`` batched ``(*batch, L)``, in one kernel.
 
         ``chunk_size``: compute a large batch ``chunk_size`` configurations at a time
         (``lax.map``), so memory is bounded by the chunk; the values equal the unchunked ones.
@@ -112,7 +112,7 @@ class KinematicTree(ModelView):
     def jacobian(self, q: JointValues, link: str) -> JointJacobian:
         """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.
 
-        Columns in :attr:`joint_names` order, zero for joints off the link's path; a mimic
+        Columns in `joint_names` order, zero for joints off the link's path; a mimic
         joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``:
         the velocity of the link frame's origin and the link's angular velocity, in the base
         frame (pinocchio's ``LOCAL_WORLD_ALIGNED``): ``Twist(link|link,base,[base])``.
@@ -120,7 +120,7 @@ class KinematicTree(ModelView):
         return self._pose_and_jacobian(q, self._link(link))[1]
 
     def pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
-        """:meth:`pose` and :meth:`jacobian` of ``link`` from one pass."""
+        """[`pose`][] and [`jacobian`][] of ``link`` from one pass."""
         return self._pose_and_jacobian(q, self._link(link))
 
     def casadi_function(self, link: str) -> Any:
@@ -131,7 +131,7 @@ class KinematicTree(ModelView):
         """The serial chain from ``base`` (default: the tree's base) to ``tip``.
 
         It shares the tree's parsed model and labels; its ``q`` holds only the joints of the
-        path (see :class:`KinematicChain`), ``tree_q[..., [tree.joint_names.index(j) for j in
+        path (see [`KinematicChain`][]), ``tree_q[..., [tree.joint_names.index(j) for j in
         chain.joint_names]]``.
         """
         base = self.base if base is None else base

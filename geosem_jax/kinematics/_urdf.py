@@ -1,11 +1,11 @@
 """URDF loading: a strict parser into plain frozen dataclasses (pure Python + numpy, no JAX).
 
 Only what kinematics needs is read: links, and joints of the types of
-:data:`~geosem_jax.kinematics._joints.JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
+`JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
 their origin, axis, position limits and ``<mimic>``. Everything else in a URDF (visuals,
 inertias, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
 ``<safety_controller>``, unknown elements) is ignored. Anything malformed or unsupported raises
-:class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never drops
+[`UrdfError`][] (a ``ValueError``) naming the element and attribute: the parser never drops
 or guesses.
 
 Conventions (those of the URDF specification):
@@ -22,7 +22,7 @@ Conventions (those of the URDF specification):
   non-mimic joint of the same robot.
 
 Two ``<mimic>`` elements that urdfdom and pinocchio ignore are ignored here too, each with a
-:class:`UrdfWarning` naming the joint: one on a ``fixed`` joint (it does not move, so there is
+[`UrdfWarning`][] naming the joint: one on a ``fixed`` joint (it does not move, so there is
 nothing to couple), and one naming a joint the robot does not have (the joint is then an
 independent degree of freedom, as in pinocchio's default loader).
 """
@@ -99,7 +99,7 @@ class UrdfJoint:
 
     @property
     def kind(self) -> JointType:
-        """The entry of the joint-type table for :attr:`type`."""
+        """The entry of the joint-type table for `type`."""
         return JOINT_TYPES[self.type]
 
     @property
@@ -113,7 +113,7 @@ class UrdfModel:
     """A URDF robot: its links and joints, in document order, forming one tree.
 
     Construction checks the tree structure (declared links, unique names, one parent joint per
-    link, no cycle, exactly one root) and raises :class:`UrdfError` otherwise.
+    link, no cycle, exactly one root) and raises [`UrdfError`][] otherwise.
     """
 
     name: str
@@ -192,10 +192,10 @@ class UrdfModel:
 
 
 def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
-    """Parse a URDF file or XML string into a checked :class:`UrdfModel`.
+    """Parse a URDF file or XML string into a checked [`UrdfModel`][].
 
     ``source`` is a path (``str`` or ``os.PathLike``) or the XML text itself (a ``str`` whose
-    stripped text starts with ``<``). Raises :class:`UrdfError` (a ``ValueError``) naming the
+    stripped text starts with ``<``). Raises [`UrdfError`][] (a ``ValueError``) naming the
     offending element for anything malformed or unsupported.
     """
     root = _read_xml(source)
@@ -313,7 +313,7 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
 
 
 def _check_joint_type(what: str, joint_type: str) -> None:
-    """Raise ``UrdfError`` unless ``joint_type`` is one of :data:`SUPPORTED_JOINT_TYPES`."""
+    """Raise ``UrdfError`` unless ``joint_type`` is one of [`SUPPORTED_JOINT_TYPES`][]."""
     if joint_type in JOINT_TYPES:
         return
     if joint_type in REFUSED_JOINT_TYPES:
@@ -391,7 +391,7 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
 
 
 def _warn(message: str) -> None:
-    """A :class:`UrdfWarning` attributed to the first caller outside ``geosem_jax``."""
+    """A [`UrdfWarning`][] attributed to the first caller outside ``geosem_jax``."""
     level, frame = 2, sys._getframe(1)
     while frame.f_back is not None and frame.f_globals.get("__name__", "").startswith("geosem_jax"):
         frame, level = frame.f_back, level + 1
@@ -400,7 +400,7 @@ def _warn(message: str) -> None:
 
 def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, ...]:
     """``joints`` with each ``<mimic>`` that names no joint of the robot dropped (with a
-    :class:`UrdfWarning`): that joint is then independent, as in pinocchio's default loader."""
+    [`UrdfWarning`][]): that joint is then independent, as in pinocchio's default loader."""
     names = {joint.name for joint in joints}
     kept = []
     for joint in joints:

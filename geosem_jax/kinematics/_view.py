@@ -24,7 +24,7 @@ Components = tuple[Any, ...]
 
 
 class ModelView:
-    """Semantic poses and Jacobians of the links of a :class:`~._model.Model`.
+    """Semantic poses and Jacobians of the links of a `Model`.
 
     Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
     """
@@ -163,7 +163,7 @@ class ModelView:
         chunk_size: int | None = None,
     ) -> Pose:
         """The pose of ``link`` from the joints on its path only; shard by shard for a sharded
-        batch (see :func:`~geosem_jax._batching.over_batch_shards`), in chunks of
+        batch (see `over_batch_shards`), in chunks of
         ``chunk_size`` configurations when given."""
         chunk_size = check_chunk_size(chunk_size)  # before the cache: True == 1 there
         return over_batch_shards(_pose_fn(self, link, chunk_size), q, base_pose)
@@ -171,8 +171,8 @@ class ModelView:
     def _link_poses(
         self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
     ) -> LinkPoses:
-        """The poses of every link as one :class:`LinkPoses` (sharded and chunked as
-        :meth:`_pose`)."""
+        """The poses of every link as one [`LinkPoses`][] (sharded and chunked as
+        `_pose`)."""
         chunk_size = check_chunk_size(chunk_size)
         return over_batch_shards(_link_poses_fn(self, chunk_size), q, base_pose)
 
