@@ -1,14 +1,15 @@
-"""Kinematics of URDF robots: trees, their serial chains, Jacobians, all with semantics.
+"""Kinematics of URDF robots: trees, their serial chains and Jacobians, all with semantics.
 
-- ``_urdf``: the strict URDF parser (plain dataclasses, no JAX);
-- ``_joints``: the one table of joint types (local transform, Jacobian column, limits);
-- ``_model``: the folded model of a tree or path and its unrolled evaluation (JAX, CasADi);
-- ``_vectorized``: the evaluation for large trees, whose compiled size does not grow with it;
-- ``_tree`` / ``_chain``: [`KinematicTree`][] and its serial view [`KinematicChain`][];
-- ``_jacobian``: [`JointJacobian`][];
-- ``_link_relations``: [`LinkPoses`][] (every link's pose over one array) and its generic
-  base [`LinkRelations`][].
+[`KinematicTree`][] is the whole robot below a base link with one joint vector;
+[`KinematicChain`][] its serial view from a base to a tip; both give every link's pose as one
+[`LinkPoses`][] and Jacobians as a [`JointJacobian`][]. [`parse_urdf`][] is the strict parser
+they share ([`UrdfError`][] names what it refuses, [`UrdfWarning`][] what it ignores).
 """
+
+# Modules: _urdf (the strict URDF parser: plain dataclasses, no JAX); _joints (the one table of
+# joint types); _model (the folded model of a tree or path and its evaluation, JAX and CasADi);
+# _vectorized (the evaluation for large trees); _tree / _chain (KinematicTree, KinematicChain);
+# _jacobian (JointJacobian); _link_relations (LinkPoses on the generic LinkRelations base).
 
 from geosem_jax.kinematics._chain import KinematicChain as KinematicChain
 from geosem_jax.kinematics._jacobian import JointJacobian as JointJacobian
