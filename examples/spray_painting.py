@@ -239,6 +239,8 @@ def plot(path: str, chain: gs.KinematicChain, q: np.ndarray, scene: gs.FrameGrap
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     edges = [e for e in scene.edges if e.semantics != gs.examples_data.pose_o2_o1().semantics]
     solved = gs.FrameGraph(edges).add_robot(chain, q)
@@ -252,39 +254,75 @@ def plot(path: str, chain: gs.KinematicChain, q: np.ndarray, scene: gs.FrameGrap
 
     links = [chain.labels[link][0] for link in chain.links]
     origins = np.array([np.asarray(world(link).translation()) for link in links])
-    fig = plt.figure(figsize=(7, 7))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(*origins.T, "-o", color="0.3", linewidth=4, markersize=5, label="spray robot")
     # The cylinder's axis is the z axis of {o1}; the painted frame {o2} lies on its surface.
     o2_in_o1 = np.asarray(task.coordinates.translation())
     radius = float(np.hypot(o2_in_o1[0], o2_in_o1[1]))
-    angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 60), np.linspace(-0.3, 0.3, 2))
+    angle, height = np.meshgrid(np.linspace(0, 2 * np.pi, 241), np.linspace(-0.3, 0.3, 25))
     local = np.stack([radius * np.cos(angle), radius * np.sin(angle), height], axis=-1)
     surface = np.asarray(world("o1").apply(local))
-    ax.plot_surface(*np.moveaxis(surface, -1, 0), color="tab:orange", alpha=0.25)
-    # Label offsets (m, in {w}) that keep the labels of the close frames {e} and {o2} apart.
-    label_offset = {
-        "w": (0.03, -0.12, -0.06),
-        "b": (0.03, 0.03, 0.03),
-        "e": (0.05, 0.0, -0.1),
-        "o1": (0.03, 0.03, 0.05),
-        "o2": (-0.05, 0.0, 0.08),
-    }
-    for name, offset in label_offset.items():
-        pose = world(name)
-        origin = np.asarray(pose.translation())
-        axes = np.asarray(pose.rotation().as_matrix())
-        for k, color in enumerate(("r", "g", "b")):
-            ax.quiver(*origin, *(0.12 * axes[:, k]), color=color)
-        ax.text(*(origin + np.asarray(offset)), f"{{{name}}}", fontsize=11)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlim(-1.1, 0.7)
-    ax.set_ylim(-0.4, 1.4)
-    ax.set_zlim(0.0, 1.8)
-    ax.set_title("Spray painting: robot at the solved joint angles (frames in {w})")
+    nozzle, painted_point = (np.asarray(world(f).translation()) for f in ("e", "o2"))
+
+    def draw(ax: Any, frames: dict[str, tuple[float, tuple[float, float, float]]]) -> None:
+        """The robot, the cylinder, the spray {e} -> {o2} (along z of {e}) and each frame's
+        axes (x red, y green, z blue) with its label at the end of a leader line; all clipped
+        to the axes' limits (set before)."""
+        clip = {"axlim_clip": True}
+        ax.plot(*origins.T, "-o", color="0.3", linewidth=4, markersize=5, **clip)
+        ax.plot_surface(*np.moveaxis(surface, -1, 0), color="tab:orange", alpha=0.2, **clip)
+        ax.plot(*np.stack([nozzle, painted_point]).T, "--", color="tab:purple", lw=3, **clip)
+        for name, (length, offset) in frames.items():
+            pose = world(name)
+            origin = np.asarray(pose.translation())
+            axes = np.asarray(pose.rotation().as_matrix())
+            for k, color in enumerate(("tab:red", "tab:green", "tab:blue")):
+                ax.quiver(*origin, *(length * axes[:, k]), color=color, linewidth=2)
+            anchor = origin + np.asarray(offset)
+            ax.plot(*np.stack([origin, anchor]).T, color="0.5", linewidth=0.8)
+            ax.text(*anchor, f"{{{name}}}", fontsize=12, ha="center", va="center")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+        ax.view_init(elev=22, azim=-60)
+
+    def frame_box(ax: Any, low: np.ndarray, high: np.ndarray) -> None:
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(low[1], high[1])
+        ax.set_zlim(low[2], high[2])
+        ax.set_box_aspect(tuple(high - low))  # equal scale on the three axes
+        ax.locator_params(nbins=5)
+
+    fig = plt.figure(figsize=(13, 6.5))
+    overview = fig.add_subplot(1, 2, 1, projection="3d")
+    points = np.concatenate([origins, surface.reshape(-1, 3), painted_point[None]])
+    low, high = points.min(axis=0) - 0.05, points.max(axis=0) + 0.05
+    frame_box(overview, np.array([low[0], low[1], 0.0]), high)
+    draw(
+        overview,
+        {
+            "w": (0.12, (-0.15, -0.05, 0.12)),
+            "b": (0.12, (0.15, 0.1, 0.08)),
+            "o1": (0.12, (-0.15, 0.05, 0.15)),
+            "e": (0.06, (0.15, 0.0, -0.15)),
+        },
+    )
+    overview.set_title("the robot at the solved joints, the cylinder, frames in {w}")
+    # The nozzle close up: {e} and {o2} are 0.1 m apart, too close to read in the overview.
+    close_up = fig.add_subplot(1, 2, 2, projection="3d")
+    centre = (nozzle + painted_point) / 2
+    frame_box(close_up, centre - 0.1, centre + 0.1)
+    draw(close_up, {"e": (0.04, (0.05, -0.03, -0.04)), "o2": (0.04, (-0.05, 0.03, 0.05))})
+    close_up.set_title("close up: the spray from the nozzle {e} to the painted frame {o2}")
+    legend = [
+        Line2D([], [], color="0.3", linewidth=4, marker="o", label="spray robot (link origins)"),
+        Line2D([], [], color="tab:purple", linestyle="--", linewidth=3, label="spray {e} → {o2}"),
+        Patch(color="tab:orange", alpha=0.3, label="cylinder (axis: z of {o1})"),
+        Line2D([], [], color="tab:red", linewidth=2, label="frame axis x"),
+        Line2D([], [], color="tab:green", linewidth=2, label="frame axis y"),
+        Line2D([], [], color="tab:blue", linewidth=2, label="frame axis z"),
+    ]
+    fig.legend(handles=legend, loc="lower center", ncol=6, fontsize=10)
+    fig.suptitle("Spray painting: the pose of the paper's running example, solved by IK")
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
     fig.savefig(path, dpi=120)
     print(f"Plot written to {path}")
 
