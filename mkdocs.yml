@@ -44,9 +44,11 @@ nav:
   - Quick start: quickstart.md
   - The paper's four use cases: use_cases.md
   - Conventions: conventions.md
+  - Conventions and decisions in full: design_notes.md
   - Kinematics: kinematics.md
   - Frame graph: frame_graph.md
   - Solvers: solvers.md
   - Interop: interop.md
   - Scale: scale.md
+  - Testing: testing.md
   - API reference: reference/geosem_jax.md  # replaced by docs/hooks/reference.py

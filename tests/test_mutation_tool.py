@@ -121,7 +121,7 @@ def test_the_committed_report_is_the_rendering_of_its_json() -> None:
     equivalents = mutation.load_equivalents()
     core = mutation._config()["mutmut"]["only_mutate"]
     assert mutation.REPORT_MD.read_text("utf-8") == mutation.render(report, equivalents, core)
-    readme = mutation.README.read_text("utf-8")
+    readme = mutation.TABLE_PAGE.read_text("utf-8")
     table = mutation.render_table(report, equivalents, core)
     assert mutation.with_table(readme, table) == readme
     assert all(f"`{module}`" in table for module in core)

@@ -370,7 +370,7 @@ def collect_module(module: str, wall_s: float | None) -> dict[str, Any]:
 def render_table(
     report: Mapping[str, Any], equivalents: Mapping[str, Equivalent], core: Sequence[str] = ()
 ) -> str:
-    """The per-module table of the report (also in the README's *Testing* section); a core
+    """The per-module table of the report (also on the docs page `docs/testing.md`); a core
     module never run gets a row that says so."""
     lines = [
         "| module | mutants | killed | error | timeout | survived | no tests | not checked | "
@@ -397,7 +397,7 @@ def render(
     lines = [
         "# Mutation testing: last result",
         "",
-        "Written by `python -m tools.mutation` (see README, *Testing*); do not edit by hand.",
+        "Written by `python -m tools.mutation` (see docs/testing.md); do not edit by hand.",
         "Score = (killed + error + timeout) / (mutants - equivalent); target "
         f"{TARGET_SCORE:.0%} per module; ✗: below it, or mutants left unchecked.",
         "",
@@ -432,7 +432,7 @@ def render(
     return "\n".join(lines + details).rstrip() + "\n"
 
 
-README = ROOT / "README.md"
+TABLE_PAGE = ROOT / "docs" / "testing.md"
 TABLE_START, TABLE_END = "<!-- mutation-table -->", "<!-- /mutation-table -->"
 
 
@@ -441,7 +441,7 @@ def with_table(readme: str, table: str) -> str:
     head, start, rest = readme.partition(TABLE_START)
     _, end, tail = rest.partition(TABLE_END)
     if not start or not end:
-        raise MutationToolError(f"README.md lacks the markers {TABLE_START} ... {TABLE_END}")
+        raise MutationToolError(f"{TABLE_PAGE} lacks the markers {TABLE_START} ... {TABLE_END}")
     return f"{head}{TABLE_START}\n{table}{TABLE_END}{tail}"
 
 
@@ -457,13 +457,13 @@ def _load_report() -> dict[str, Any]:
 
 
 def write_report(report: Mapping[str, Any]) -> None:
-    """The JSON and markdown reports, and the table in the README."""
+    """The JSON and markdown reports, and the table on the testing page."""
     equivalents = load_equivalents()
     core = _config()["mutmut"]["only_mutate"]
     REPORT_JSON.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n", "utf-8")
     REPORT_MD.write_text(render(report, equivalents, core), "utf-8")
-    README.write_text(
-        with_table(README.read_text("utf-8"), render_table(report, equivalents, core)), "utf-8"
+    TABLE_PAGE.write_text(
+        with_table(TABLE_PAGE.read_text("utf-8"), render_table(report, equivalents, core)), "utf-8"
     )
 
 
