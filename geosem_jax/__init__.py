@@ -8,6 +8,7 @@ composition in matrix order; Jacobians for the right perturbation ``X @ exp(tau)
 from geosem_jax import backend as backend
 from geosem_jax import batching as batching
 from geosem_jax import examples_data as examples_data
+from geosem_jax import spatial as spatial
 from geosem_jax import testing as testing
 from geosem_jax._errors import SemanticError as SemanticError
 from geosem_jax._errors import SemanticWarning as SemanticWarning
@@ -26,17 +27,24 @@ from geosem_jax._operations import compose as compose
 from geosem_jax._operations import expect as expect
 from geosem_jax._operations import inverse as inverse
 from geosem_jax._operations import power as power
+from geosem_jax._relations import AngularAcceleration as AngularAcceleration
 from geosem_jax._relations import AngularVelocity as AngularVelocity
 from geosem_jax._relations import Force as Force
+from geosem_jax._relations import LinearAcceleration as LinearAcceleration
 from geosem_jax._relations import LinearVelocity as LinearVelocity
 from geosem_jax._relations import Orientation as Orientation
 from geosem_jax._relations import Pose as Pose
 from geosem_jax._relations import Position as Position
 from geosem_jax._relations import Relation as Relation
+from geosem_jax._relations import SpatialAcceleration as SpatialAcceleration
 from geosem_jax._relations import Torque as Torque
 from geosem_jax._relations import Twist as Twist
 from geosem_jax._relations import Wrench as Wrench
 from geosem_jax._se3 import SE3 as SE3
+from geosem_jax._semantics import (
+    AngularAccelerationCoordinatesSemantics as AngularAccelerationCoordinatesSemantics,
+)
+from geosem_jax._semantics import AngularAccelerationSemantics as AngularAccelerationSemantics
 from geosem_jax._semantics import (
     AngularVelocityCoordinatesSemantics as AngularVelocityCoordinatesSemantics,
 )
@@ -44,6 +52,10 @@ from geosem_jax._semantics import AngularVelocitySemantics as AngularVelocitySem
 from geosem_jax._semantics import CoordinatesSemantics as CoordinatesSemantics
 from geosem_jax._semantics import ForceCoordinatesSemantics as ForceCoordinatesSemantics
 from geosem_jax._semantics import ForceSemantics as ForceSemantics
+from geosem_jax._semantics import (
+    LinearAccelerationCoordinatesSemantics as LinearAccelerationCoordinatesSemantics,
+)
+from geosem_jax._semantics import LinearAccelerationSemantics as LinearAccelerationSemantics
 from geosem_jax._semantics import (
     LinearVelocityCoordinatesSemantics as LinearVelocityCoordinatesSemantics,
 )
@@ -57,6 +69,10 @@ from geosem_jax._semantics import PoseSemantics as PoseSemantics
 from geosem_jax._semantics import PositionCoordinatesSemantics as PositionCoordinatesSemantics
 from geosem_jax._semantics import PositionSemantics as PositionSemantics
 from geosem_jax._semantics import Semantics as Semantics
+from geosem_jax._semantics import (
+    SpatialAccelerationCoordinatesSemantics as SpatialAccelerationCoordinatesSemantics,
+)
+from geosem_jax._semantics import SpatialAccelerationSemantics as SpatialAccelerationSemantics
 from geosem_jax._semantics import TorqueCoordinatesSemantics as TorqueCoordinatesSemantics
 from geosem_jax._semantics import TorqueSemantics as TorqueSemantics
 from geosem_jax._semantics import TwistCoordinatesSemantics as TwistCoordinatesSemantics

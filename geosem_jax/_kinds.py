@@ -1,4 +1,5 @@
-"""The nine relation kinds, each declared once: labels, chaining parts, coordinates, operations.
+"""The relation kinds (the paper's nine, then the accelerations), each declared once: labels,
+chaining parts, coordinates, operations.
 
 Everything else about a kind is derived from its :class:`Kind` entry in :data:`KINDS`: the
 ``XSemantics`` / ``XCoordinatesSemantics`` classes (fields, positional order, attributes,
@@ -67,6 +68,8 @@ class Kind:
             and the orientation frame).
         expressed_in: the label the coordinate frame must equal for the representation
             (SO3/SE3: the reference orientation frame); ``None`` for vectors.
+        no_inverse: why the kind has no inverse (``None``: the inverse swaps the point part
+            and the reference part).
     """
 
     name: str
@@ -81,6 +84,7 @@ class Kind:
     power_with: str | None = None
     same_frame: tuple[tuple[str, str], ...] = ()
     expressed_in: str | None = None
+    no_inverse: str | None = None
     point_phrase: str = field(init=False)
     ref_phrase: str = field(init=False)
 
@@ -203,6 +207,38 @@ KINDS: dict[str, Kind] = {
             size=6,
             operations=("change_coordinate_frame", "change_point"),
             power_with="Twist",
+        ),
+        # The accelerations. A spatial acceleration (a, α) is the time derivative of a twist
+        # (v, ω) of the body w.r.t. the reference body, taken in a frame fixed to the reference
+        # body, then referred to a point and expressed in a frame with the rules of a twist
+        # (pinocchio's and Featherstone's spatial acceleration). It neither composes (the
+        # relative accelerations of three bodies add with the cross term v ×ₘ v) nor does a
+        # linear (classical) acceleration, which also has no inverse (the point of the
+        # reference body that coincides with the point accelerates with Coriolis terms).
+        _body_kind(
+            "SpatialAcceleration",
+            ("point", "body", "ref_body"),
+            "SpatialAcceleration({point}|{body},{ref_body})",
+            size=6,
+            operations=("change_coordinate_frame", "change_point"),
+        ),
+        _body_kind(
+            "LinearAcceleration",
+            ("point", "body", "ref_body"),
+            "LinearAcceleration({point}|{body},{ref_body})",
+            operations=("change_coordinate_frame",),
+            no_inverse=(
+                "the classical acceleration of the point of the reference body that coincides "
+                "with the point is not the negated acceleration (it has Coriolis and "
+                "centripetal terms); invert the twist and the SpatialAcceleration and take "
+                "gs.spatial.classical of those"
+            ),
+        ),
+        _body_kind(
+            "AngularAcceleration",
+            ("body", "ref_body"),
+            "AngularAcceleration({body},{ref_body})",
+            operations=("change_coordinate_frame",),
         ),
     )
 }

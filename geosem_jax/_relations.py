@@ -51,7 +51,7 @@ def _rebuild(cls: type["Relation"], semantics: Semantics, group: Any, leaves: An
 
 
 class Relation(metaclass=Slotted):
-    """Base of the nine full relations: ``X(semantics, coordinates)``."""
+    """Base of the full relations: ``X(semantics, coordinates)``."""
 
     __slots__ = ("_semantics", "_coordinates")
     kind: ClassVar[str]
@@ -259,8 +259,9 @@ class Relation(metaclass=Slotted):
         return self._make(semantics, _rotate(rotation, self._coordinates, size))
 
     def change_point(self, position: "Position") -> Self:
-        """Refer a twist or wrench to a new point; ``position`` is Position(new point w.r.t.
-        the old one), both fixed to the body, in the relation's coordinate frame."""
+        """Refer a twist, wrench or spatial acceleration to a new point; ``position`` is
+        Position(new point w.r.t. the old one), both fixed to the body, in the relation's
+        coordinate frame."""
         self._require("change_point")
         if not isinstance(position, Position):
             raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
@@ -360,6 +361,7 @@ def _wrench_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
 _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any, ...]]] = {
     "Twist": _twist_at,
     "Wrench": _wrench_at,
+    "SpatialAcceleration": _twist_at,
 }
 """The coordinates of a screw at a new point, from its components and the offset ``p``."""
 
@@ -367,7 +369,7 @@ _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any,
 _RELATION_OF: dict[type, type[Relation]] = {}
 
 
-# --------------------------------------------------------------------------- the nine relations
+# --------------------------------------------------------------------------- the relations
 
 
 class Position(Relation, kind="Position"):
@@ -437,6 +439,21 @@ class Torque(Relation, kind="Torque"):
 
 class Wrench(Relation, kind="Wrench"):
     """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
+
+
+class SpatialAcceleration(Relation, kind="SpatialAcceleration"):
+    """``SpatialAcceleration(semantics, (*batch, 6))`` with coordinates ``(a, α)``: the time
+    derivative of the twist, referred to points and frames as a twist is
+    (``a_f = a_e + α × p_(e->f)``); pinocchio's spatial acceleration."""
+
+
+class LinearAcceleration(Relation, kind="LinearAcceleration"):
+    """``LinearAcceleration(semantics, (*batch, 3))``: the classical acceleration of the point
+    (``d²p/dt²`` in the reference body); it changes coordinate frame, never point."""
+
+
+class AngularAcceleration(Relation, kind="AngularAcceleration"):
+    """``AngularAcceleration(semantics, (*batch, 3))``: ``dω/dt``."""
 
 
 # --------------------------------------------------------------------------- free functions

@@ -33,6 +33,7 @@ __all__ = [
     "REPRESENTATIONS",
     "change_coordinate_frame_semantics",
     "change_point_semantics",
+    "classical_semantics",
     "compose_semantics",
     "expect_semantics",
     "integrate_semantics",
@@ -332,6 +333,8 @@ def inverse_semantics(x: Semantics) -> Semantics:
     """
     _require_semantics(x, "inverse")
     kind = KINDS[x.kind]
+    if kind.no_inverse is not None:
+        raise TypeError(f"inverse is not defined for {type(x).__name__}: {kind.no_inverse}")
     result = _swapped(_free(x), kind)
     report(_subject("{}.inverse()", _free(x)), (), SEMANTIC)
     if not x.is_coordinate:
@@ -385,7 +388,7 @@ def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
 
 
 def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
-    """Return the Twist/Wrench ``x`` at the point of ``position``.
+    """Return the Twist/Wrench/SpatialAcceleration ``x`` at the point of ``position``.
 
     ``position`` is the Position of the new point w.r.t. the point of ``x``, both points
     fixed to the body of ``x``; at the coordinate level it has to be expressed in the
@@ -457,6 +460,48 @@ def power_semantics(wrench: Semantics, twist: Semantics) -> None:
     ok = wrench.coordinate_frame == twist.coordinate_frame
     reasons = [] if ok else [_frames_differ(wrench, twist)]
     report(_subject("Power of {} and {}", wrench, twist), reasons, COORD_SEMANTIC)
+
+
+# --------------------------------------------------------------------------- accelerations
+
+
+def _classical_free(acceleration: Semantics, twist: Semantics) -> Semantics:
+    """The coordinate-free rule of the classical acceleration."""
+    reasons = [
+        f"The {phrase((role,))} of {acceleration} and {twist} have to be equal."
+        for role in ("point", "body", "ref_body")
+        if getattr(acceleration, role) != getattr(twist, role)
+    ]
+    report(_subject("Classical acceleration of {} and {}", acceleration, twist), reasons, SEMANTIC)
+    return class_of("LinearAcceleration", False)._new(
+        (acceleration.point, acceleration.body, acceleration.ref_body)
+    )
+
+
+def classical_semantics(acceleration: Semantics, twist: Semantics) -> Semantics:
+    """Return ``LinearAcceleration(e|C,D[,r])``, the classical acceleration of point ``e`` of
+    ``C`` w.r.t. ``D``, from ``SpatialAcceleration(e|C,D[,r])`` and ``Twist(e|C,D[,r])``.
+
+    The spatial acceleration and the twist need the same point, body and reference body and,
+    at the coordinate level, the same coordinate frame (``a + ω × v`` adds their coordinates).
+    """
+    operation = "Classical acceleration"
+    _require_semantics(acceleration, operation)
+    _require_semantics(twist, operation)
+    _require_kind(acceleration, operation + " (acceleration argument)", ("SpatialAcceleration",))
+    _require_kind(twist, operation + " (twist argument)", ("Twist",))
+    _require_same_level(acceleration, twist, operation)
+    result = _classical_free(_free(acceleration), _free(twist))
+    if not acceleration.is_coordinate:
+        return result
+    ok = acceleration.coordinate_frame == twist.coordinate_frame
+    reasons = [] if ok else [_frames_differ(acceleration, twist)]
+    report(
+        _subject("Classical acceleration of {} and {}", acceleration, twist),
+        reasons,
+        COORD_SEMANTIC,
+    )
+    return _with_frame(result, acceleration.coordinate_frame)
 
 
 # --------------------------------------------------------------------------- pose from parts

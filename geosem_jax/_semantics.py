@@ -23,11 +23,15 @@ from geosem_jax._kinds import KINDS, Kind
 from geosem_jax._labels import validate_label, validate_labels
 
 __all__ = [
+    "AngularAccelerationCoordinatesSemantics",
+    "AngularAccelerationSemantics",
     "AngularVelocityCoordinatesSemantics",
     "AngularVelocitySemantics",
     "CoordinatesSemantics",
     "ForceCoordinatesSemantics",
     "ForceSemantics",
+    "LinearAccelerationCoordinatesSemantics",
+    "LinearAccelerationSemantics",
     "LinearVelocityCoordinatesSemantics",
     "LinearVelocitySemantics",
     "OrientationCoordinatesSemantics",
@@ -38,6 +42,8 @@ __all__ = [
     "PositionSemantics",
     "SEMANTICS_CLASSES",
     "Semantics",
+    "SpatialAccelerationCoordinatesSemantics",
+    "SpatialAccelerationSemantics",
     "TorqueCoordinatesSemantics",
     "TorqueSemantics",
     "TwistCoordinatesSemantics",
@@ -366,7 +372,7 @@ def _at(
     return cls(point, body, ref_body, point if coordinate_frame is None else coordinate_frame)
 
 
-# --------------------------------------------------------------------------- the 18 classes
+# --------------------------------------------------------------------------- the 24 classes
 
 
 class PositionSemantics(Semantics, kind="Position"):
@@ -405,6 +411,19 @@ class WrenchSemantics(Semantics, kind="Wrench"):
     """Wrench exerted by ``ref_body`` on ``body``: force plus moment about point ``point``."""
 
 
+class SpatialAccelerationSemantics(Semantics, kind="SpatialAcceleration"):
+    """Spatial acceleration of ``body`` w.r.t. ``ref_body`` (the derivative of their twist),
+    linear part taken at point ``point``."""
+
+
+class LinearAccelerationSemantics(Semantics, kind="LinearAcceleration"):
+    """Classical (linear) acceleration of point ``point`` of ``body`` w.r.t. ``ref_body``."""
+
+
+class AngularAccelerationSemantics(Semantics, kind="AngularAcceleration"):
+    """Angular acceleration of ``body`` w.r.t. ``ref_body``."""
+
+
 class PositionCoordinatesSemantics(CoordinatesSemantics, kind="Position"):
     """Position semantics plus the coordinate frame of the position vector."""
 
@@ -439,6 +458,18 @@ class TorqueCoordinatesSemantics(CoordinatesSemantics, kind="Torque"):
 
 class WrenchCoordinatesSemantics(CoordinatesSemantics, kind="Wrench"):
     """Wrench semantics plus the coordinate frame of the 6-vector ``(f, τ)``."""
+
+
+class SpatialAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="SpatialAcceleration"):
+    """Spatial acceleration semantics plus the coordinate frame of the 6-vector ``(a, α)``."""
+
+
+class LinearAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="LinearAcceleration"):
+    """Linear acceleration semantics plus the coordinate frame of the acceleration vector."""
+
+
+class AngularAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="AngularAcceleration"):
+    """Angular acceleration semantics plus the coordinate frame of the acceleration vector."""
 
 
 SEMANTICS_CLASSES: tuple[type[Semantics], ...] = tuple(

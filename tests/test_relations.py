@@ -676,7 +676,8 @@ def test_indexing_length_and_short_form_refusals_name_the_relation() -> None:
         (
             lambda: gs.Pose(POSE(*A_B), gs.SE3.identity()).change_point(None),
             TypeError,
-            "change_point is not defined for Pose (defined for: Twist, Wrench)",
+            "change_point is not defined for Pose (defined for: Twist, Wrench, "
+            "SpatialAcceleration)",
         ),
     ]
     for call, error, message in refusals:

@@ -994,7 +994,8 @@ REFUSALS = [
         ("pose_c", "orient_c"),
         (
             "change_coordinate_frame is not defined for PoseCoordinatesSemantics (defined "
-            "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench)"
+            "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench, "
+            "SpatialAcceleration, LinearAcceleration, AngularAcceleration)"
         ),
     ),
     (
@@ -1010,7 +1011,10 @@ REFUSALS = [
     (
         "change_point",
         ("lin", "pos"),
-        ("change_point is not defined for LinearVelocitySemantics (defined for: Twist, Wrench)"),
+        (
+            "change_point is not defined for LinearVelocitySemantics (defined for: Twist, "
+            "Wrench, SpatialAcceleration)"
+        ),
     ),
     (
         "integrate",
@@ -1500,7 +1504,11 @@ def test_classes_follow_their_kind_entry(kind: str) -> None:
     assert free(**dict(zip(spec.fields, labels, strict=True))) == sem  # keywords work too
     for role, label in zip(spec.fields, labels, strict=True):
         assert getattr(sem, role) == label
-    # An inverse swaps exactly the point part and the reference part.
+    # An inverse swaps exactly the point part and the reference part (where one is defined).
+    if spec.no_inverse is not None:
+        with pytest.raises(TypeError, match=f"^inverse is not defined for {kind}Semantics: "):
+            sem.inverse()
+        return
     inverse = sem.inverse().as_dict()
     for a, b in zip(spec.point_part, spec.ref_part, strict=True):
         assert (inverse[a], inverse[b]) == (getattr(sem, b), getattr(sem, a))
@@ -1527,7 +1535,7 @@ def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
         "AngularVelocity",
         "Twist",
     )
-    assert rules.REPRESENTATIONS["vector6"] == ("Twist", "Wrench")
+    assert rules.REPRESENTATIONS["vector6"] == ("Twist", "Wrench", "SpatialAcceleration")
     assert rules.REPRESENTATIONS["SE3"] == ("Pose",)
     assert list(rules.POWER_PAIRS) == [
         ("Wrench", "Twist"),
