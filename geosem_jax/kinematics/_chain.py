@@ -121,23 +121,33 @@ class KinematicChain(ModelView):
         """
         return self._pose(q, self._link_or_tip(link), None, chunk_size)
 
-    def jacobian(self, q: JointValues, link: str | None = None) -> JointJacobian:
+    def jacobian(
+        self,
+        q: JointValues,
+        link: str | None = None,
+        representation: str = "local_world_aligned",
+    ) -> JointJacobian:
         """The geometric Jacobian of ``link`` (default: the tip) w.r.t. the base.
 
-        ``J @ qdot`` is the twist ``Twist(link|link,base,[base])``: the velocity of the *origin
-        of the link frame* and the angular velocity of the link, both relative to the base and
-        expressed in the *base frame* (pinocchio's ``LOCAL_WORLD_ALIGNED``; rows ``(v, ω)``).
-        Its ``v`` rows are therefore exactly ``d p_link / d q``. Columns of joints after
-        ``link`` are zero; a mimic joint's column, times its multiplier, is in its master's.
-        Shape ``(*batch, 6, dof)``.
+        By default ``J @ qdot`` is the twist ``Twist(link|link,base,[base])``: the velocity of
+        the *origin of the link frame* and the angular velocity of the link, both relative to
+        the base and expressed in the *base frame* (pinocchio's ``LOCAL_WORLD_ALIGNED``; rows
+        ``(v, ω)``). Its ``v`` rows are therefore exactly ``d p_link / d q``.
+        ``representation="local"``: in the link frame, ``Twist(link|link,base,[link])``;
+        ``"world"``: at the base origin, ``Twist(base|link,base,[base])``. Columns of joints
+        after ``link`` are zero; a mimic joint's column, times its multiplier, is in its
+        master's. Shape ``(*batch, 6, dof)``.
         """
-        return self.pose_and_jacobian(q, link)[1]
+        return self.pose_and_jacobian(q, link, representation)[1]
 
     def pose_and_jacobian(
-        self, q: JointValues, link: str | None = None
+        self,
+        q: JointValues,
+        link: str | None = None,
+        representation: str = "local_world_aligned",
     ) -> tuple[Pose, JointJacobian]:
         """:meth:`pose` and :meth:`jacobian` of ``link`` from one pass over the chain."""
-        return self._pose_and_jacobian(q, self._link_or_tip(link))
+        return self._pose_and_jacobian(q, self._link_or_tip(link), representation)
 
     def casadi_function(self, link: str | None = None) -> Any:
         """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T`` = ``T_base_link``, 4x4.
@@ -149,6 +159,9 @@ class KinematicChain(ModelView):
 
     def _link_or_tip(self, link: str | None) -> str:
         return self._tip if link is None else self._link(link)
+
+    def _resolve_link(self, link: str | None) -> str:
+        return self._link_or_tip(link)
 
     def _describe(self) -> str:
         return f"{self.base!r} -> {self._tip!r}"

@@ -28,10 +28,10 @@ import jax
 from jax import lax
 
 from geosem_jax._errors import get_checks
-from geosem_jax._relations import Pose, Relation
+from geosem_jax._relations import Pose, Relation, Twist
 from geosem_jax._semantics import CoordinatesSemantics
 
-__all__ = ["LinkPoses", "LinkRelations"]
+__all__ = ["LinkPoses", "LinkRelations", "LinkTwists"]
 
 R = TypeVar("R", bound=Relation)
 
@@ -81,8 +81,9 @@ class LinkRelations(Mapping[str, R], Generic[R]):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError(
-            f"{type(self).__name__} is returned by forward kinematics "
-            f"(tree.forward_kinematics(q)); it is not constructed directly"
+            f"{type(self).__name__} is returned by the kinematics "
+            f"(tree.forward_kinematics(q), tree.velocities(q, qdot)); it is not constructed "
+            f"directly"
         )
 
     @classmethod
@@ -170,6 +171,19 @@ class LinkPoses(LinkRelations[Pose], relation=Pose):
     model's labels; w.r.t. the base pose's reference when one was given) whose coordinates are
     row ``links.index(link)`` of :attr:`coordinates`, one ``SE3`` batched ``(*batch, L)``:
     ``poses.coordinates[..., i]`` is ``T_base_link`` of ``poses.links[i]``.
+    """
+
+    __slots__ = ()
+
+
+class LinkTwists(LinkRelations[Twist], relation=Twist):
+    """The twist of every link of a tree or chain w.r.t. the base: ``Mapping[str, Twist]``
+    over one array ``(*batch, L, 6)`` (rows ``(v, ω)``), from ``tree.velocities(q, qdot)``.
+
+    ``twists[link]`` is the link's twist in the representation asked for (by default
+    ``Twist(link|link,base,[base])``, pinocchio's ``LOCAL_WORLD_ALIGNED``), whose coordinates
+    are row ``links.index(link)`` of :attr:`coordinates`. For a CasADi joint vector,
+    :attr:`coordinates` is a tuple of one ``6x1`` expression per link.
     """
 
     __slots__ = ()

@@ -109,19 +109,27 @@ class KinematicTree(ModelView):
         only the joints on its path."""
         return self._pose(q, self._link(link), base_pose, chunk_size)
 
-    def jacobian(self, q: JointValues, link: str) -> JointJacobian:
+    def jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> JointJacobian:
         """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.
 
         Columns in :attr:`joint_names` order, zero for joints off the link's path; a mimic
-        joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``:
-        the velocity of the link frame's origin and the link's angular velocity, in the base
-        frame (pinocchio's ``LOCAL_WORLD_ALIGNED``): ``Twist(link|link,base,[base])``.
+        joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``.
+        ``representation`` (pinocchio's names): ``"local_world_aligned"`` (default) the
+        velocity of the link frame's origin and the link's angular velocity, in the base
+        frame, ``Twist(link|link,base,[base])``; ``"local"`` the same in the link frame,
+        ``Twist(link|link,base,[link])``; ``"world"`` the velocity of the link's point at the
+        base origin, in the base frame, ``Twist(base|link,base,[base])``. Each is the default
+        one moved by ``change_point`` / ``change_coordinate_frame`` (the Twist rules).
         """
-        return self._pose_and_jacobian(q, self._link(link))[1]
+        return self._pose_and_jacobian(q, self._link(link), representation)[1]
 
-    def pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+    def pose_and_jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> tuple[Pose, JointJacobian]:
         """:meth:`pose` and :meth:`jacobian` of ``link`` from one pass."""
-        return self._pose_and_jacobian(q, self._link(link))
+        return self._pose_and_jacobian(q, self._link(link), representation)
 
     def casadi_function(self, link: str) -> Any:
         """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T = T_base_link``, 4x4."""

@@ -17,13 +17,15 @@ from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
 from geosem_jax.kinematics._link_relations import LinkPoses
 from geosem_jax.kinematics._model import IDENTITY, Model
+from geosem_jax.kinematics._velocity import check_representation, columns_in
+from geosem_jax.kinematics._velocity_view import MotionMethods
 
 __all__ = ["ModelView"]
 
 Components = tuple[Any, ...]
 
 
-class ModelView:
+class ModelView(MotionMethods):
     """Semantic poses and Jacobians of the links of a :class:`~._model.Model`.
 
     Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
@@ -216,13 +218,21 @@ class ModelView:
             semantics = compose(base_pose.semantics, semantics)
         return semantics
 
-    def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
-        return over_batch_shards(_pose_and_jacobian_fn(self, link), q)
+    def _pose_and_jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> tuple[Pose, JointJacobian]:
+        check_representation(representation)
+        return over_batch_shards(_pose_and_jacobian_fn(self, link, representation), q)
 
-    def _local_pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+    def _local_pose_and_jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> tuple[Pose, JointJacobian]:
+        semantics = self.twist_semantics_in(link, representation)
         ops, components, batch, dtype = self._model.prepare(q)
         frames = self._model.frames(ops, components, (link,), with_moving=True)
         columns = self._model.jacobian_columns(frames, link)
+        frame = frames[link] if link != self._model.base else IDENTITY
+        columns = columns_in(frame, columns, representation)
         rows = [
             materialize(ops, tuple(column[row] for column in columns), batch, dtype, q)
             for row in range(6)
@@ -240,7 +250,7 @@ class ModelView:
             self._pose_semantics[link],
             SE3._from_components(materialize(ops, frames[link], batch, dtype, q)),
         )
-        return pose, JointJacobian(self._twist_semantics[link], matrix, self._model.joint_names)
+        return pose, JointJacobian(semantics, matrix, self._model.joint_names)
 
     def _casadi_function(self, link: str) -> Any:
         import casadi
@@ -275,6 +285,6 @@ def _link_poses_fn(view: ModelView, chunk_size: int | None) -> Callable[[Any, An
 
 @functools.lru_cache(maxsize=256)
 def _pose_and_jacobian_fn(
-    view: ModelView, link: str
+    view: ModelView, link: str, representation: str
 ) -> Callable[[Any], tuple[Pose, JointJacobian]]:
-    return lambda q: view._local_pose_and_jacobian(q, link)
+    return lambda q: view._local_pose_and_jacobian(q, link, representation)
