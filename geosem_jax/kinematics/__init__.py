@@ -16,6 +16,7 @@ from geosem_jax.kinematics._joints import JOINT_TYPES as JOINT_TYPES
 from geosem_jax.kinematics._joints import JointType as JointType
 from geosem_jax.kinematics._link_relations import LinkPoses as LinkPoses
 from geosem_jax.kinematics._link_relations import LinkRelations as LinkRelations
+from geosem_jax.kinematics._link_relations import LinkTwists as LinkTwists
 from geosem_jax.kinematics._tree import KinematicTree as KinematicTree
 from geosem_jax.kinematics._urdf import Mimic as Mimic
 from geosem_jax.kinematics._urdf import UrdfError as UrdfError
