@@ -22,7 +22,8 @@ import numpy as np
 
 from geosem_jax._errors import SemanticError
 from geosem_jax._interpolation import PoseTrajectory
-from geosem_jax._operations import inverse
+from geosem_jax._operations import compose, inverse
+from geosem_jax._quaternion import quat_conjugate, quat_multiply
 from geosem_jax._relations import (
     AngularVelocity,
     Force,
@@ -35,7 +36,11 @@ from geosem_jax._relations import (
     Wrench,
 )
 from geosem_jax._se3 import SE3
-from geosem_jax._semantics import PoseCoordinatesSemantics
+from geosem_jax._semantics import (
+    PoseCoordinatesSemantics,
+    PositionCoordinatesSemantics,
+    TwistCoordinatesSemantics,
+)
 
 __all__ = ["Frame", "FrameGraph", "FrameLookupError"]
 
@@ -262,9 +267,10 @@ class FrameGraph:
         graph.pose("object", "base")     # gs.compose of the three edges, checked
     """
 
-    __slots__ = ("_structure", "_edges")
+    __slots__ = ("_structure", "_edges", "_motion")
     _structure: _Structure
     _edges: tuple[Edge, ...]
+    _motion: "_Motion"
 
     def __init__(self, relations: Iterable[Edge] = ()) -> None:
         graph = _EMPTY
@@ -272,12 +278,16 @@ class FrameGraph:
             graph = graph.add(relation)
         object.__setattr__(self, "_structure", graph._structure)
         object.__setattr__(self, "_edges", graph._edges)
+        object.__setattr__(self, "_motion", graph._motion)
 
     @classmethod
-    def _make(cls, structure: _Structure, edges: tuple[Any, ...]) -> "FrameGraph":
+    def _make(
+        cls, structure: _Structure, edges: tuple[Any, ...], motion: "_Motion | None" = None
+    ) -> "FrameGraph":
         obj = object.__new__(cls)
         object.__setattr__(obj, "_structure", structure)
         object.__setattr__(obj, "_edges", tuple(edges))
+        object.__setattr__(obj, "_motion", _NO_MOTION if motion is None else motion)
         return obj
 
     def __setattr__(self, name: str, value: Any) -> None:
@@ -321,10 +331,15 @@ class FrameGraph:
         structure = _Structure(
             (*self._structure.key, (semantics, isinstance(relation, PoseTrajectory)))
         )
-        return FrameGraph._make(structure, (*self._edges, relation))
+        return FrameGraph._make(structure, (*self._edges, relation), self._motion)
 
     def add_robot(
-        self, tree: Any, q: Any, base_pose: Pose | None = None, prefix: str = ""
+        self,
+        tree: Any,
+        q: Any,
+        qdot: Any = None,
+        base_pose: Pose | None = None,
+        prefix: str = "",
     ) -> "FrameGraph":
         """A new graph with an edge per link of ``tree`` at joint values ``q`` (batched).
 
@@ -334,14 +349,19 @@ class FrameGraph:
         of a link w.r.t. the base is forward kinematics exactly). ``prefix`` is prepended to
         every frame and body label (two robots of one URDF in one scene). ``base_pose``, a
         Pose of the robot's base w.r.t. a scene frame (``Pose((base,[base])|base,
-        (w,[w])|W,[w])``), is added as the edge from the base to the scene.
+        (w,[w])|W,[w])``), is added as the edge from the base to the scene (a static edge).
+
+        ``qdot`` (joint velocities, batched as ``q``) gives each link's edge its twist,
+        ``tree.velocities(q, qdot)``, for :meth:`velocity`; without it the robot's edges have
+        no velocity, and a velocity lookup through one raises :class:`FrameLookupError`.
         """
         if not isinstance(prefix, str):
             raise TypeError(f"prefix must be a str, got {type(prefix).__name__}")
         poses = tree.forward_kinematics(q)
+        twists = None if qdot is None else tree.velocities(q, qdot)
         graph = self
         base: Frame | None = None
-        for pose in poses.values():
+        for link, pose in poses.items():
             if prefix:
                 labels = [prefix + label for label in pose.semantics.labels]
                 pose = Pose(PoseCoordinatesSemantics(*labels), pose.coordinates)
@@ -349,6 +369,14 @@ class FrameGraph:
             base = _parent(semantics)
             if _child(semantics) != base:  # the base link's own pose is the identity
                 graph = graph.add(pose)
+                index = len(graph._edges) - 1
+                twist = None if twists is None else twists[link]
+                if twist is not None and prefix:
+                    labels = [prefix + label for label in twist.semantics.labels]
+                    twist = Twist(TwistCoordinatesSemantics(*labels), twist.coordinates)
+                graph = FrameGraph._make(
+                    graph._structure, graph._edges, graph._motion.with_edge(index, twist)
+                )
         if base_pose is not None:
             if not isinstance(base_pose, Pose):
                 raise TypeError(f"base_pose must be a gs.Pose, got {type(base_pose).__name__}")
@@ -492,6 +520,97 @@ class FrameGraph:
         expressed = relation.change_coordinate_frame(pose.orientation())
         return expressed if time is None else (expressed, valid)
 
+    # -- velocities ---------------------------------------------------------------------------
+    def velocity(
+        self, of: Any, wrt: Any, point: Any = None, frame: Any = None, time: Any = None
+    ) -> Any:
+        """The Twist of frame ``of``'s body w.r.t. frame ``wrt``'s body (tf2's
+        ``lookupVelocity``), resolved while tracing.
+
+        The linear velocity is that of the origin of ``point`` (default: ``of``'s origin),
+        taken as a point of ``of``'s body; the coordinates are in ``frame``'s orientation
+        (default: ``wrt``'s): ``Twist(point|Of,Wrt,[frame])``. It is the ``gs.compose`` of the
+        twist of every edge on the path, each moved to the point (``change_point``) and frame
+        (``change_coordinate_frame``) by the Twist rules, so the semantics are checked. Static
+        edges move with zero twist; time-series edges with the derivative of their
+        interpolation at ``time``; robot edges with the ``qdot`` given to :meth:`add_robot`
+        (an edge without one raises :class:`FrameLookupError` naming it). With ``time``,
+        returns ``(twist, valid)`` as :meth:`pose` does.
+        """
+        start = self._structure.resolve(wrt, "wrt")
+        end = self._structure.resolve(of, "of")
+        at = end if point is None else self._structure.resolve(point, "point")
+        target = start if frame is None else self._structure.resolve(frame, "frame")
+        path = self._structure.path(start, end) if start != end else ()
+        valids: list[Any] = []
+
+        def lookup(a: Frame, b: Frame) -> Pose:
+            if time is None:
+                return cast(Pose, self.pose(a, b))
+            pose, valid = self.pose(a, b, time)
+            valids.append(valid)
+            return cast(Pose, pose)
+
+        total: Any = None
+        for nxt, index in path:
+            edge = self._edges[index]
+            semantics = cast(PoseCoordinatesSemantics, edge.semantics)
+            child, parent = _child(semantics), _parent(semantics)
+            twist = self._edge_twist(index, time)
+            if child != nxt:
+                twist = twist.inverse()
+            s = twist.semantics
+            offset = lookup(at, parent).coordinates.translation() - (
+                lookup(child, parent).coordinates.translation()
+            )
+            position = Position(
+                PositionCoordinatesSemantics(at[0], s.body, s.point, s.body, s.coordinate_frame),
+                offset,
+            )
+            twist = twist.change_point(position)
+            twist = twist.change_coordinate_frame(lookup(parent, target).orientation())
+            total = twist if total is None else compose(total, twist)
+        if total is None:
+            still = TwistCoordinatesSemantics(at[0], end[2], start[2], target[1])
+            batch = () if time is None else tuple(jnp.shape(time))
+            total = Twist(still, jnp.zeros((*batch, 6), self._dtype() or float))
+        if time is None:
+            return total
+        valid: Any = jnp.ones(jnp.shape(time), bool)
+        for v in valids:
+            valid = valid & v
+        return total, valid
+
+    def _edge_twist(self, index: int, time: Any) -> Twist:
+        """The twist of edge ``index``'s child w.r.t. its parent, at the child's origin, in
+        the parent's frame."""
+        edge = self._edges[index]
+        s = cast(PoseCoordinatesSemantics, edge.semantics)
+        semantics = TwistCoordinatesSemantics(s.point, s.body, s.ref_body, s.ref_orientation_frame)
+        if index in self._motion.twists:
+            return self._motion.twists[index]
+        if index in self._motion.missing:
+            raise FrameLookupError(
+                f"Velocity lookup through the robot edge {s} of the frame graph",
+                [
+                    f"The edge {s} has no velocity: the robot was added without qdot "
+                    "(graph.add_robot(tree, q, qdot=...))"
+                ],
+            )
+        if isinstance(edge, PoseTrajectory):
+            if time is None:
+                raise ValueError(
+                    f"the velocity lookup passes the time series {edge.semantics}: pass time="
+                )
+            t = jnp.asarray(time, edge.times.dtype)
+            pose, rate = jax.jvp(lambda t: edge.at(t)[0].coordinates, (t,), (jnp.ones_like(t),))
+            q, dq = pose.wxyz_components, rate.wxyz_components
+            w = quat_multiply(dq, quat_conjugate(q))[1:]
+            xi = (*rate.xyz_components, 2.0 * w[0], 2.0 * w[1], 2.0 * w[2])
+            return Twist(semantics, jnp.stack(jnp.broadcast_arrays(*xi), axis=-1))
+        batch = edge.coordinates.batch_axes
+        return Twist(semantics, jnp.zeros((*batch, 6), edge.coordinates.dtype))
+
     # -- printing -----------------------------------------------------------------------------
     def __str__(self) -> str:
         structure = self._structure
@@ -538,10 +657,42 @@ class FrameGraph:
         return f"FrameGraph(frames={len(self.frames)}, edges={len(self._edges)})"
 
 
+class _Motion:
+    """The twists of the robot edges of a graph: ``twists[i]`` the Twist of edge ``i``'s
+    child w.r.t. its parent (at the child's origin, in the parent's frame), ``missing`` the
+    robot edges added without ``qdot``. Other edges are static poses (zero twist) or time
+    series (the derivative of their interpolation)."""
+
+    __slots__ = ("twists", "missing")
+
+    def __init__(self, twists: dict[int, Twist], missing: frozenset[int]) -> None:
+        self.twists = twists
+        self.missing = missing
+
+    def with_edge(self, index: int, twist: Twist | None) -> "_Motion":
+        if twist is None:
+            return _Motion(self.twists, self.missing | {index})
+        return _Motion({**self.twists, index: twist}, self.missing)
+
+    def key(self) -> tuple[tuple[int, ...], frozenset[int]]:
+        return tuple(sorted(self.twists)), self.missing
+
+
+_NO_MOTION = _Motion({}, frozenset())
 _EMPTY = FrameGraph._make(_Structure(()), ())
 
-jax.tree_util.register_pytree_node(
-    FrameGraph,
-    lambda graph: (graph._edges, graph._structure),
-    lambda structure, edges: FrameGraph._make(structure, tuple(edges)),
-)
+
+def _flatten_graph(graph: FrameGraph) -> tuple[Any, Any]:
+    indices, missing = graph._motion.key()
+    children = (graph._edges, tuple(graph._motion.twists[i] for i in indices))
+    return children, (graph._structure, indices, missing)
+
+
+def _unflatten_graph(aux: Any, children: Any) -> FrameGraph:
+    structure, indices, missing = aux
+    edges, twists = children
+    motion = _Motion(dict(zip(indices, twists, strict=True)), missing)
+    return FrameGraph._make(structure, tuple(edges), motion)
+
+
+jax.tree_util.register_pytree_node(FrameGraph, _flatten_graph, _unflatten_graph)

@@ -238,7 +238,8 @@ def test_a_wrench_in_the_wrong_representation_is_refused_with_a_hint(arm: gs.Kin
     wrong_point = gs.Wrench(gs.WrenchCoordinatesSemantics(base, "tcp", "env", "tcp"), np.ones(6))
     with pytest.raises(
         gs.SemanticError,
-        match=r"(?s)The point of Wrench\(world_link\|tcp,env\).*wrench.change_point\(Position\(tcp\|tcp,world_link\|tcp,\[tcp\]\)\)",
+        match=r"(?s)The point of Wrench\(world_link\|tcp,env\).*"
+        r"wrench.change_point\(Position\(tcp\|tcp,world_link\|tcp,\[tcp\]\)\)",
     ):
         jacobian.joint_torques(wrong_point)
     wrong_frame = gs.Wrench(gs.WrenchCoordinatesSemantics("tcp", "tcp", "env", base), np.ones(6))
@@ -343,3 +344,75 @@ def test_jacobian_change_point_and_frame_compile_to_the_bare_formula(arm: gs.Kin
 
     bare = jax.jit(program).lower(jacobian.matrix, p)
     assert _normalised_hlo(checked) == _normalised_hlo(bare)
+
+
+# ------------------------------------------------------------------------- frame graph
+
+
+def _fd_twist(before: gs.Pose, after: gs.Pose, h: float) -> np.ndarray:
+    """``(v, ω)`` of a pose's point and frame, in its reference frame, by central differences."""
+    ta, tb = np.asarray(before.coordinates.as_matrix()), np.asarray(after.coordinates.as_matrix())
+    v = (tb[..., :3, 3] - ta[..., :3, 3]) / (2 * h)
+    w = np.asarray(
+        gs.SO3.from_matrix(
+            jnp.asarray(tb[..., :3, :3] @ np.swapaxes(ta[..., :3, :3], -1, -2))
+        ).log()
+    )
+    return np.concatenate([v, w / (2 * h)], axis=-1)
+
+
+def test_graph_velocities_are_derivatives_of_graph_poses(arm: gs.KinematicTree) -> None:
+    rng = np.random.default_rng(11)
+    q0, qd = rng.normal(size=arm.dof), rng.normal(size=arm.dof)
+    base = gs.Pose(
+        gs.PoseCoordinatesSemantics.between(arm.base, "world"),
+        gs.SE3.from_rpy(0.1, -0.2, 0.3, jnp.asarray([0.5, 0.1, 0.2])),
+    )
+    times = jnp.asarray([0.0, 1.0, 2.5])
+    samples = gs.SE3.exp(jnp.asarray(rng.normal(size=(3, 6))))
+    camera = gs.PoseTrajectory(
+        times, gs.Pose(gs.PoseCoordinatesSemantics.between("camera", "world"), samples)
+    )
+    h, t = 1e-6, 1.7
+
+    def graph(q: np.ndarray, qdot: Any = None) -> gs.FrameGraph:
+        return gs.FrameGraph([base, camera]).add_robot(arm, q, qdot)
+
+    g = graph(q0, qd)
+    twist = g.velocity("tcp", "world")
+    assert str(twist.semantics) == "Twist(tcp|tcp,world,[world])"
+    fd = _fd_twist(
+        graph(q0 - h * qd).pose("tcp", "world"), graph(q0 + h * qd).pose("tcp", "world"), h
+    )
+    _close(twist.coordinates, fd, 1e-7)
+    moving, valid = g.velocity("camera", "world", time=t)
+    assert bool(valid) and str(moving.semantics) == "Twist(camera|camera,world,[world])"
+    before, after = (
+        g.pose("camera", "world", time=t - h)[0],
+        g.pose("camera", "world", time=t + h)[0],
+    )
+    _close(moving.coordinates, _fd_twist(before, after, h), 1e-7)
+    # Through a robot edge and a moving one, at another point and in another frame.
+    relative, _ = g.velocity("finger2", "camera", point="tcp", frame="camera", time=t)
+    assert str(relative.semantics) == "Twist(tcp|finger2,camera,[camera])"
+    lookups = []
+    for sign in (-1.0, 1.0):
+        gg = graph(q0 + sign * h * qd)
+        tcp_cam = gg.pose("tcp", "camera", time=t + sign * h)[0]
+        fin_cam = gg.pose("finger2", "camera", time=t + sign * h)[0]
+        lookups.append((tcp_cam, fin_cam))
+    omega = _fd_twist(lookups[0][1], lookups[1][1], h)[3:]
+    # tcp is not fixed to finger2: its velocity as a point of finger2 is finger2's origin
+    # velocity plus ω × (p_tcp - p_finger2), all in the camera frame.
+    p_tcp = np.asarray(g.pose("tcp", "camera", time=t)[0].coordinates.translation())
+    p_fin = np.asarray(g.pose("finger2", "camera", time=t)[0].coordinates.translation())
+    v_fin = _fd_twist(lookups[0][1], lookups[1][1], h)[:3]
+    _close(
+        relative.coordinates, np.concatenate([v_fin + np.cross(omega, p_tcp - p_fin), omega]), 1e-6
+    )
+    with pytest.raises(
+        gs.FrameLookupError, match="has no velocity: the robot was added without qdot"
+    ):
+        graph(q0).velocity("tcp", "world")
+    still = gs.FrameGraph([base]).velocity(arm.base, "world")
+    _close(still.coordinates, np.zeros(6))
