@@ -1,14 +1,14 @@
 """Full geometric relations: coordinate semantics (static) joined with coordinates (leaves).
 
-A relation is a pytree whose only child is its coordinates (an :class:`SE3`, an
-:class:`SO3`, or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
+A relation is a pytree whose only child is its coordinates (an [`SE3`][], an
+[`SO3`][], or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
 expression) and whose aux data is its
-:class:`~geosem_jax._semantics.CoordinatesSemantics`. Each relation class is declared by one
+`CoordinatesSemantics`. Each relation class is declared by one
 statement naming its kind (``class Pose(Relation, kind="Pose")``); its semantics class,
 coordinate type and size, and which operation methods apply come from the kind's entry in
-:data:`geosem_jax._kinds.KINDS` (the methods are written once on :class:`Relation`, visible
+`geosem_jax._kinds.KINDS` (the methods are written once on [`Relation`][], visible
 to type checkers, and refuse kinds whose entry does not list them). Every operation first
-runs the semantic rule of :mod:`geosem_jax._rules` on the semantics — at trace time, since
+runs the semantic rule of `geosem_jax._rules` on the semantics — at trace time, since
 they are static — and then computes the coordinates; the compiled program is therefore the
 program on bare coordinates.
 """
@@ -51,7 +51,7 @@ def _rebuild(cls: type["Relation"], semantics: Semantics, group: Any, leaves: An
 
 
 class Relation(metaclass=Slotted):
-    """Base of the nine full relations: ``X(semantics, coordinates)``."""
+    """Base of the full relations: ``X(semantics, coordinates)``."""
 
     __slots__ = ("_semantics", "_coordinates")
     kind: ClassVar[str]
@@ -259,8 +259,9 @@ class Relation(metaclass=Slotted):
         return self._make(semantics, _rotate(rotation, self._coordinates, size))
 
     def change_point(self, position: "Position") -> Self:
-        """Refer a twist or wrench to a new point; ``position`` is Position(new point w.r.t.
-        the old one), both fixed to the body, in the relation's coordinate frame."""
+        """Refer a twist, wrench or spatial acceleration to a new point; ``position`` is
+        Position(new point w.r.t. the old one), both fixed to the body, in the relation's
+        coordinate frame."""
         self._require("change_point")
         if not isinstance(position, Position):
             raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
@@ -289,7 +290,7 @@ class Relation(metaclass=Slotted):
         return semantics_relation(semantics)._make(semantics, coordinates)
 
     def inverse(self) -> Self:
-        """The inverse relation (rule of :func:`geosem_jax._rules.inverse_semantics`)."""
+        """The inverse relation (rule of `geosem_jax._rules.inverse_semantics`)."""
         semantics = _rules.inverse_semantics(self._semantics)
         c = self._coordinates
         if self.spec.coordinates != "vector":
@@ -360,6 +361,7 @@ def _wrench_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
 _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any, ...]]] = {
     "Twist": _twist_at,
     "Wrench": _wrench_at,
+    "SpatialAcceleration": _twist_at,
 }
 """The coordinates of a screw at a new point, from its components and the offset ``p``."""
 
@@ -367,7 +369,7 @@ _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any,
 _RELATION_OF: dict[type, type[Relation]] = {}
 
 
-# --------------------------------------------------------------------------- the nine relations
+# --------------------------------------------------------------------------- the relations
 
 
 class Position(Relation, kind="Position"):
@@ -437,6 +439,21 @@ class Torque(Relation, kind="Torque"):
 
 class Wrench(Relation, kind="Wrench"):
     """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
+
+
+class SpatialAcceleration(Relation, kind="SpatialAcceleration"):
+    """``SpatialAcceleration(semantics, (*batch, 6))`` with coordinates ``(a, α)``: the time
+    derivative of the twist, referred to points and frames as a twist is
+    (``a_f = a_e + α × p_(e->f)``); pinocchio's spatial acceleration."""
+
+
+class LinearAcceleration(Relation, kind="LinearAcceleration"):
+    """``LinearAcceleration(semantics, (*batch, 3))``: the classical acceleration of the point
+    (``d²p/dt²`` in the reference body); it changes coordinate frame, never point."""
+
+
+class AngularAcceleration(Relation, kind="AngularAcceleration"):
+    """``AngularAcceleration(semantics, (*batch, 3))``: ``dω/dt``."""
 
 
 # --------------------------------------------------------------------------- free functions

@@ -5,13 +5,13 @@ A joint of the tree moves its child link frame w.r.t. its parent link frame as
 joint value (``v = q[i]`` for an independent joint, ``multiplier * q[master] + offset`` for a
 mimic joint). Every kinematics routine (the unrolled kernel, the vectorised kernel for large
 trees, CasADi, the Jacobians, the URDF parser's limit handling, the solvers' wrapping) reads a
-type's behaviour from its :class:`JointType` entry in :data:`JOINT_TYPES`; adding a joint type
+type's behaviour from its [`JointType`][] entry in [`JOINT_TYPES`][]; adding a joint type
 is adding one entry there.
 
 Evaluation is *folded*: the constant transform in front of the motion (the origin, and any
 fixed joints between the last moving joint and this one) is multiplied into the type's
-constants once, in float64, when the model is built (:meth:`JointType.fold`); at run time
-:meth:`JointType.local` combines those constants with the joint value. Constants are Python
+constants once, in float64, when the model is built ([`JointType.fold`][]); at run time
+[`JointType.local`][] combines those constants with the joint value. Constants are Python
 floats (exact zeros and ones then cost nothing, see ``_numerics.sum_of_products``) or, in the
 vectorised kernel, float arrays of shape ``(joints, 1)``; the formulas are the same.
 """
@@ -147,15 +147,15 @@ class ScalarMotion:
     revolute, continuous, prismatic and fixed.
 
     For ``k`` steps at once: rotation ``a cos(v/2) + b sin(v/2)`` and translation ``t0 + v d``
-    from the folded constants (:class:`Folded`), with ``cos = 1`` for the non-angular types and
+    from the folded constants (`Folded`), with ``cos = 1`` for the non-angular types and
     ``v = 0`` for fixed ones (whose ``b`` and ``d`` are exact zeros, as an angular joint's ``d``
     and a prismatic joint's ``b``). Arrays are in the level kernel's tiled layout
     ``(M, k, T)``: the batch of ``M * T`` configurations in ``M`` tiles of ``T`` lanes, the
     steps on the middle axis (see ``_levels``).
 
     A joint type of another shape (several values, ``nq != nv``) brings its own formula object
-    with the same three methods: :meth:`values` (the joint data of all its steps, computed
-    once from ``q``), :meth:`constants` and :meth:`local` (the transforms of a contiguous
+    with the same three methods: `values` (the joint data of all its steps, computed
+    once from ``q``), `constants` and `local` (the transforms of a contiguous
     slice of those steps).
     """
 
@@ -214,7 +214,7 @@ class ScalarMotion:
 
 def _dropping_zeros(constant: Any) -> Any:
     """A constant array as is, or the Python float it is when all its entries are equal to
-    ``0`` or ``1`` (so :func:`~geosem_jax._numerics.sum_of_products` folds it)."""
+    ``0`` or ``1`` (so `sum_of_products` folds it)."""
 
     flat = np.asarray(constant).reshape(-1)
     if flat.size and np.all(flat == flat[0]) and float(flat[0]) in (0.0, 1.0, -1.0):
@@ -268,5 +268,5 @@ REFUSED_JOINT_TYPES: dict[str, str] = {
 
 
 def joint_type(name: str) -> JointType:
-    """The entry of :data:`JOINT_TYPES` for a URDF type name (``KeyError`` if none)."""
+    """The entry of [`JOINT_TYPES`][] for a URDF type name (``KeyError`` if none)."""
     return JOINT_TYPES[name]

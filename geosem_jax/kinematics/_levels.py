@@ -8,15 +8,15 @@ poses of the depth above:
 
 1. one gather of the anchors' poses from the previous depth's array;
 2. one batched joint-transform formula for all the depth's joints (each family of joint types
-   one formula, fixed links included: see :class:`~._joints.ScalarMotion`);
+   one formula, fixed links included: see `ScalarMotion`);
 3. one composition, materialised as one ``(7, k, *batch)`` array.
 
 The compiled program has a few operations per depth, so its size (and compile time) grows with
 the depth of the tree, not with its number of links; the last operation writes the poses of
 all links, in link order, as ONE ``(*batch, L, 8)`` array (``SE3`` storage).
 
-:class:`LevelSchedule` is the reusable part: velocity and dynamics passes walk the same
-per-depth index arrays (:attr:`LevelSchedule.levels`, forward; reversed for the backward
+`LevelSchedule` is the reusable part: velocity and dynamics passes walk the same
+per-depth index arrays (`levels`, forward; reversed for the backward
 passes), from ``model.level_schedule()``.
 """
 
@@ -152,7 +152,7 @@ CPU at N = 1e4: 16 lanes 1.5x slower than 80 or more; 80 to N alike)."""
 
 def tile_width(n: int) -> int:
     """The lanes ``T`` of the tiled layout for a batch of ``n`` configurations: the largest
-    divisor of ``n`` up to :data:`TILE`."""
+    divisor of ``n`` up to `TILE`."""
     for width in range(min(n, TILE), 0, -1):
         if n % width == 0:
             return width

@@ -1,6 +1,6 @@
 """The compiled kinematic model behind trees and chains: its joints, folded, in tree order.
 
-A :class:`Model` is built once from a parsed URDF and a set of links (a whole subtree for
+A [`Model`][] is built once from a parsed URDF and a set of links (a whole subtree for
 ``KinematicTree``, a path for ``KinematicChain``). Everything structural is resolved in Python
 before anything is traced:
 
@@ -11,13 +11,13 @@ before anything is traced:
   a mimic joint's value is ``multiplier * q[master] + offset``;
 - every joint's constant origin, and any fixed joints between the last moving joint (its
   *anchor*) and it, are folded in float64 into the constants of its joint type
-  (:meth:`~geosem_jax.kinematics._joints.JointType.fold`), so a link's pose is
+  (`fold`), so a link's pose is
   ``pose(anchor) @ local(value)`` with one joint-type formula per link.
 
-The same :meth:`Model.frames` serves batched JAX arrays and CasADi expressions (the backend is
+The same [`Model.frames`][] serves batched JAX arrays and CasADi expressions (the backend is
 picked from the type of ``q``). For JAX, the half-angle cosines and sines of all angular joints
 are computed in one kernel and the pose of every moving joint's child is materialised once
-(see ``_kernels``); above :data:`UNROLL_MAX_JOINTS` moving joints the vectorised evaluation of
+(see ``_kernels``); above [`UNROLL_MAX_JOINTS`][] moving joints the vectorised evaluation of
 ``_vectorized`` is used instead, whose compiled size does not grow with the number of joints.
 """
 
@@ -62,7 +62,7 @@ chains) takes the vectorised kernel, whose compiled size grows with ``log(depth)
 
 FULL_TREE_KERNEL: str | None = None
 """Force the kernel of full-tree FK (``"levels"``, ``"unrolled"``, ``"vectorized"``; tests and
-benchmarks); ``None``: :meth:`Model.full_tree_kernel`'s rule."""
+benchmarks); ``None``: `full_tree_kernel`'s rule."""
 
 
 class _MathOps:
@@ -248,8 +248,8 @@ class Model:
         return self._levels
 
     def full_tree_kernel(self) -> str:
-        """The kernel of :meth:`link_poses`: ``"levels"``, ``"unrolled"`` or ``"vectorized"``
-        (:data:`FULL_TREE_KERNEL` when set, else the rule measured in ``benchmarks/tree.py``)."""
+        """The kernel of `link_poses`: ``"levels"``, ``"unrolled"`` or ``"vectorized"``
+        (`FULL_TREE_KERNEL` when set, else the rule measured in ``benchmarks/tree.py``)."""
         if FULL_TREE_KERNEL is not None:
             return FULL_TREE_KERNEL
         if self.n_moving <= UNROLL_MAX_JOINTS:
@@ -368,8 +368,8 @@ class Model:
     def link_poses(
         self, q: tuple[Any, ...], root: Components, batch: tuple[int, ...], dtype: Any
     ) -> SE3:
-        """The poses of all :attr:`links` w.r.t. the frame of ``root`` as one SE3 batched
-        ``(*batch, L)`` (JAX only; ``q`` from :meth:`prepare`)."""
+        """The poses of all `links` w.r.t. the frame of ``root`` as one SE3 batched
+        ``(*batch, L)`` (JAX only; ``q`` from [`prepare`][])."""
         kernel = self.full_tree_kernel()
         if kernel == "levels":
             return level_link_poses(
@@ -419,7 +419,7 @@ class Model:
     def _half_angles(
         self, ops: Backend, q: tuple[Any, ...], needed: set[int]
     ) -> dict[int, tuple[Any, Any]]:
-        """``{step: (cos(v/2), sin(v/2))}`` of the needed angular steps, by :func:`cos_sin` on
+        """``{step: (cos(v/2), sin(v/2))}`` of the needed angular steps, by [`cos_sin`][] on
         all of them at once and materialised together: one XLA:CPU kernel, not two per joint."""
         if not ops.is_jax:
             return {}
@@ -473,7 +473,7 @@ class Model:
         self, frames: Mapping[str, Components], link: str
     ) -> list[tuple[Any, ...]]:
         """The ``dof`` columns ``(v, ω)`` of the Jacobian of ``link``'s origin, in the frame
-        of the poses in ``frames`` (which :meth:`frames` gave ``with_moving``). A mimic
+        of the poses in ``frames`` (which [`frames`][] gave ``with_moving``). A mimic
         joint's column, times its multiplier, is added into its master's."""
         columns: list[tuple[Any, ...]] = [(0.0,) * 6 for _ in range(self.dof)]
         if link == self.base:
