@@ -562,4 +562,5 @@ def test_full_tree_fk_compiles_to_one_output_array(
     lowered = jax.jit(tree.forward_kinematics).lower(jnp.zeros((16, tree.dof), jnp.float32))
     (output,) = jax.tree_util.tree_leaves(lowered.out_info)
     assert output.shape == (16, len(tree.links), 8)
-    assert f"-> f32[16,{len(tree.links)},8]" in lowered.compile().as_text().split("ENTRY", 1)[1].split("\n")[0]
+    entry = lowered.compile().as_text().split("ENTRY", 1)[1].split("\n")[0]
+    assert f"-> f32[16,{len(tree.links)},8]" in entry
