@@ -1089,6 +1089,113 @@ def _tree_rows(config: Config) -> list[Row]:
     return rows
 
 
+G1_LINKS = (
+    "left_ankle_roll_link",
+    "right_ankle_roll_link",
+    "left_hand_palm_link",
+    "right_hand_palm_link",
+)
+"""The four targets of ``task_g1_4pose``: both feet and both palms."""
+
+
+def _g1_urdf() -> str | None:
+    """The 43-dof Unitree G1 with hands of example-robot-data (installed with pinocchio's
+    ``cmeel`` wheels, under ``<prefix>/share/example-robot-data``; ``None``: not found)."""
+    import sys
+    from pathlib import Path
+
+    relative = "example-robot-data/robots/g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf"
+    roots = [Path(p) / "cmeel.prefix" / "share" for p in sys.path if p] + [
+        Path(sys.prefix) / "share"
+    ]
+    for root in roots:
+        if (root / relative).exists():
+            return str(root / relative)
+    return None
+
+
+@functools.cache
+def _g1() -> tuple[Any, Any, Any, tuple[int, ...], np.ndarray]:
+    """``(tree, pinocchio model, data, target frame ids, tree joint -> pinocchio q index)``.
+    The URDF's floating root joint is pinocchio's free flyer (held at the identity); the tree
+    starts at ``pelvis``."""
+    path = _g1_urdf()
+    assert path is not None
+    tree = gs.KinematicTree.from_urdf(path)
+    model = pin.buildModelFromUrdf(path)
+    index = np.array([model.idx_qs[model.getJointId(name)] for name in tree.joint_names])
+    frames = tuple(model.getFrameId(link, pin.BODY) for link in (tree.base, *G1_LINKS))
+    return tree, model, model.createData(), frames, index
+
+
+def _g1_fk(q: np.ndarray) -> np.ndarray:
+    """``T_pelvis_link`` of the four target links by pinocchio for tree joint vectors."""
+    _, model, data, frames, index = _g1()
+    out = np.empty((len(q), len(G1_LINKS), 4, 4))
+    configuration = pin.neutral(model)
+    for i, sample in enumerate(q):
+        configuration[index] = sample
+        pin.framesForwardKinematics(model, data, configuration)
+        base = data.oMf[frames[0]]
+        for k, frame in enumerate(frames[1:]):
+            out[i, k] = base.actInv(data.oMf[frame]).homogeneous
+    return out
+
+
+def _g1_rows(config: Config) -> list[Row]:
+    """``task_g1_4pose``: solve_ik defaults on 1000 four-target problems of the G1 with
+    hands (float32); success by pinocchio's FK."""
+    if _g1_urdf() is None:
+        config.log("  ik.task_g1_4pose: example_robot_data not installed, skipped")
+        return []
+    tree = _g1()[0]
+    rng = np.random.default_rng(config.seed)
+    q_true = rng.uniform(tree.lower, tree.upper, (N_TARGETS, tree.dof))
+    targets = _g1_fk(q_true)
+    op = "task_g1_4pose"
+    with jax.enable_x64(False):
+        poses = [
+            gs.Pose(
+                tree.pose_semantics(link),
+                gs.SE3.from_matrix(jnp.asarray(targets[:, k], jnp.float32)),
+            )
+            for k, link in enumerate(G1_LINKS)
+        ]
+        poses = jax.block_until_ready(poses)
+        case = Case("solve_ik", functools.partial(solvers.solve_ik, tree, poses), (), jit=False)
+        config.log(f"  {GROUP}.{op}: solve_ik defaults, N={N_TARGETS}")
+        timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
+    solution = timing.output
+    timing = _first_call_compile(timing)
+    achieved = _g1_fk(np.asarray(solution.q, np.float64))
+    position = np.linalg.norm(achieved[..., :3, 3] - targets[..., :3, 3], axis=-1)
+    relative = np.swapaxes(targets[..., :3, :3], -1, -2) @ achieved[..., :3, :3]
+    rotation = np.array([[np.linalg.norm(pin.log3(r)) for r in row] for row in relative])
+    success = np.all((position < SUCCESS_POSITION) & (rotation < SUCCESS_ROTATION), axis=-1)
+    converged = np.asarray(solution.converged, bool)
+    its = np.asarray(solution.iterations)
+    return [
+        make_row(
+            GROUP,
+            op,
+            "solve_ik",
+            N_TARGETS,
+            "float32",
+            timing,
+            solver="solve_ik defaults",
+            target_kind="pose x4",
+            success_rate=float(np.mean(success)),
+            converged_rate=float(np.mean(converged)),
+            false_converged=int(np.sum(converged & ~success)),
+            iterations_mean=float(np.mean(its)),
+            iterations_max=int(np.max(its)),
+            robot="g1_with_hands",
+            dof=tree.dof,
+            links=list(G1_LINKS),
+        )
+    ]
+
+
 def _tree_compile_rows(config: Config) -> list[Row]:
     """``compile_tree50``: the first ``solve_ik`` call on a generated 50-joint tree (four pose
     targets on its deepest leaves, float32) minus a steady call, beside the compile of the
@@ -1159,6 +1266,8 @@ def ik(config: Config) -> list[Row]:
     rows += _task_rows(config)
     if config.wants(GROUP, "task_humanoid_4pose"):
         rows += _tree_rows(config)
+    if config.wants(GROUP, "task_g1_4pose"):
+        rows += _g1_rows(config)
     if config.wants(GROUP, "compile_tree50"):
         rows += _tree_compile_rows(config)
     for row in rows:

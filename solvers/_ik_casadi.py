@@ -29,6 +29,7 @@ from solvers._problem import (
     build_solution,
     check_start,
     check_target_values,
+    empty_solution,
     locked_values,
     make_problem,
     rest_values,
@@ -86,6 +87,8 @@ def solve_ik_casadi(
     mask, locked = locked_values(model, options)
     rest = rest_values(model, options)
     tolerances = options.tolerances(problem.dtype)
+    if 0 in problem.batch:  # nothing to solve: empty fields, as FK of an empty batch
+        return empty_solution(problem, tolerances)
     nlp_key = _NLPKey(
         problem.specs,
         rest is not None,

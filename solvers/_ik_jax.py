@@ -1,33 +1,29 @@
 """Batched gradient-based inverse kinematics in JAX: Levenberg–Marquardt with restarts.
 
-Residual: the targets' residuals stacked (:mod:`solvers._targets`, one formula per kind).
-Its Jacobian: ``dr/dq = dr/dξ @ J`` with ``J`` the model's geometric Jacobian of the link
-(``(v, ω)`` of the link origin in the base frame) and ``dr/dξ`` the derivative of the same
-residual formula under that perturbation, ``T ↦ (exp(δω) R, t + δt)``, by forward-mode
-autodiff. Each iteration solves ``(JᵀJ + λc I) dq = -Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``,
-``dq = -Jᵀy``, when there are fewer residual rows than joints) on the joints the projected
-step may move (:func:`movable_joints`: not those at a limit that the descent direction pushes
-outwards), wraps and clips the step into the joint limits and keeps it if the cost fell
-(λ shrinks) or rejects it (λ grows); ``c`` is the current cost.
+``solve_ik`` checks its inputs, buckets and pads the batch, picks a kernel (single concrete
+target: the packed latency path; batches; sharded batches) and packages the result. The
+numerics live in the least-squares core it shares with trajectory optimisation:
 
-Starts ("slots"): a fixed number ``M`` of LM problems run side by side in one
-``lax.while_loop``. The first pass gives every target ``num_seeds`` starts (``q0``, then random
-joint vectors within the limits); each further pass gives every target that is still
-unconverged ``restart_seeds[p]`` starts, in rounds of ``M // restart_seeds[p]`` targets: its
-best joints so far with the joints that move a target it still misses
-(:func:`target_support`) redrawn at random within the limits.
-A target stops as soon as one of its starts converges; among the converged starts of a target
-the one nearest ``q0`` is kept. Random starts are drawn from a key folded with the target's
-own coordinates, so a target's result does not depend on the batch it is solved in (single,
-batched and chunked solves agree). A single target (batch ``()``, concrete values) first runs
-the first pass alone on its own slots and the restart kernel only if it missed.
+- :mod:`solvers._residuals`: the targets' residuals (:mod:`solvers._targets`, one formula per
+  kind) and their analytic Jacobians on the joints the system solves for;
+- :mod:`solvers._lm`: the projected LM loop on ``M`` slots;
+- :mod:`solvers._restarts`: the seeds and restart passes (random starts drawn from a key
+  folded with each target's own coordinates, so a target's result does not depend on the
+  batch it is solved in: single, batched and chunked solves agree);
+- :mod:`solvers._implicit`: the derivative of the solution in the targets (implicit function
+  theorem), for ``jax.jacfwd``/``jacrev``/``grad``.
+
+The LM systems leave out the joints that move no target (a joint moves a target iff it is on
+the path from the base to the target's link) and the locked joints: those keep their start
+values (locked: their values; the others: ``rest`` when given, else ``q0``). A single target
+(batch ``()``, concrete values) first runs the first pass alone on its own slots and the
+restart kernel only if it missed.
 """
 
 import dataclasses
 import functools
 import math
 import time
-from collections.abc import Sequence
 from typing import Any
 
 import jax
@@ -36,7 +32,9 @@ import numpy as np
 
 import geosem_jax as gs
 from geosem_jax import batching
-from solvers import _linalg, _targets
+from solvers import _implicit, _lm, _residuals
+from solvers import _restarts as _restarts_module
+from solvers._lm import take_rows
 from solvers._options import IKOptions, resolve
 from solvers._problem import (
     DEFAULT_KEY,
@@ -46,6 +44,7 @@ from solvers._problem import (
     build_solution,
     check_start,
     check_target_values,
+    empty_solution,
     locked_values,
     make_problem,
     rest_values,
@@ -102,6 +101,8 @@ def solve_ik(
     mask, locked = locked_values(model, options)
     rest = rest_values(model, options)
     tolerances = options.tolerances(problem.dtype)
+    if 0 in problem.batch:  # nothing to solve: empty fields, as FK of an empty batch
+        return empty_solution(problem, tolerances)
     iterations = options.max_iterations or DEFAULT_MAX_ITERATIONS
     key = DEFAULT_KEY if options.key is None else options.key
     static = _Static(
@@ -383,7 +384,10 @@ def _solver(static: _Static) -> Any:
     ``static.single``)."""
     model = static.model
     limits = JointLimits.of(model)
-    free = np.logical_not(np.array(static.locked, bool))
+    locked_mask = np.array(static.locked, bool)
+    unsolved = np.ones(len(locked_mask), bool)
+    unsolved[list(solved_columns(static))] = False
+    idle = unsolved & ~locked_mask  # moves no target: rest when given, else q0
 
     def solve_batch(
         parameters: jax.Array,
@@ -395,7 +399,10 @@ def _solver(static: _Static) -> Any:
         locked: jax.Array,
         rest: jax.Array,
     ) -> tuple[jax.Array, jax.Array, tuple[gs.SE3, ...]]:
-        q0 = limits.apply(jnp.where(free, q0, locked))
+        q0 = jnp.where(locked_mask, locked, q0)
+        if static.has_rest and idle.any():
+            q0 = jnp.where(idle, rest, q0)
+        q0 = limits.apply(q0)
         return _restarts(static, limits, parameters, q0, valid, key, scalars, max_iterations, rest)
 
     def solve(
@@ -410,6 +417,12 @@ def _solver(static: _Static) -> Any:
     ) -> IKSolution:
         size, dof = q0.shape
         valid = jnp.arange(size) < n
+        # The iterations see no tangents; the solution's derivative in the targets is the
+        # implicit one (solvers._implicit), attached after them.
+        targets = parameters
+        parameters, q0, scalars, locked, rest = jax.lax.stop_gradient(
+            (parameters, q0, scalars, locked, rest)
+        )
         common = (key, scalars, max_iterations, locked, rest)
         if static.chunk is None:
             q, iterations, poses = solve_batch(parameters, q0, valid, *common)
@@ -429,6 +442,8 @@ def _solver(static: _Static) -> Any:
             )
             q, iterations = q.reshape(size, dof), iterations.reshape(size)
             poses = jax.tree.map(lambda x: x.reshape(size, *x.shape[2:]), poses)
+        q, poses = _implicit_solution(static, limits, q.dtype)(targets, q, poses)
+        parameters = targets
         if static.single:
             parameters, q, iterations = parameters[0], q[0], iterations[0]
             poses = take_rows(poses, 0)
@@ -460,38 +475,80 @@ def compiler_options() -> dict[str, Any] | None:
     return dict(CPU_COMPILER_OPTIONS)
 
 
-def _hash32(x: jax.Array) -> jax.Array:
-    """A 32-bit integer hash (``lowbias32``, C. Wellons): a counter-based random source that
-    XLA fuses into one elementwise kernel (threefry runs several small loops per call)."""
-    x = x ^ (x >> 16)
-    x = x * jnp.uint32(0x7FEB352D)
-    x = x ^ (x >> 15)
-    x = x * jnp.uint32(0x846CA68B)
-    return x ^ (x >> 16)
+def uses_dense_systems(static: _Static) -> bool:
+    """Whether the LM systems of ``static`` are solved on dense arrays
+    (:data:`solvers._lm.UNROLLED_MAX`)."""
+    return lm_system(static).dense
 
 
-def _target_keys(key: jax.Array, parameters: jax.Array) -> jax.Array:
-    """One 32-bit seed per target from ``key`` and the bits of the target's coordinates."""
-    bits = jax.lax.bitcast_convert_type(parameters.astype(jnp.float32), jnp.uint32)
-    bits = bits.reshape(bits.shape[0], -1)
-    key = jnp.asarray(key, jnp.uint32).reshape(-1)
-    seed = _hash32(key[0] ^ _hash32(key[-1] + jnp.uint32(0x9E3779B9)))
-    for i in range(bits.shape[1]):
-        seed = _hash32(seed ^ bits[:, i])
-    return seed
+@functools.lru_cache(maxsize=64)
+def solved_columns(static: _Static) -> tuple[int, ...]:
+    """The joints the LM systems of ``static`` solve for: those that move a target and are
+    not locked (:func:`solvers._residuals.solved_columns`)."""
+    return _residuals.solved_columns(static.model, static.specs, static.locked)
 
 
-def _random_starts(
-    limits: JointLimits, seeds: jax.Array, counter: jax.Array, dtype: Any
-) -> jax.Array:
-    """Joint vectors uniform within the limits (±π where unbounded), ``(M, dof)``, a
-    deterministic function of each slot's target seed and ``counter``."""
-    low = np.where(np.isfinite(limits.lower), limits.lower, -np.pi)
-    high = np.where(np.isfinite(limits.upper), limits.upper, np.pi)
-    joint = jnp.arange(len(low), dtype=jnp.uint32)
-    bits = _hash32(_hash32(seeds ^ _hash32(counter.astype(jnp.uint32)))[:, None] ^ joint)
-    unit = (bits >> 8).astype(dtype) * (1.0 / (1 << 24))
-    return jnp.asarray(low, dtype) + jnp.asarray(high - low, dtype) * unit
+@functools.lru_cache(maxsize=64)
+def lm_system(static: _Static) -> _lm.LMSystem:
+    """The static shape of ``static``'s LM problems."""
+    return _lm.LMSystem(
+        n_rows=_residuals.residual_size(static.specs),
+        columns=solved_columns(static),
+        dof=len(static.model.joint_names),
+        has_rest=static.has_rest,
+        n_flags=len(static.specs),
+    )
+
+
+def _ik_lm(
+    static: _Static,
+    limits: JointLimits,
+    parameters: jax.Array,
+    scalars: jax.Array,
+    max_iterations: jax.Array,
+    rest: jax.Array,
+) -> Any:
+    """The ``lm`` of :func:`solvers._restarts.multistart` for the targets ``parameters``
+    ``(B, n_targets, 7)``: LM on the slots' starts, done when every target is within
+    :data:`DONE_FRACTION` of its tolerances, keeping the target links' poses."""
+    system = lm_system(static)
+    position_stop = DONE_FRACTION * scalars[0]
+    rotation_stop = DONE_FRACTION * scalars[1]
+
+    def lm(
+        rows: jax.Array | None,
+        start: jax.Array,
+        group: jax.Array,
+        slot_valid: jax.Array,
+        segments: int,
+    ) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array, Any]:
+        targets = parameters if rows is None else parameters[rows]
+
+        def evaluate(q: jax.Array) -> tuple[Any, Any, jax.Array, Any]:
+            residual, jacobian, errors, poses = _residuals.task_rows(
+                static.model, static.specs, system.columns, targets, q
+            )
+            flags = (errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop)
+            return residual, jacobian, flags, poses
+
+        slots = start.shape[0]
+        aux0 = tuple(gs.SE3.identity((slots,), start.dtype) for _ in static.specs)
+        return _lm.levenberg_marquardt(
+            system,
+            evaluate,
+            limits,
+            start,
+            group,
+            slot_valid,
+            scalars[2],
+            scalars[3],
+            max_iterations,
+            rest,
+            segments,
+            aux0,
+        )
+
+    return lm
 
 
 def _restarts(
@@ -506,467 +563,41 @@ def _restarts(
     rest: jax.Array,
 ) -> tuple[jax.Array, jax.Array, tuple[gs.SE3, ...]]:
     """Best joints, their iteration counts and the target links' poses at them (batch
-    ``(B,)``) for ``(B, n_targets, 7)`` target parameters."""
-    size, dof = q0.shape
-    dtype = q0.dtype
+    ``(B,)``) for ``(B, n_targets, 7)`` target parameters (:func:`solvers._restarts.multistart`;
+    locked joints and joints that move no target keep their ``q0`` values)."""
+    size = q0.shape[0]
     schedule = (static.num_seeds, *static.restart_seeds)
-    slots = max(size * static.num_seeds, *schedule)
-    if slots == 1:  # one target, one start, no restarts: the pass loop would run LM once
-        group = jnp.zeros(1, jnp.int32)
-        q, each_done, cost, iterations, poses = _levenberg_marquardt(
-            static, limits, parameters, q0, group, valid, scalars, max_iterations, rest, 1
-        )
-        # Not kept (a NaN or infinite cost): q is the evaluated start, q0 within the limits.
-        kept = valid & (jnp.all(each_done, axis=0) | (cost < jnp.inf))
-        return q, jnp.where(kept, iterations, -1), poses
-    schedule_array = jnp.asarray(schedule, jnp.int32)
-    target_keys = _target_keys(key, parameters)
-    slot_index = jnp.arange(slots)
-    support = jnp.asarray(target_support(static.model, static.specs))
-
-    def cond(state: tuple[Any, ...]) -> jax.Array:
-        pass_index, pending = state[0], state[1]
-        return (pass_index < len(schedule)) & jnp.any(pending)
-
-    def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        (
-            pass_index,
-            pending,
-            best_q,
-            best_converged,
-            best_metric,
-            best_iterations,
-            failing,
-            best_poses,
-        ) = state
-        seeds = schedule_array[pass_index]
-        per_round = slots // seeds
-        rank = jnp.cumsum(pending) - 1
-        selected = pending & (rank < per_round)
-        order = jnp.nonzero(selected, size=size, fill_value=size)[0]
-        j, seed = slot_index // seeds, slot_index % seeds
-        group = jnp.where(j < per_round, order[jnp.minimum(j, size - 1)], size)
-        slot_valid = group < size
-        safe = jnp.minimum(group, size - 1)
-        random = _random_starts(limits, target_keys[safe], pass_index * 4096 + seed, dtype)
-        # Restarts keep the best joints so far except those that move a target it missed.
-        redraw = jnp.any(failing[safe][:, :, None] & support, axis=1) | (pass_index == 0)
-        start = jnp.where(redraw, random, best_q[safe])
-        use_q0 = (pass_index == 0) & (seed == 0)
-        start = jnp.where(use_q0[:, None], q0[safe], start)
-        start = jnp.where(jnp.asarray(static.locked), q0[safe], start)
-        q, each_done, cost, iterations, poses = _levenberg_marquardt(
-            static,
-            limits,
-            parameters[safe],
-            start,
-            group,
-            slot_valid,
-            scalars,
-            max_iterations,
-            rest,
-            size + 1,
-        )
-        done = jnp.all(each_done, axis=0)
-        # Per target: the converged start nearest q0, else the one of least cost.
-        segments = size + 1
-        distance = jnp.sum((q - q0[safe]) ** 2, axis=1)
-        any_done = (
-            jax.ops.segment_max(done.astype(jnp.int32), group, segments, indices_are_sorted=True)
-            > 0
-        )
-        inf = jnp.asarray(jnp.inf, dtype)
-        metric = jnp.where(any_done[group], jnp.where(done, distance, inf), cost)
-        least = jax.ops.segment_min(
-            jnp.where(slot_valid, metric, inf), group, segments, indices_are_sorted=True
-        )
-        wins = slot_valid & (metric == least[group])
-        winner = jax.ops.segment_min(
-            jnp.where(wins, slot_index, slots), group, segments, indices_are_sorted=True
-        )[:size]
-        has_winner = selected & (winner < slots)
-        # Nothing kept in the first pass (a NaN cost in every start): the target's first
-        # start, which evaluated q0 (its q and poses; no iterations are credited).
-        first = jax.ops.segment_min(
-            jnp.where(slot_valid, slot_index, slots), group, segments, indices_are_sorted=True
-        )[:size]
-        winner = jnp.minimum(jnp.where(has_winner, winner, first), slots - 1)
-        new_converged, new_metric = any_done[:size], least[:size]
-        better = has_winner & (
-            (new_converged & ~best_converged)
-            | ((new_converged == best_converged) & (new_metric < best_metric))
-        )
-        fallback = selected & ~better & (pass_index == 0) & (first < slots)
-        best_q, best_poses = select_rows(
-            better | fallback, take_rows((q, poses), winner), (best_q, best_poses)
-        )
-        best_iterations = jnp.where(better, iterations[winner], best_iterations)
-        best_metric = jnp.where(better, new_metric, best_metric)
-        failing = jnp.where(better[:, None], ~each_done[:, winner].T, failing)
-        best_converged = best_converged | (has_winner & new_converged)
-        pending = pending & ~selected
-        finished_pass = ~jnp.any(pending)
-        pass_index = jnp.where(finished_pass, pass_index + 1, pass_index)
-        pending = jnp.where(finished_pass, valid & ~best_converged, pending)
-        return (
-            pass_index,
-            pending,
-            best_q,
-            best_converged,
-            best_metric,
-            best_iterations,
-            failing,
-            best_poses,
-        )
-
-    state = (
-        jnp.int32(0),
-        valid,
-        q0,
-        jnp.zeros(size, bool),
-        jnp.full(size, jnp.inf, dtype),
-        jnp.full(size, -1, jnp.int32),
-        jnp.ones((size, len(static.specs)), bool),
-        tuple(gs.SE3.identity((size,), dtype) for _ in static.specs),
-    )
-    state = jax.lax.while_loop(cond, body, state)
-    return state[2], state[5], state[7]
-
-
-@functools.lru_cache(maxsize=64)
-def target_support(model: Any, specs: tuple[TargetSpec, ...]) -> np.ndarray:
-    """Which joints move each target's link, ``(n_targets, dof)`` bool: the joints of the
-    link's path for a tree (``model.chain(link)``, mimic masters included); every joint of a
-    chain."""
-    names = tuple(model.joint_names)
-    if not hasattr(model, "chain"):
-        return np.ones((len(specs), len(names)), bool)
-    return np.array(
-        [[name in set(model.chain(spec.link).joint_names) for name in names] for spec in specs]
+    lm = _ik_lm(static, limits, parameters, scalars, max_iterations, rest)
+    support = _residuals.target_support(static.model, static.specs)
+    hold = np.ones(len(static.model.joint_names), bool)
+    hold[list(solved_columns(static))] = False
+    slots = max(size * schedule[0], *schedule)
+    seeds = None if slots == 1 else _restarts_module.problem_seeds(key, parameters)
+    aux_init = tuple(gs.SE3.identity((size,), q0.dtype) for _ in static.specs)
+    return _restarts_module.multistart(
+        schedule, lm, limits, q0, valid, seeds, support, hold, aux_init
     )
 
 
-def _pose_and_jacobian(model: Any, q: jax.Array, link: str) -> tuple[gs.Pose, Any]:
-    if hasattr(model, "pose_and_jacobian"):
-        return model.pose_and_jacobian(q, link)
-    return model.pose(q, link), model.jacobian(q, link)
+def _implicit_solution(static: _Static, limits: JointLimits, dtype: Any) -> Any:
+    """:func:`solvers._implicit.implicit_solution` of ``static``'s targets: the derivative of
+    the returned joints (and link poses) in the targets' parameters ``(B, n_targets, 7)``."""
+    model, specs = static.model, static.specs
+    columns = solved_columns(static)
 
+    def linearize(parameters: jax.Array, q: jax.Array, poses: Any) -> tuple[jax.Array, Any]:
+        return _residuals.task_linearization(model, specs, columns, parameters, q)
 
-def _cross(a: Sequence[Any], b: Sequence[Any]) -> list[Any]:
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    def data_tangent(parameters: jax.Array, q: Any, poses: Any, links: Any, dp: Any) -> Any:
+        return _residuals.target_tangent(specs, poses, parameters, dp)
 
-
-def task_jacobian(
-    spec: TargetSpec, achieved: gs.SE3, residual: Sequence[Any], jacobian: _linalg.Matrix
-) -> _linalg.Matrix:
-    """``dr/dq`` (``m x dof`` components) of ``spec``'s residual ``r`` at the link pose.
-
-    ``jacobian`` is the link's geometric Jacobian (``(v, ω)`` rows, base frame); ``dr/dq =
-    dr/dξ @ J`` for the perturbation ``T ↦ (exp(δω) R, t + δt)``: position ``[I 0]``; axis
-    ``[I 0; 0 -[R a]×]``; orientation ``J_r(e)⁻¹ Rᵀ`` on the ``ω`` rows; pose ``J_r(e)⁻¹
-    diag(Rᵀ, Rᵀ)``, with ``J_r(e)⁻¹ ≈ I + ad(e)/2`` (exact to first order in ``e``, which keeps
-    Gauss–Newton's quadratic convergence near the solution).
-    """
-    dof = len(jacobian[0])
-    linear, angular = jacobian[:3], jacobian[3:]
-    if spec.kind == "position":
-        return [list(row) for row in linear]
-    rotation = _linalg.unstack_matrix(achieved.rotation().as_matrix())
-
-    def columns(rows: _linalg.Matrix) -> list[list[Any]]:  # the dof columns of a 3-row block
-        return [[rows[i][c] for i in range(3)] for c in range(dof)]
-
-    def body(rows: _linalg.Matrix) -> list[list[Any]]:  # columns of R^T @ rows
-        return [
-            [sum(rotation[k][i] * rows[k][c] for k in range(3)) for i in range(3)]
-            for c in range(dof)
-        ]
-
-    if spec.kind == "axis":
-        assert spec.axis is not None
-        direction = [sum(rotation[i][k] * spec.axis[k] for k in range(3)) for i in range(3)]
-        turned = [_cross(w, direction) for w in columns(angular)]  # d(R a) = δω × (R a)
-        return [list(row) for row in linear] + [
-            [turned[c][i] for c in range(dof)] for i in range(3)
-        ]
-    if spec.kind == "orientation":
-        e = residual[:3]
-        out = [[b[i] + 0.5 * x for i, x in enumerate(_cross(e, b))] for b in body(angular)]
-        return [[out[c][i] for c in range(dof)] for i in range(3)]
-    v_e, w_e = residual[:3], residual[3:]
-    out = []
-    for a, b in zip(body(linear), body(angular), strict=True):
-        wa, vb, wb = _cross(w_e, a), _cross(v_e, b), _cross(w_e, b)
-        out.append(
-            [a[i] + 0.5 * (wa[i] + vb[i]) for i in range(3)]
-            + [b[i] + 0.5 * wb[i] for i in range(3)]
-        )
-    return [[out[c][i] for c in range(dof)] for i in range(6)]
-
-
-def task_rows(
-    static: _Static, parameters: jax.Array, q: jax.Array
-) -> tuple[list[jax.Array], list[jax.Array], jax.Array, tuple[gs.SE3, ...]]:
-    """The targets' weighted residuals and the rows of their Jacobian at ``q`` ``(M, dof)``:
-    residual rows ``(M,)`` and ``dr/dq`` rows ``(dof, M)`` (the locked joints' entries zero),
-    in target order; each target's ``(position, rotation)`` errors, shape ``(n_targets, 2,
-    M)``, and each target link's pose (batch ``(M,)``).
-
-    :func:`task_jacobian` is applied to the link Jacobian's six rows at once: each entry of
-    its one "column" is a whole row ``(dof, M)``, which the per-slot components ``(M,)``
-    broadcast against (about a quarter fewer XLA kernels than per-entry components).
-    """
-    residual: list[jax.Array] = []
-    jacobian: list[jax.Array] = []
-    errors = []
-    poses = []
-    free = np.logical_not(np.array(static.locked, bool)).astype(q.dtype)[:, None]
-    for k, spec in enumerate(static.specs):
-        pose, link_jacobian = _pose_and_jacobian(static.model, q, spec.link)
-        achieved = pose.coordinates
-        target = gs.SE3.from_parameters(parameters[:, k])
-        r = _targets.residual(spec, achieved, target)
-        r_components = [r[:, i] for i in range(r.shape[-1])]
-        link_rows = [[row.T] for row in jnp.unstack(link_jacobian.matrix, axis=-2)]
-        rows = task_jacobian(spec, achieved, r_components, link_rows)
-        residual.extend(spec.weight * r_i for r_i in r_components)
-        jacobian.extend(spec.weight * row[0] * free for row in rows)
-        p_error, r_error = _targets.errors(spec, achieved, target)
-        errors.append(jnp.stack([p_error, r_error]))
-        poses.append(achieved)
-    return residual, jacobian, jnp.stack(errors), tuple(poses)
-
-
-UNROLLED_MAX = 8
-"""Systems up to this size (``min(rows, dof)``) are solved on unrolled components; larger
-ones (trees, several targets) on dense ``(M, n, n)`` arrays by ``jnp.linalg.solve``, whose
-compile time does not grow with the size."""
-
-
-def uses_dense_systems(static: _Static) -> bool:
-    """Whether the LM systems of ``static`` are solved on dense arrays (:data:`UNROLLED_MAX`)."""
-    n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
-    return min(n_rows, len(static.model.joint_names)) > UNROLLED_MAX
-
-
-def _dense_step(
-    system: jax.Array,
-    q: jax.Array,
-    lam: jax.Array,
-    weight: Any,
-    rest: jax.Array,
-    movable: Any,
-    primal: bool,
-    has_rest: bool,
-) -> jax.Array:
-    """The LM step of a dense system ``(M, m, 1 + dof)`` (residual, then Jacobian columns)
-    on the joints ``movable`` ``(M, dof)`` (the others' columns are removed):
-    ``(JᵀJ + (λ + w) I) dq = Jᵀr + w (q - rest)`` (primal), or ``dq = Jᵀ (JJᵀ + λ I)⁻¹ r``
-    (dual: fewer rows than joints, no rest)."""
-    r, jac = system[..., 0], system[..., 1:] * movable[:, None, :]
-    if primal:
-        normal = jnp.einsum("mic,mid->mcd", jac, jac)
-        gradient = jnp.einsum("mic,mi->mc", jac, r)
-        if has_rest:
-            gradient = gradient + weight * (q - rest) * movable
-        return _spd_solve(normal, gradient, lam + weight)
-    gram = jnp.einsum("mic,mjc->mij", jac, jac)
-    return jnp.einsum("mic,mi->mc", jac, _spd_solve(gram, r, lam))
-
-
-def _spd_solve(a: jax.Array, b: jax.Array, damping: jax.Array) -> jax.Array:
-    """``(a + damping I)⁻¹ b`` for symmetric positive semi-definite ``a`` ``(M, n, n)``,
-    ``b`` ``(M, n)``, by batched Cholesky (an SPD system: half the flops of LU). A
-    factorisation that fails (numerically singular at tiny damping) gives a zero step: the
-    iterate is kept and the damping grows."""
-    a = a + damping[:, None, None] * jnp.eye(a.shape[-1], dtype=a.dtype)
-    x = jax.scipy.linalg.cho_solve(jax.scipy.linalg.cho_factor(a, lower=True), b[..., None])
-    return jnp.where(jnp.all(jnp.isfinite(x[..., 0]), axis=-1, keepdims=True), x[..., 0], 0.0)
-
-
-def movable_joints(
-    gradient: jax.Array, q: jax.Array, lower: np.ndarray, upper: np.ndarray, free: np.ndarray
-) -> jax.Array:
-    """The joints a projected LM step may move, ``(M, dof)``: the free ones, less those at a
-    limit whose descent direction ``-gradient`` points out of the range (the active set of
-    Bertsekas' projected Newton method, 1982): their columns leave the system, so the other
-    joints take up the task instead of a step that clipping at the limit would spoil."""
-    outward = ((q <= lower) & (gradient > 0)) | ((q >= upper) & (gradient < 0))
-    return jnp.asarray(free) & ~outward
-
-
-def _levenberg_marquardt(
-    static: _Static,
-    limits: JointLimits,
-    parameters: jax.Array,
-    q_start: jax.Array,
-    group: jax.Array,
-    slot_valid: jax.Array,
-    scalars: jax.Array,
-    max_iterations: jax.Array,
-    rest: jax.Array,
-    segments: int,
-) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array, tuple[gs.SE3, ...]]:
-    """LM on ``(M, dof)`` starts; the best iterates, their done flags per target
-    ``(n_targets, M)``, task costs, iterations and the target links' poses at the best
-    iterates (the forward kinematics the iterations evaluated them by).
-
-    ``group`` maps each start to its target (``B`` for an unused slot): a start stops once any
-    start of its target is done. The first evaluation (of the start itself) is always kept,
-    so every best iterate is an evaluated one, also where the cost is NaN.
-    """
-    dtype = q_start.dtype
-    m_slots, dof = q_start.shape
-    free = np.logical_not(np.array(static.locked, bool))
-    position_stop = DONE_FRACTION * scalars[0]
-    rotation_stop = DONE_FRACTION * scalars[1]
-    initial_damping, rest_weight = scalars[2], scalars[3]
-    n_rows = sum(_targets.RESIDUAL_SIZE[s.kind] for s in static.specs)
-    primal = static.has_rest or dof <= n_rows
-    dense = uses_dense_systems(static)
-
-    def evaluate(q: jax.Array) -> tuple[Any, ...]:
-        """``(cost, system, each done, poses)``; the system (residual and Jacobian) as one
-        array, the done flags per target ``(n_targets, M)``."""
-        residual, jacobian, errors, poses = task_rows(static, parameters, q)
-        cost = sum(e * e for e in residual)
-        if dense:  # (M, m, 1 + dof)
-            system = jnp.concatenate(
-                [jnp.stack(residual, axis=-1)[..., None], jnp.stack(jacobian).transpose(2, 0, 1)],
-                axis=-1,
-            )
-        else:
-            system = jnp.concatenate([jnp.stack(residual), *jacobian])
-        each = (errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop)
-        return cost, system, each, poses
+    def aux_tangent(parameters: Any, q: jax.Array, poses: Any, links: Any, dq: Any) -> Any:
+        if links is None:  # no joint moves a target
+            return jax.tree.map(jnp.zeros_like, poses)
+        return _residuals.pose_tangents(poses, links, dq)
 
     lower, upper = limits.inward(dtype)
-
-    def solve_step(system: jax.Array, q: jax.Array, lam: jax.Array, weight: Any) -> jax.Array:
-        """The projected LM step ``dq`` (``q_next = clip(q - dq)``) from the best iterate's
-        system, on the joints :func:`movable_joints` leaves free."""
-        if dense:
-            dense_gradient = jnp.einsum("mic,mi->mc", system[..., 1:], system[..., 0])
-            if static.has_rest:
-                dense_gradient = dense_gradient + weight * (q - rest)
-            mask = movable_joints(dense_gradient, q, lower, upper, free).astype(dtype)
-            return _dense_step(system, q, lam, weight, rest, mask, primal, static.has_rest)
-        error = [system[i] for i in range(n_rows)]
-        jac = [[system[n_rows + i * dof + j] for j in range(dof)] for i in range(n_rows)]
-        gradient = _linalg.transpose_matvec(jac, error)
-        if static.has_rest:
-            gradient = [g + weight * (q[:, c] - rest[c]) for c, g in enumerate(gradient)]
-        movable = movable_joints(jnp.stack(gradient, axis=-1), q, lower, upper, free)
-        keep = [movable[:, c].astype(dtype) for c in range(dof)]
-        jac = [[x * keep[c] for c, x in enumerate(row)] for row in jac]
-        if primal:
-            normal = _linalg.gram(jac, lam + weight)
-            step = _linalg.cholesky_solve(
-                normal, [g * k for g, k in zip(gradient, keep, strict=True)]
-            )
-        else:
-            transposed = [list(column) for column in zip(*jac, strict=True)]
-            dual = _linalg.cholesky_solve(_linalg.gram(transposed, lam), error)
-            step = _linalg.transpose_matvec(jac, dual)
-        step = [s if free[c] else jnp.zeros_like(s) for c, s in enumerate(step)]
-        return jnp.stack(step, axis=-1)
-
-    system_shape = (m_slots, n_rows, 1 + dof) if dense else (n_rows + n_rows * dof, m_slots)
-
-    def group_done(done: jax.Array) -> jax.Array:
-        # Slots are grouped contiguously by target (``group`` is non-decreasing).
-        per_target = jax.ops.segment_max(
-            done.astype(jnp.int32), group, segments, indices_are_sorted=True
-        )
-        return per_target[group] > 0
-
-    q0 = limits.apply(q_start)
-    state0 = (
-        jnp.int32(0),
-        q0,  # candidate
-        q0,  # best
-        jnp.full((m_slots,), jnp.inf, dtype),  # best task cost
-        jnp.zeros((m_slots,), dtype),  # best |q - rest|^2
-        jnp.zeros(system_shape, dtype),  # best residual and Jacobian
-        jnp.zeros((len(static.specs), m_slots), bool),  # best is done, per target
-        jnp.full((m_slots,), initial_damping, dtype),
-        jnp.zeros((m_slots,), jnp.int32),
-        slot_valid,  # active: valid, and no start of its target is done
-        tuple(gs.SE3.identity((m_slots,), dtype) for _ in static.specs),  # poses of the best
-    )
-
-    def cond(state: tuple[Any, ...]) -> jax.Array:
-        it, active = state[0], state[9]
-        return (it <= max_iterations) & jnp.any(active)
-
-    def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
-        (
-            it,
-            candidate,
-            q,
-            cost,
-            rest_distance,
-            packed,
-            done,
-            damping,
-            iterations,
-            active,
-            poses,
-        ) = state
-        weight = rest_weight * jnp.exp2(-it.astype(dtype)) if static.has_rest else 0.0
-        cost_new, system_new, each_new, poses_new = evaluate(candidate)
-        distance_new = jnp.sum((candidate - rest) ** 2, axis=1) if static.has_rest else 0.0
-        total_new = cost_new + weight * distance_new
-        accept = active & ((total_new < cost + weight * rest_distance) | (it == 0))
-        poses = select_rows(accept, poses_new, poses)
-
-        def keep(new: Any, old: Any) -> Any:
-            return jnp.where(accept, new, old)
-
-        q = jnp.where(accept[:, None], candidate, q)
-        select = accept[:, None, None] if dense else accept
-        packed = jnp.where(select, system_new, packed)
-        cost = keep(cost_new, cost)
-        if static.has_rest:
-            rest_distance = keep(distance_new, rest_distance)
-        done = jnp.where(accept, each_new, done)
-        grow = jnp.where(accept, jnp.maximum(damping * 0.3, 1e-9), jnp.minimum(damping * 4.0, 1e9))
-        damping = jnp.where(active & (it > 0), grow, damping)
-        lam = damping * jnp.maximum(cost, 1e-12)
-        candidate = limits.apply(q - solve_step(packed, q, lam, weight))
-        iterations = iterations + (active & (it > 0)).astype(jnp.int32)
-        active = slot_valid & ~group_done(jnp.all(done, axis=0))
-        return (
-            it + 1,
-            candidate,
-            q,
-            cost,
-            rest_distance,
-            packed,
-            done,
-            damping,
-            iterations,
-            active,
-            poses,
-        )
-
-    state = jax.lax.while_loop(cond, body, state0)
-    return state[2], state[6], state[3], state[8], state[10]
-
-
-def select_rows(mask: jax.Array, new: Any, old: Any) -> Any:
-    """``new`` where ``mask`` ``(M,)``, else ``old``, leaf by leaf for leaves ``(M, ...)``
-    (pytrees of arrays, e.g. group elements)."""
-
-    def pick(a: jax.Array, b: jax.Array) -> jax.Array:
-        return jnp.where(mask.reshape(mask.shape + (1,) * (a.ndim - 1)), a, b)
-
-    return jax.tree.map(pick, new, old)
-
-
-def take_rows(tree: Any, index: Any) -> Any:
-    """The rows ``index`` of every leaf of ``tree``."""
-    return jax.tree.map(lambda x: x[index], tree)
+    return _implicit.implicit_solution(linearize, data_tangent, aux_tangent, columns, lower, upper)
 
 
 __all__ = ["IKSolution", "solve_ik"]

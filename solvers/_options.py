@@ -3,9 +3,10 @@
 import dataclasses
 import math
 import numbers
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
+import jax
 import numpy as np
 
 DEFAULT_TOLERANCES: dict[np.dtype, tuple[float, float]] = {
@@ -23,13 +24,66 @@ LEGACY_NAMES = {"initial_damping": "damping", "tolerance": "solver_tolerance"}
 """Keyword arguments of the earlier ``solve_ik``/``solve_ik_casadi`` and their fields."""
 
 
-@dataclasses.dataclass(frozen=True)
+class FrozenMapping(Mapping[str, Any]):
+    """A read-only, hashable, picklable ``{name: value}`` (the mappings of :class:`IKOptions`:
+    validated once, they cannot change behind the checks)."""
+
+    __slots__ = ("_items",)
+    _items: dict[str, Any]
+
+    def __init__(self, items: Mapping[str, Any] | None = None) -> None:
+        object.__setattr__(self, "_items", dict(items or {}))
+
+    def __getitem__(self, name: str) -> Any:
+        return self._items[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("FrozenMapping is read-only")
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted((k, _hashable(v)) for k, v in self._items.items())))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mapping):
+            return NotImplemented
+        return dict(self._items) == dict(other.items())
+
+    def __repr__(self) -> str:
+        return repr(self._items)
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        return (FrozenMapping, (self._items,))
+
+
+def _hashable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return (value.shape, str(value.dtype), value.tobytes())
+    if isinstance(value, list | tuple):
+        return tuple(_hashable(v) for v in value)
+    if isinstance(value, Mapping):
+        return tuple(sorted((k, _hashable(v)) for k, v in value.items()))
+    try:
+        hash(value)
+    except TypeError:
+        return repr(value)
+    return value
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
 class IKOptions:
     """Options of :func:`solvers.solve_ik` and :func:`solvers.solve_ik_casadi`.
 
     Every field is checked on construction (``ValueError`` naming the field); fields the
     model must confirm (``locked_joints`` names, ``rest`` shape) are checked when solving.
-    ``IKOptions(num_seeds=4).replace(max_iterations=10)`` derives a variant.
+    ``IKOptions(num_seeds=4).replace(max_iterations=10)`` derives a variant. Options are
+    immutable (``rest`` and ``key`` are stored as read-only copies, ``locked_joints`` and
+    ``nlpsol_options`` as read-only mappings), compare by value (``==``) and hash.
     """
 
     max_iterations: int | None = None
@@ -46,7 +100,8 @@ class IKOptions:
     damping: float = 1e-3
     """Initial LM damping, relative to the squared residual."""
     locked_joints: Mapping[str, float] = dataclasses.field(default_factory=dict)
-    """``{joint name: value}``: joints held at a value; the others are solved for."""
+    """``{joint name: value}``: joints held at a value; the others are solved for. Values
+    are real numbers (Python, NumPy or concrete 0-d JAX arrays), stored as floats."""
     rest: Any = None
     """Rest joint values ``(dof,)`` the solution is drawn towards (redundant robots)."""
     rest_weight: float = 0.1
@@ -55,7 +110,8 @@ class IKOptions:
     chunk_size: int | None = None
     """Solve batches in chunks of this many targets (``lax.map``): bounded memory."""
     key: Any = None
-    """PRNG key of the random starts (default ``PRNGKey(0)``)."""
+    """PRNG key of the random starts: ``jax.random.PRNGKey(seed)`` (two ``uint32`` words),
+    ``jax.random.key(seed)`` (a threefry key) or ``None`` (``PRNGKey(0)``)."""
     solver: str = "ipopt"
     """``solve_ik_casadi``: the CasADi ``nlpsol`` plugin."""
     solver_tolerance: float = 1e-14
@@ -95,12 +151,15 @@ class IKOptions:
             if not isinstance(name, str):
                 raise ValueError(f"locked_joints keys must be joint names (str), got {name!r}")
             checked[name] = _finite(f"locked_joints[{name!r}]", value)
-        set_(self, "locked_joints", checked)
+        set_(self, "locked_joints", FrozenMapping(checked))
         if self.rest is not None:
             rest = _float_array("rest", self.rest)
             if rest.ndim != 1:
                 raise ValueError(f"rest must be a joint vector of shape (dof,), got {rest.shape}")
+            rest = rest.copy()
+            rest.setflags(write=False)
             set_(self, "rest", rest)
+        set_(self, "key", _key(self.key))
         if not isinstance(self.solver, str) or not self.solver:
             raise ValueError(
                 f"solver must be the name of a CasADi nlpsol plugin, got {self.solver!r}"
@@ -110,7 +169,24 @@ class IKOptions:
                 f"nlpsol_options must be a dict of nlpsol options, got "
                 f"{type(self.nlpsol_options).__name__}"
             )
-        set_(self, "nlpsol_options", dict(self.nlpsol_options))
+        set_(self, "nlpsol_options", FrozenMapping(self.nlpsol_options))
+
+    def _fields(self) -> tuple[Any, ...]:
+        values = []
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if isinstance(value, jax.core.Tracer):  # a traced key: equal only to itself
+                value = ("traced", id(value))
+            values.append(_hashable(value))
+        return tuple(values)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, IKOptions):
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
 
     def replace(self, **overrides: Any) -> "IKOptions":
         """A copy with some fields changed (validated like the constructor)."""
@@ -161,7 +237,57 @@ def _integer(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
+KEY_FORMS = (
+    "jax.random.PRNGKey(seed) (uint32 array of shape (2,)), jax.random.key(seed) "
+    "(a threefry key) or None"
+)
+
+
+def _key(value: Any) -> Any:
+    """``value`` as a PRNG key of two ``uint32`` words (read-only NumPy when concrete, a JAX
+    array when traced), or ``ValueError`` naming the forms accepted."""
+    if value is None:
+        return None
+    if isinstance(value, jax.Array) and jax.dtypes.issubdtype(value.dtype, jax.dtypes.prng_key):
+        if value.shape != ():
+            raise ValueError(
+                f"key must be one PRNG key ({KEY_FORMS}), got a key array of shape {value.shape}"
+            )
+        value = jax.random.key_data(value)
+    if isinstance(value, jax.core.Tracer):
+        if value.shape != (2,) or value.dtype != np.uint32:
+            raise ValueError(
+                f"key must be {KEY_FORMS}, got a traced {value.dtype} array of shape {value.shape}"
+            )
+        return value
+    if isinstance(value, str | bytes) or isinstance(value, bool | float | complex):
+        raise ValueError(f"key must be {KEY_FORMS}, got {value!r}")
+    try:
+        array = np.asarray(value)
+    except Exception:
+        raise ValueError(f"key must be {KEY_FORMS}, got {type(value).__name__}") from None
+    if array.dtype.kind not in "iu" or array.shape != (2,):
+        raise ValueError(
+            f"key must be {KEY_FORMS}, got {type(value).__name__} of dtype {array.dtype} and "
+            f"shape {array.shape}"
+        )
+    if np.any(array < 0) or np.any(array > np.iinfo(np.uint32).max):
+        raise ValueError(f"key must hold two uint32 words (0 .. 2**32 - 1), got {array.tolist()}")
+    key = array.astype(np.uint32)
+    key.setflags(write=False)
+    return key
+
+
 def _finite(name: str, value: Any) -> float:
+    if isinstance(value, jax.core.Tracer):
+        raise ValueError(
+            f"{name} must be a concrete real number (options are read on the host), got a "
+            "traced value; pass a Python or NumPy number"
+        )
+    if isinstance(value, np.ndarray | jax.Array) and value.ndim == 0:
+        if value.dtype.kind not in "fiu" or value.dtype == np.bool_:
+            raise ValueError(f"{name} must be a finite real number, got {value!r}")
+        value = value.item()
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a finite real number, got {value!r}")
     if not math.isfinite(float(value)):

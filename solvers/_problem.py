@@ -328,3 +328,12 @@ def build_solution(
         target_rotation_errors=rotation_errors,
         poses=tuple(poses),
     )
+
+
+def empty_solution(problem: Problem, tolerances: tuple[Any, Any]) -> IKSolution:
+    """The result of a batch with no targets (a zero in ``problem.batch``): every field
+    empty, shaped ``(*batch, ...)`` as for any other batch (as forward kinematics of an empty
+    batch is)."""
+    dof = len(problem.model.joint_names)
+    q = np.zeros((*problem.batch, dof), problem.dtype)
+    return build_solution(problem, q, np.zeros(problem.batch, np.int32), tolerances)

@@ -28,7 +28,7 @@ from urdf_cases import SPRAY_ROBOT_PAPER_POSE_SOLUTIONS
 
 import geosem_jax as gs
 import solvers
-from solvers import _ik_jax, _targets
+from solvers import _ik_jax, _lm, _residuals, _targets
 
 PANDA_URDF = (importlib.resources.files("geosem_jax") / "data" / "panda_dh7.urdf").read_text()
 PANDA = gs.KinematicChain.from_urdf(PANDA_URDF, tip="panda_hand")
@@ -254,7 +254,7 @@ def test_task_jacobian_matches_finite_differences(kind: str) -> None:
     target = gs.SE3.from_matrix(jnp.asarray(near))
     pose, jacobian = PANDA.pose_and_jacobian(jnp.asarray(q[None]), "panda_hand")
     residual = _targets.residual(spec, pose.coordinates, target)
-    rows = _ik_jax.task_jacobian(
+    rows = _residuals.task_jacobian(
         spec,
         pose.coordinates,
         [residual[:, i] for i in range(residual.shape[-1])],
@@ -520,7 +520,7 @@ def test_joints_at_a_limit_pushed_outwards_leave_the_step() -> None:
     q = jnp.array([[-1.0, -1.0, 1.0, 1.0], [0.5, -1.0, 1.0, 0.0]])
     gradient = jnp.array([[2.0, -2.0, -2.0, 2.0], [2.0, 0.0, 0.0, -2.0]])
     free = np.array([True, True, True, False])
-    movable = _ik_jax.movable_joints(gradient, q, lower, upper, free)
+    movable = _lm.movable_joints(gradient, q, lower, upper, free)
     expected = [[False, True, False, False], [True, True, True, False]]
     np.testing.assert_array_equal(np.asarray(movable), expected)
 
