@@ -82,7 +82,11 @@ def solve_ik(
         options: :class:`solvers.IKOptions`; ``overrides`` change single fields
             (``solve_ik(chain, target, num_seeds=4)``); ``initial_damping`` is ``damping``.
 
-    Returns an :class:`IKSolution` batched like the targets. Non-finite targets or ``q0`` raise
+    Returns an :class:`IKSolution` batched like the targets (an empty batch gives empty
+    fields). Joints that move no target keep their start values (``rest`` when given, else
+    ``q0``): they are not unknowns of the LM systems. The solution is differentiable w.r.t. the
+    targets (``jax.jacfwd``/``jacrev``/``grad``: the implicit derivative ``dq = -J⁺ (∂r/∂p)
+    dp``, :mod:`solvers._implicit`). Non-finite targets or ``q0`` raise
     ``ValueError`` eagerly; inside ``jit`` nothing raises (a NaN target ends unconverged).
     For one concrete target (batch ``()``, called outside any trace) the fields are NumPy
     arrays, unpacked from one kernel call (the latency path, :func:`_solve_on_host`); a batch

@@ -213,6 +213,13 @@ class IKSolution:
     ``target_rotation_errors <= rotation_tolerance`` for every target), never from a solver's
     status. Every field is defined whatever happened: a failed solve is ``converged=False``
     with the (finite) joints it ended at. Pickles and copies.
+
+    Joints that move none of the targets (not on the path from the base to any target's link)
+    are left out of :func:`solvers.solve_ik`'s LM systems: in ``q`` they keep their start
+    values (``rest`` when given, else ``q0``), as locked joints keep their locked values.
+    ``solve_ik``'s fields are differentiable w.r.t. the targets by JAX (the implicit
+    derivative ``dq = -J⁺ (∂r/∂p) dp``: minimum-norm for redundant arms; see the solvers
+    documentation for unconverged solutions).
     """
 
     q: Any

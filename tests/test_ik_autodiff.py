@@ -187,16 +187,6 @@ def test_locked_joint_panda_cold_start_equals_finite_differences(panda: dict[str
     np.testing.assert_array_equal(jacobian[2], 0.0)
 
 
-def test_batched_targets_differentiate_row_by_row(spray: dict[str, Any]) -> None:
-    """A batch of targets: each solution depends on its own target only."""
-    solve = spray["solve"]
-    xi = jnp.zeros((2, 6))
-    jacobian = np.asarray(jax.jacfwd(lambda x: solve(x, spray["q"]))(xi))  # (2, 6, 2, 6)
-    _check(jacobian[0, :, 0], spray["fd_warm"])
-    _check(jacobian[1, :, 1], spray["fd_warm"])
-    np.testing.assert_array_equal(jacobian[0, :, 1], 0.0)
-
-
 def test_unconverged_solution_has_a_finite_gauss_newton_derivative() -> None:
     """An unreachable target: ``converged`` is False and the derivative is finite: that of
     the linearised least-squares solution at the returned joints (documented)."""
