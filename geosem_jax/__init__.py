@@ -7,6 +7,7 @@ composition in matrix order; Jacobians for the right perturbation ``X @ exp(tau)
 
 from geosem_jax import backend as backend
 from geosem_jax import batching as batching
+from geosem_jax import collision as collision
 from geosem_jax import examples_data as examples_data
 from geosem_jax import testing as testing
 from geosem_jax._errors import SemanticError as SemanticError

@@ -1,0 +1,272 @@
+"""``CollisionModel``: a robot's collision geometry on its links, its pairs and distances."""
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from geosem_jax._relations import Pose
+from geosem_jax._se3 import SE3
+from geosem_jax._semantics import PoseCoordinatesSemantics
+from geosem_jax.collision._distance import CollisionWorld, check_same_reference
+from geosem_jax.collision._kernels import kernel_for
+from geosem_jax.collision._shapes import Shape, check_shape, kernel_kind, kernel_parameters
+from geosem_jax.collision._urdf_geometry import read_collisions
+from geosem_jax.kinematics import KinematicTree, LinkPoses
+
+__all__ = ["CollisionModel"]
+
+Pair = tuple[int, Any]
+
+
+class CollisionModel:
+    """The collision geometry of a :class:`~geosem_jax.KinematicTree`: shapes on its links.
+
+    ``geometry[i] = (link, shape, pose)``: ``pose`` is the Pose of the shape's frame w.r.t.
+    the link (``Pose((g,[g])|B,(link,[link])|B,[link])`` with the link's labels, ``g`` =
+    ``"<link frame>_collision<i>"``). :meth:`pairs` lists the pairs checked and
+    :meth:`distances` their signed distances (negative: penetration depth) at joint values
+    ``q``, computed from one forward-kinematics array (:class:`~geosem_jax.LinkPoses`) and one
+    vectorised kernel per pair of shape kinds (the compiled size does not grow with the
+    number of pairs).
+
+    Self pairs are every two shapes on different links except those of *adjacent* links (a
+    link and its nearest ancestor that carries geometry: they meet at their joint) and those
+    touching (distance <= 0) in the neutral configuration (each joint at 0, clipped into its
+    limits), as an SRDF's disabled pairs. World pairs: every shape against every obstacle,
+    except shapes on links fixed to the base that already touch the obstacle in the neutral
+    configuration (a base standing on a table: no joint can change that distance).
+    """
+
+    __slots__ = (
+        "_tree",
+        "_geometry",
+        "_links",
+        "_transforms",
+        "_self_pairs",
+        "_jitted",
+        "_fixed",
+        "_base_world_pairs",
+    )
+    _tree: KinematicTree
+    _geometry: tuple[tuple[str, Shape, Pose], ...]
+    _links: tuple[str, ...]
+    _transforms: np.ndarray
+    _self_pairs: tuple[tuple[int, int], ...]
+    _jitted: Any
+    _fixed: tuple[bool, ...]
+    _base_world_pairs: bool
+
+    def __init__(
+        self,
+        tree: KinematicTree,
+        geometry: Sequence[tuple[str, Shape, Any]],
+        *,
+        base_world_pairs: bool = False,
+    ) -> None:
+        """``geometry``: ``(link, shape, T_link_shape)`` with a 4x4 matrix or an ``SE3``."""
+        if not isinstance(tree, KinematicTree):
+            raise TypeError(f"tree must be a gs.KinematicTree, got {type(tree).__name__}")
+        set_ = object.__setattr__
+        set_(self, "_tree", tree)
+        links, shapes, transforms, poses = [], [], [], []
+        labels = tree.labels
+        for i, item in enumerate(geometry):
+            link, shape, transform = item
+            if link not in labels:
+                raise ValueError(
+                    f"geometry[{i}]: {link!r} is not a link of the tree; links: {list(tree.links)}"
+                )
+            shape = check_shape(shape, f"geometry[{i}] shape")
+            matrix = np.asarray(
+                transform.as_matrix() if isinstance(transform, SE3) else transform, float
+            )
+            if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+                raise ValueError(f"geometry[{i}]: the shape's pose must be a finite 4x4 matrix")
+            frame, body = labels[link]
+            name = f"{frame}_collision{i}"
+            semantics = PoseCoordinatesSemantics(name, name, body, frame, frame, body, frame)
+            links.append(link)
+            shapes.append(shape)
+            transforms.append(matrix)
+            poses.append(Pose(semantics, SE3.from_matrix(jnp.asarray(matrix))))
+        set_(self, "_links", tuple(links))
+        set_(self, "_geometry", tuple(zip(links, shapes, poses, strict=True)))
+        set_(self, "_transforms", np.stack(transforms) if transforms else np.zeros((0, 4, 4)))
+        set_(self, "_jitted", jax.jit(self._evaluate, static_argnums=3))
+        set_(self, "_fixed", tuple(self._fixed_to_base(link) for link in links))
+        set_(self, "_base_world_pairs", bool(base_world_pairs))
+        set_(self, "_self_pairs", ())
+        set_(self, "_self_pairs", self._filter_self_pairs())
+
+    @classmethod
+    def from_urdf(
+        cls,
+        tree: KinematicTree,
+        source: str | os.PathLike[str],
+        package_dirs: Sequence[str | os.PathLike[str]] | None = None,
+        *,
+        base_world_pairs: bool = False,
+    ) -> "CollisionModel":
+        """The ``<collision>`` elements of the links of ``tree`` in the URDF ``source``.
+
+        Primitives map one to one (``<box>``, ``<sphere>``), a ``<cylinder>`` becomes the
+        :class:`Capsule` of its radius and length, a ``<mesh>`` the least-volume bounding
+        capsule of its vertices (``trimesh``; without it a ``ValueError`` names the mesh).
+        ``package://`` meshes are looked up in ``package_dirs``, then next to the URDF.
+        """
+        dirs = [os.fspath(d) for d in (package_dirs or ())]
+        found = read_collisions(source, tree.links, dirs)
+        geometry = [(c.link, c.shape, c.transform) for c in found]
+        return cls(tree, geometry, base_world_pairs=base_world_pairs)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("CollisionModel is immutable")
+
+    def __repr__(self) -> str:
+        return (
+            f"CollisionModel({self._tree.name!r}, shapes={len(self._geometry)}, "
+            f"self_pairs={len(self._self_pairs)})"
+        )
+
+    @property
+    def tree(self) -> KinematicTree:
+        """The kinematic tree the geometry is attached to."""
+        return self._tree
+
+    @property
+    def geometry(self) -> tuple[tuple[str, Shape, Pose], ...]:
+        """``(link, shape, Pose of the shape w.r.t. the link)`` for every shape."""
+        return self._geometry
+
+    # -- pairs --------------------------------------------------------------------------------
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration of the pair filter: 0, clipped into the joint limits."""
+        return np.clip(np.zeros(self._tree.dof), self._tree.lower, self._tree.upper)
+
+    def _geometric_parent(self, link: str) -> str | None:
+        carrying = set(self._links)
+        parent = self._tree.parent_link(link)
+        while parent is not None and parent not in carrying:
+            parent = self._tree.parent_link(parent)
+        return parent
+
+    def _fixed_to_base(self, link: str) -> bool:
+        tree = self._tree
+        model = tree._urdf_args[0]
+        while link != tree.base:
+            joint = model.parent_joint(link)
+            if joint is None or not joint.is_fixed:
+                return False
+            link = joint.parent
+        return True
+
+    def _filter_self_pairs(self) -> tuple[tuple[int, int], ...]:
+        n = len(self._geometry)
+        candidates = []
+        for i in range(n):
+            for j in range(i + 1, n):
+                a, b = self._links[i], self._links[j]
+                if a == b or self._geometric_parent(a) == b or self._geometric_parent(b) == a:
+                    continue
+                candidates.append((i, j))
+        if not candidates:
+            return ()
+        d = np.asarray(self._jitted(jnp.asarray(self.neutral()), None, None, tuple(candidates)))
+        return tuple(pair for pair, value in zip(candidates, d, strict=True) if value > 0)
+
+    def pairs(self, world: CollisionWorld | None = None) -> tuple[Pair, ...]:
+        """The checked pairs in the order of :meth:`distances`: ``(i, j)`` (indices into
+        :attr:`geometry`) for self pairs, then ``(i, ("world", k))`` for shape ``i`` against
+        ``world.items[k]``."""
+        if world is None:
+            return self._self_pairs
+        return self._self_pairs + self._world_pairs(world)
+
+    def _world_pairs(self, world: CollisionWorld) -> tuple[Pair, ...]:
+        if not isinstance(world, CollisionWorld):
+            raise TypeError(f"world must be a collision.CollisionWorld, got {type(world).__name__}")
+        return tuple(
+            (i, ("world", k))
+            for i in range(len(self._geometry))
+            if self._base_world_pairs or not self._fixed[i]
+            for k in range(len(world))
+        )
+
+    # -- distances ----------------------------------------------------------------------------
+    def distances(
+        self, q: Any, world: CollisionWorld | None = None, base_pose: Pose | None = None
+    ) -> jax.Array:
+        """Signed distances of :meth:`pairs` at joint values ``q (*batch, dof)``: shape
+        ``(*batch, len(model.pairs(world)))`` (broadcast with the world's and base pose's
+        batch axes). The world's poses must be w.r.t. the frame of the link poses (the base,
+        or ``base_pose``'s reference): ``SemanticError`` otherwise. Differentiable in ``q``,
+        the world's and the base's poses; ``jit``/``vmap``-able."""
+        pairs = self.pairs(world)
+        return self._jitted(q, world, base_pose, pairs)
+
+    def _evaluate(self, q: Any, world: Any, base_pose: Any, pairs: Sequence[Pair]) -> jax.Array:
+        return self.distances_from_poses(self._tree.forward_kinematics(q, base_pose), world, pairs)
+
+    def distances_from_poses(
+        self, poses: LinkPoses, world: CollisionWorld | None, pairs: Sequence[Pair]
+    ) -> jax.Array:
+        """The signed distances of ``pairs`` from link poses already computed
+        (``tree.forward_kinematics(q, base_pose)``): for solvers that use the same poses
+        for their other costs. ``pairs`` as :meth:`pairs` lists them."""
+        if world is not None:
+            first = poses[self._tree.base]
+            check_same_reference(
+                f"Distances of the collision model of {self._tree.name!r} at {first.semantics} "
+                f"and the obstacles",
+                [("link poses", first)]
+                + [(f"world.items[{k}]", p) for k, (_, p) in enumerate(world.items)],
+            )
+        matrices = poses.coordinates.as_matrix()  # (*batch, L, 4, 4)
+        dtype = matrices.dtype
+        index = np.array([poses.links.index(link) for link in self._links], np.intp)
+        local = jnp.asarray(self._transforms, dtype)
+        shapes_m = matrices[..., index, :, :] @ local  # (*batch, G, 4, 4)
+        shapes: list[Shape] = [s for _, s, _ in self._geometry]
+        if world is not None:
+            world_m = jnp.stack(
+                [jnp.asarray(p.coordinates.as_matrix(), dtype) for _, p in world.items], axis=-3
+            )
+            batch = jnp.broadcast_shapes(shapes_m.shape[:-3], world_m.shape[:-3])
+            shapes_m = jnp.concatenate(
+                [
+                    jnp.broadcast_to(shapes_m, (*batch, *shapes_m.shape[-3:])),
+                    jnp.broadcast_to(world_m, (*batch, *world_m.shape[-3:])),
+                ],
+                axis=-3,
+            )
+            shapes += list(world.shapes)
+        n_robot = len(self._geometry)
+        if not pairs:
+            return jnp.zeros((*shapes_m.shape[:-3], 0), dtype)
+        slots = [(i, n_robot + j[1] if isinstance(j, tuple) else j) for i, j in pairs]
+        groups: dict[Any, list[tuple[int, int, int]]] = {}
+        for position, (i, j) in enumerate(slots):
+            kernel, swap = kernel_for(kernel_kind(shapes[i]), kernel_kind(shapes[j]))
+            a, b = (j, i) if swap else (i, j)
+            groups.setdefault(kernel, []).append((position, a, b))
+        values: list[Any] = []
+        order: list[int] = []
+        for kernel, members in groups.items():
+            ia = np.array([m[1] for m in members])
+            ib = np.array([m[2] for m in members])
+            pa = jnp.asarray([kernel_parameters(shapes[i]) for i in ia], dtype)
+            pb = jnp.asarray([kernel_parameters(shapes[i]) for i in ib], dtype)
+            ma = shapes_m[..., ia, :, :]
+            mb = shapes_m[..., ib, :, :]
+            values.append(
+                kernel(ma[..., :3, :3], ma[..., :3, 3], pa, mb[..., :3, :3], mb[..., :3, 3], pb)
+            )
+            order.extend(m[0] for m in members)
+        stacked = jnp.concatenate(values, axis=-1)
+        inverse = np.empty(len(order), np.intp)
+        inverse[np.array(order)] = np.arange(len(order))
+        return stacked[..., inverse]
