@@ -129,7 +129,7 @@ class CollisionWorld:
     ) -> "CollisionWorld":
         """The obstacles ``shapes`` (``{obstacle frame: shape}`` or ``[(frame, shape), ...]``)
         placed by their poses w.r.t. ``frame`` looked up in ``graph`` (``graph.pose(of,
-        frame)``; frames as :meth:`FrameGraph.pose` takes them)."""
+        frame)``; frames as [`FrameGraph.pose`][] takes them)."""
         if not isinstance(graph, FrameGraph):
             raise TypeError(f"graph must be a gs.FrameGraph, got {type(graph).__name__}")
         pairs = list(shapes.items()) if isinstance(shapes, Mapping) else list(shapes)

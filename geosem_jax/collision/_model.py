@@ -23,13 +23,13 @@ Pair = tuple[int, Any]
 
 
 class CollisionModel:
-    """The collision geometry of a :class:`~geosem_jax.KinematicTree`: shapes on its links.
+    """The collision geometry of a [`KinematicTree`][geosem_jax.KinematicTree]: shapes on its links.
 
     ``geometry[i] = (link, shape, pose)``: ``pose`` is the Pose of the shape's frame w.r.t.
     the link (``Pose((g,[g])|B,(link,[link])|B,[link])`` with the link's labels, ``g`` =
-    ``"<link frame>_collision<i>"``). :meth:`pairs` lists the pairs checked and
-    :meth:`distances` their signed distances (negative: penetration depth) at joint values
-    ``q``, computed from one forward-kinematics array (:class:`~geosem_jax.LinkPoses`) and one
+    ``"<link frame>_collision<i>"``). [`pairs`][] lists the pairs checked and
+    [`distances`][] their signed distances (negative: penetration depth) at joint values
+    ``q``, computed from one forward-kinematics array ([`LinkPoses`][geosem_jax.LinkPoses]) and one
     vectorised kernel per pair of shape kinds (the compiled size does not grow with the
     number of pairs).
 
@@ -114,7 +114,7 @@ class CollisionModel:
         """The ``<collision>`` elements of the links of ``tree`` in the URDF ``source``.
 
         Primitives map one to one (``<box>``, ``<sphere>``), a ``<cylinder>`` becomes the
-        :class:`Capsule` of its radius and length, a ``<mesh>`` the least-volume bounding
+        [`Capsule`][] of its radius and length, a ``<mesh>`` the least-volume bounding
         capsule of its vertices (``trimesh``; without it a ``ValueError`` names the mesh).
         ``package://`` meshes are looked up in ``package_dirs``, then next to the URDF.
         """
@@ -179,8 +179,8 @@ class CollisionModel:
         return tuple(pair for pair, value in zip(candidates, d, strict=True) if value > 0)
 
     def pairs(self, world: CollisionWorld | None = None) -> tuple[Pair, ...]:
-        """The checked pairs in the order of :meth:`distances`: ``(i, j)`` (indices into
-        :attr:`geometry`) for self pairs, then ``(i, ("world", k))`` for shape ``i`` against
+        """The checked pairs in the order of [`distances`][]: ``(i, j)`` (indices into
+        [`geometry`][]) for self pairs, then ``(i, ("world", k))`` for shape ``i`` against
         ``world.items[k]``."""
         if world is None:
             return self._self_pairs
@@ -200,7 +200,7 @@ class CollisionModel:
     def distances(
         self, q: Any, world: CollisionWorld | None = None, base_pose: Pose | None = None
     ) -> jax.Array:
-        """Signed distances of :meth:`pairs` at joint values ``q (*batch, dof)``: shape
+        """Signed distances of [`pairs`][] at joint values ``q (*batch, dof)``: shape
         ``(*batch, len(model.pairs(world)))`` (broadcast with the world's and base pose's
         batch axes). The world's poses must be w.r.t. the frame of the link poses (the base,
         or ``base_pose``'s reference): ``SemanticError`` otherwise. Differentiable in ``q``,
@@ -216,7 +216,7 @@ class CollisionModel:
     ) -> jax.Array:
         """The signed distances of ``pairs`` from link poses already computed
         (``tree.forward_kinematics(q, base_pose)``): for solvers that use the same poses
-        for their other costs. ``pairs`` as :meth:`pairs` lists them."""
+        for their other costs. ``pairs`` as [`pairs`][] lists them."""
         if world is not None:
             first = poses[self._tree.base]
             check_same_reference(

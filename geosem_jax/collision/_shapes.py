@@ -1,11 +1,11 @@
-"""The collision primitives: :class:`Sphere`, :class:`Capsule`, :class:`Box`, :class:`HalfSpace`.
+"""The collision primitives: [`Sphere`][], [`Capsule`][], [`Box`][], [`HalfSpace`][].
 
 Each is a frozen, hashable description of a shape in its own frame (static metadata: it is
 never a traced value). A shape is placed by a semantic Pose of its frame w.r.t. a link or the
 world. Internally every shape is one of three kernel kinds:
 
 - ``"swept"``: the points within ``radius`` of a segment of half length ``h`` along ``z``
-  (a :class:`Sphere` is a swept segment with ``h = 0``), parameters ``(radius, h, 0)``;
+  (a [`Sphere`][] is a swept segment with ``h = 0``), parameters ``(radius, h, 0)``;
 - ``"box"``: ``|x| <= hx, |y| <= hy, |z| <= hz``, parameters ``(hx, hy, hz)``;
 - ``"halfspace"``: ``z <= 0``, no parameters.
 """

@@ -1,10 +1,10 @@
 """The ``<collision>`` elements of a URDF as primitives placed on their links.
 
-Primitives map one to one (``<box size>`` to :class:`Box` with half the sides, ``<sphere>``,
-``<capsule>``), a ``<cylinder radius length>`` becomes the :class:`Capsule` of the same radius
+Primitives map one to one (``<box size>`` to [`Box`][] with half the sides, ``<sphere>``,
+``<capsule>``), a ``<cylinder radius length>`` becomes the [`Capsule`][] of the same radius
 and segment length (it contains the cylinder and is ``radius`` longer at each end: the usual
 robot-collision choice, PyRoki's and cuRobo's), and a ``<mesh>`` becomes the smallest of a
-few bounding capsules of its vertices (read with ``trimesh``; see :func:`bounding_capsule`).
+few bounding capsules of its vertices (read with ``trimesh``; see [`bounding_capsule`][]).
 """
 
 import os
