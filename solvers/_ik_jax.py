@@ -4,13 +4,13 @@
 target: the packed latency path; batches; sharded batches) and packages the result. The
 numerics live in the least-squares core it shares with trajectory optimisation:
 
-- :mod:`solvers._residuals`: the targets' residuals (:mod:`solvers._targets`, one formula per
+- `solvers._residuals`: the targets' residuals (`solvers._targets`, one formula per
   kind) and their analytic Jacobians on the joints the system solves for;
-- :mod:`solvers._lm`: the projected LM loop on ``M`` slots;
-- :mod:`solvers._restarts`: the seeds and restart passes (random starts drawn from a key
+- `solvers._lm`: the projected LM loop on ``M`` slots;
+- `solvers._restarts`: the seeds and restart passes (random starts drawn from a key
   folded with each target's own coordinates, so a target's result does not depend on the
   batch it is solved in: single, batched and chunked solves agree);
-- :mod:`solvers._implicit`: the derivative of the solution in the targets (implicit function
+- `solvers._implicit`: the derivative of the solution in the targets (implicit function
   theorem), for ``jax.jacfwd``/``jacrev``/``grad``.
 
 The LM systems leave out the joints that move no target (a joint moves a target iff it is on
@@ -72,24 +72,24 @@ def solve_ik(
         model: a ``gs.KinematicChain`` (or any model with ``links``, ``pose(q, link)``,
             ``jacobian(q, link)``, ``pose_semantics(link)``, ``joint_names``, limits).
         targets: one target or a sequence of targets on different links — ``gs.Pose``,
-            ``gs.Position``, ``gs.Orientation``, :class:`solvers.AxisTarget`,
-            :class:`solvers.Weighted` — each with the semantics of a link of the model w.r.t.
+            ``gs.Position``, ``gs.Orientation``, [`solvers.AxisTarget`][],
+            [`solvers.Weighted`][] — each with the semantics of a link of the model w.r.t.
             its base (``model.pose_semantics(link)``); batched over the leading axes of their
             coordinates (broadcast against each other). Anything else raises
             ``SemanticError``/``TypeError`` here, before any numeric work.
         q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default: the middle of the
             joint limits. Among converged starts, the solution nearest ``q0`` is returned.
-        options: :class:`solvers.IKOptions`; ``overrides`` change single fields
+        options: [`solvers.IKOptions`][]; ``overrides`` change single fields
             (``solve_ik(chain, target, num_seeds=4)``); ``initial_damping`` is ``damping``.
 
-    Returns an :class:`IKSolution` batched like the targets (an empty batch gives empty
+    Returns an [`IKSolution`][] batched like the targets (an empty batch gives empty
     fields). Joints that move no target keep their start values (``rest`` when given, else
     ``q0``): they are not unknowns of the LM systems. The solution is differentiable w.r.t. the
     targets (``jax.jacfwd``/``jacrev``/``grad``: the implicit derivative ``dq = -J⁺ (∂r/∂p)
-    dp``, :mod:`solvers._implicit`). Non-finite targets or ``q0`` raise
+    dp``, `solvers._implicit`). Non-finite targets or ``q0`` raise
     ``ValueError`` eagerly; inside ``jit`` nothing raises (a NaN target ends unconverged).
     For one concrete target (batch ``()``, called outside any trace) the fields are NumPy
-    arrays, unpacked from one kernel call (the latency path, :func:`_solve_on_host`); a batch
+    arrays, unpacked from one kernel call (the latency path, `_solve_on_host`); a batch
     returns JAX arrays.
 
     Compiled once per model, targets' kinds and links, seeds schedule, locked-joint names,
@@ -167,7 +167,7 @@ def _traced(*values: Any) -> bool:
 
 @functools.lru_cache(maxsize=64)
 def _flat_solver(static: "_Static") -> Any:
-    """:func:`_solve_flat` for ``static``, one function object per kernel (see
+    """`_solve_flat` for ``static``, one function object per kernel (see
     ``geosem_jax.batching.over_batch_shards``)."""
     return functools.partial(_solve_flat, static)
 
@@ -212,7 +212,7 @@ def _solve_flat(
 
 
 POLL_SECONDS = 2e-3
-"""How long :func:`_solve_on_host` polls for its result before it blocks on it. A thread
+"""How long `_solve_on_host` polls for its result before it blocks on it. A thread
 that blocks and is woken by XLA's worker costs ~0.05–0.08 ms on a virtual machine (the idle
 vCPU's wake-up), half the spray pose's whole solve; polling spends that time computing
 nothing instead, holding the GIL (other Python threads wait at most this long; measurements:
@@ -231,7 +231,7 @@ def _solve_on_host(
 ) -> IKSolution:
     """One concrete target (batch ``()``) through the packed kernel (``_kernel(...,
     packed=True)``): its inputs in one array per dtype, its results in one float and one
-    int32 array, unpacked here into an :class:`IKSolution` of NumPy arrays. (Each input and
+    int32 array, unpacked here into an [`IKSolution`][] of NumPy arrays. (Each input and
     output of an XLA:CPU call costs microseconds; the unpacked kernel's 8 inputs and 9 outputs
     cost more than its LM iterations.)"""
     dtype = parameters.dtype
@@ -248,7 +248,7 @@ def _solve_on_host(
 
 @functools.lru_cache(maxsize=64)
 def _solution_layout(static: "_Static", dtype: np.dtype) -> tuple[Any, tuple[Any, ...]]:
-    """Where :func:`pack_solution` puts each leaf of a single target's :class:`IKSolution`:
+    """Where [`pack_solution`][] puts each leaf of a single target's [`IKSolution`][]:
     its pytree structure and, per leaf, ``(packed in the int32 array, start, stop, shape,
     dtype)``."""
     dof, n_targets = len(static.model.joint_names), len(static.specs)
@@ -268,7 +268,7 @@ def _solution_layout(static: "_Static", dtype: np.dtype) -> tuple[Any, tuple[Any
 
 def pack_solution(solution: IKSolution) -> tuple[jax.Array, jax.Array]:
     """The leaves of ``solution`` raveled into one array of its float dtype and one int32
-    array (the bool and integer leaves), in leaf order; :func:`unpack_solution` inverts it."""
+    array (the bool and integer leaves), in leaf order; [`unpack_solution`][] inverts it."""
     leaves = jax.tree_util.tree_leaves(solution)
     dtype = solution.q.dtype
     floats = [jnp.ravel(x) for x in leaves if x.dtype == dtype]
@@ -277,8 +277,8 @@ def pack_solution(solution: IKSolution) -> tuple[jax.Array, jax.Array]:
 
 
 def unpack_solution(layout: tuple[Any, tuple[Any, ...]], floats: Any, ints: Any) -> IKSolution:
-    """The :class:`IKSolution` of ``layout`` (:func:`_solution_layout`) from the arrays of
-    :func:`pack_solution`, as NumPy arrays (views of one host copy each)."""
+    """The [`IKSolution`][] of ``layout`` (`_solution_layout`) from the arrays of
+    [`pack_solution`][], as NumPy arrays (views of one host copy each)."""
     tree, places = layout
     arrays = (np.asarray(floats), np.asarray(ints))
     leaves = []
@@ -341,11 +341,11 @@ except ImportError:  # a JAX without it: never "top level"
 
 @functools.lru_cache(maxsize=64)
 def _kernel(static: _Static, top_level: bool, packed: bool = False) -> Any:
-    """The jitted solver for ``static``; with :func:`compiler_options` when ``top_level``.
+    """The jitted solver for ``static``; with [`compiler_options`][] when ``top_level``.
 
     ``packed``: the kernel of one target (``static.single``) on the packed inputs of
-    :func:`solve_packed_inputs`, returning :func:`pack_solution`'s two arrays
-    (:func:`_solve_on_host`)."""
+    [`solve_packed_inputs`][], returning [`pack_solution`][]'s two arrays
+    (`_solve_on_host`)."""
     if packed:
 
         def function(floats: jax.Array, max_iterations: jax.Array, key: jax.Array) -> Any:
@@ -361,8 +361,8 @@ def _kernel(static: _Static, top_level: bool, packed: bool = False) -> Any:
 def solve_packed_inputs(
     static: _Static, floats: jax.Array, max_iterations: jax.Array, key: jax.Array
 ) -> IKSolution:
-    """:func:`_solver` of one target (``static.single``) on the packed float input of
-    :func:`_solve_on_host`: the target parameters ``(n_targets * 7)``, ``q0``, the four
+    """`_solver` of one target (``static.single``) on the packed float input of
+    `_solve_on_host`: the target parameters ``(n_targets * 7)``, ``q0``, the four
     scalars, the locked and the rest values, in that order."""
     dof, n_targets = len(static.model.joint_names), len(static.specs)
     parameters, q0, scalars, locked, rest = jnp.split(
@@ -382,7 +382,7 @@ def solve_packed_inputs(
 
 @functools.lru_cache(maxsize=64)
 def _solver(static: _Static) -> Any:
-    """The solver function of ``static`` (traced by :func:`_kernel`): ``(parameters (B,
+    """The solver function of ``static`` (traced by `_kernel`): ``(parameters (B,
     n_targets, 7), q0 (B, dof), key, scalars (4,), max_iterations, n, locked (dof,), rest
     (dof,)) -> IKSolution`` for the first ``n`` of ``B`` rows (unbatched when
     ``static.single``)."""
@@ -468,7 +468,7 @@ with these options they compile in about 0.6x the time and a single solve runs f
 
 @functools.lru_cache(maxsize=1)
 def compiler_options() -> dict[str, Any] | None:
-    """:data:`CPU_COMPILER_OPTIONS` when JAX's default backend is the CPU and its XLA knows
+    """[`CPU_COMPILER_OPTIONS`][] when JAX's default backend is the CPU and its XLA knows
     them (probed once by compiling a one-op program), else ``None`` (XLA's defaults)."""
     if jax.default_backend() != "cpu":
         return None
@@ -481,14 +481,14 @@ def compiler_options() -> dict[str, Any] | None:
 
 def uses_dense_systems(static: _Static) -> bool:
     """Whether the LM systems of ``static`` are solved on dense arrays
-    (:data:`solvers._lm.UNROLLED_MAX`)."""
+    (`solvers._lm.UNROLLED_MAX`)."""
     return lm_system(static).dense
 
 
 @functools.lru_cache(maxsize=64)
 def solved_columns(static: _Static) -> tuple[int, ...]:
     """The joints the LM systems of ``static`` solve for: those that move a target and are
-    not locked (:func:`solvers._residuals.solved_columns`)."""
+    not locked (`solvers._residuals.solved_columns`)."""
     return _residuals.solved_columns(static.model, static.specs, static.locked)
 
 
@@ -512,9 +512,9 @@ def _ik_lm(
     max_iterations: jax.Array,
     rest: jax.Array,
 ) -> Any:
-    """The ``lm`` of :func:`solvers._restarts.multistart` for the targets ``parameters``
+    """The ``lm`` of `solvers._restarts.multistart` for the targets ``parameters``
     ``(B, n_targets, 7)``: LM on the slots' starts, done when every target is within
-    :data:`DONE_FRACTION` of its tolerances, keeping the target links' poses."""
+    `DONE_FRACTION` of its tolerances, keeping the target links' poses."""
     system = lm_system(static)
     position_stop = DONE_FRACTION * scalars[0]
     rotation_stop = DONE_FRACTION * scalars[1]
@@ -567,7 +567,7 @@ def _restarts(
     rest: jax.Array,
 ) -> tuple[jax.Array, jax.Array, tuple[gs.SE3, ...]]:
     """Best joints, their iteration counts and the target links' poses at them (batch
-    ``(B,)``) for ``(B, n_targets, 7)`` target parameters (:func:`solvers._restarts.multistart`;
+    ``(B,)``) for ``(B, n_targets, 7)`` target parameters (`solvers._restarts.multistart`;
     locked joints and joints that move no target keep their ``q0`` values)."""
     size = q0.shape[0]
     schedule = (static.num_seeds, *static.restart_seeds)
@@ -584,7 +584,7 @@ def _restarts(
 
 
 def _implicit_solution(static: _Static, limits: JointLimits, dtype: Any) -> Any:
-    """:func:`solvers._implicit.implicit_solution` of ``static``'s targets: the derivative of
+    """`solvers._implicit.implicit_solution` of ``static``'s targets: the derivative of
     the returned joints (and link poses) in the targets' parameters ``(B, n_targets, 7)``."""
     model, specs = static.model, static.specs
     columns = solved_columns(static)

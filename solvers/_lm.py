@@ -1,15 +1,15 @@
 """The projected Levenberg–Marquardt loop of the least-squares core, on ``M`` slots at once.
 
-Part of the least-squares core (:mod:`solvers._residuals` gives the rows, :mod:`solvers._restarts`
-the starts, :mod:`solvers._implicit` the derivatives of solutions). Nothing here knows about
-targets or robots: a problem is an ``evaluate`` function and an :class:`LMSystem`.
+Part of the least-squares core (`solvers._residuals` gives the rows, `solvers._restarts`
+the starts, `solvers._implicit` the derivatives of solutions). Nothing here knows about
+targets or robots: a problem is an ``evaluate`` function and an `LMSystem`.
 
 Internal API:
 
-- :class:`LMSystem` ``(n_rows, columns, dof, has_rest, n_flags)``: the static shape of a problem.
+- `LMSystem` ``(n_rows, columns, dof, has_rest, n_flags)``: the static shape of a problem.
   ``columns`` are the variables (indices into ``q``'s last axis) the steps move; the others
   keep their start values.
-- :func:`levenberg_marquardt` ``(system, evaluate, limits, q_start, group, slot_valid,
+- `levenberg_marquardt` ``(system, evaluate, limits, q_start, group, slot_valid,
   damping, rest_weight, max_iterations, rest, segments, aux0)``: LM on the starts ``q_start``
   ``(M, dof)``. ``evaluate(q)`` returns ``(residual, jacobian, done, aux)``: residual
   components ``[(M,)] * n_rows``, Jacobian rows ``[(len(columns), M)] * n_rows`` (the
@@ -19,15 +19,15 @@ Internal API:
   ``(M,)`` (non-decreasing, ``segments`` groups) ties slots that solve the same problem: a
   slot stops once any slot of its group is done. Returns the best iterates, their done
   flags, costs, iteration counts and ``aux``.
-- :func:`movable_joints`, :func:`dense_step`, :func:`spd_solve`: the projected step's pieces;
-  :func:`select_rows` / :func:`take_rows`: per-slot selection on pytrees.
+- `movable_joints`, `dense_step`, `spd_solve`: the projected step's pieces;
+  `select_rows` / `take_rows`: per-slot selection on pytrees.
 
 Each iteration solves ``(JᵀJ + λc I) dq = Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``, ``dq =
 Jᵀy``, when there are fewer rows than variables and no rest term) on the variables the
-projected step may move (:func:`movable_joints`: not those at a limit that the descent
+projected step may move (`movable_joints`: not those at a limit that the descent
 direction pushes outwards), wraps and clips ``q - dq`` into the limits and keeps it if the
 cost fell (λ shrinks) or rejects it (λ grows); ``c`` is the current cost. Small systems
-(:data:`UNROLLED_MAX`) are solved on unrolled components (:mod:`solvers._linalg`), larger
+(`UNROLLED_MAX`) are solved on unrolled components (`solvers._linalg`), larger
 ones on dense batched arrays.
 """
 
@@ -50,7 +50,7 @@ compile time does not grow with the size."""
 
 @dataclasses.dataclass(frozen=True)
 class LMSystem:
-    """The static shape of a least-squares problem for :func:`levenberg_marquardt`."""
+    """The static shape of a least-squares problem for `levenberg_marquardt`."""
 
     n_rows: int
     """Residual components."""
@@ -65,7 +65,7 @@ class LMSystem:
 
     @property
     def dense(self) -> bool:
-        """Whether the systems are solved on dense arrays (:data:`UNROLLED_MAX`)."""
+        """Whether the systems are solved on dense arrays (`UNROLLED_MAX`)."""
         return min(self.n_rows, len(self.columns)) > UNROLLED_MAX
 
     @property
@@ -170,7 +170,7 @@ def levenberg_marquardt(
 
     def solve_step(packed: jax.Array, q: jax.Array, lam: jax.Array, weight: Any) -> jax.Array:
         """The projected LM step ``dq`` of the ``n`` variables (``q_next = clip(q - dq)``)
-        from the best iterate's system, on the variables :func:`movable_joints` leaves
+        from the best iterate's system, on the variables `movable_joints` leaves
         free."""
         x = variables(q)
         if dense:

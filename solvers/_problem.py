@@ -215,7 +215,7 @@ class IKSolution:
     with the (finite) joints it ended at. Pickles and copies.
 
     Joints that move none of the targets (not on the path from the base to any target's link)
-    are left out of :func:`solvers.solve_ik`'s LM systems: in ``q`` they keep their start
+    are left out of [`solvers.solve_ik`][]'s LM systems: in ``q`` they keep their start
     values (``rest`` when given, else ``q0``), as locked joints keep their locked values.
     ``solve_ik``'s fields are differentiable w.r.t. the targets by JAX (the implicit
     derivative ``dq = -J⁺ (∂r/∂p) dp``: minimum-norm for redundant arms; see the solvers
@@ -302,7 +302,7 @@ def build_solution(
 
     ``q`` ``(*batch, dof)`` and ``iterations`` ``batch`` may be NumPy (CasADi) or JAX (also
     traced); the verification is the model's JAX forward kinematics with the targets' own
-    error measures (:func:`solvers._targets.errors`). ``link_poses``: the coordinates of
+    error measures (`solvers._targets.errors`). ``link_poses``: the coordinates of
     each target link's pose at ``q`` when the solver has them from that same forward
     kinematics (``solve_ik``: the evaluation that accepted ``q``), else computed here.
     """

@@ -1,8 +1,8 @@
 """Starts and restarts of the least-squares core: many LM problems per target, in fixed slots.
 
-Part of the least-squares core (:mod:`solvers._residuals`, :mod:`solvers._lm`,
-:mod:`solvers._implicit`). A fixed number ``M`` of LM problems ("slots") run side by side in
-one ``lax.while_loop`` of :func:`solvers._lm.levenberg_marquardt`. The first pass gives every
+Part of the least-squares core (`solvers._residuals`, `solvers._lm`,
+`solvers._implicit`). A fixed number ``M`` of LM problems ("slots") run side by side in
+one ``lax.while_loop`` of `solvers._lm.levenberg_marquardt`. The first pass gives every
 problem ``schedule[0]`` starts (``q0``, then random vectors within the limits); each further
 pass ``p`` gives every problem that is still unconverged ``schedule[p]`` starts, in rounds of
 ``M // schedule[p]`` problems: its best variables so far with those that move a task it still
@@ -11,13 +11,13 @@ its starts converges; among the converged starts of a problem the one nearest ``
 
 Internal API:
 
-- :func:`multistart` ``(schedule, lm, limits, q0, valid, seeds, support, hold, aux_init)``:
+- `multistart` ``(schedule, lm, limits, q0, valid, seeds, support, hold, aux_init)``:
   ``lm(rows, start, group, slot_valid, segments)`` runs LM on starts ``(M, dof)`` of the
   problems ``rows`` ``(M,)`` (indices into the batch; ``None``: the slots are the problems)
   and returns ``(q, each_done (n_tasks, M), cost, iterations, aux)``; ``hold`` ``(dof,)``
   marks the variables every start keeps at ``q0`` (locked joints, joints that move no
   task). Returns the best ``q``, iterations (``-1``: none ran) and ``aux`` per problem.
-- :func:`problem_seeds` ``(key, parameters)``: one 32-bit seed per problem from the key and the
+- `problem_seeds` ``(key, parameters)``: one 32-bit seed per problem from the key and the
   bits of its data, so a problem's random starts do not depend on the batch it is solved in.
 """
 

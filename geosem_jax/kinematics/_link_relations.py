@@ -1,8 +1,8 @@
-"""One relation per link over one array: :class:`LinkRelations` and :class:`LinkPoses`.
+"""One relation per link over one array: [`LinkRelations`][] and [`LinkPoses`][].
 
 A tree's forward kinematics is one relation per link (a Pose; link twists, a Twist) that all
 share one array: the coordinates of every link stacked on a *link axis*, the last batch axis
-(``(*batch, L)``). :class:`LinkRelations` is that array with the links' names and semantics
+(``(*batch, L)``). [`LinkRelations`][] is that array with the links' names and semantics
 as static metadata, read as an immutable ``Mapping[str, relation]``:
 
 - ``rel[link]`` is the relation of ``link``: its semantics and a static slice of the array
@@ -17,7 +17,7 @@ as static metadata, read as an immutable ``Mapping[str, relation]``:
 
 A subclass names its relation class (``class LinkPoses(LinkRelations, relation=Pose)``);
 nothing else is needed. Link twists, say, are ``class LinkTwists(LinkRelations,
-relation=Twist)`` over an array ``(*batch, L, 6)``: :meth:`LinkRelations._make` builds one from
+relation=Twist)`` over an array ``(*batch, L, 6)``: `LinkRelations._make` builds one from
 the stacked coordinates, the links and one ``TwistCoordinatesSemantics`` per link.
 """
 
@@ -28,10 +28,10 @@ import jax
 from jax import lax
 
 from geosem_jax._errors import get_checks
-from geosem_jax._relations import Pose, Relation
+from geosem_jax._relations import Pose, Relation, Twist
 from geosem_jax._semantics import CoordinatesSemantics
 
-__all__ = ["LinkPoses", "LinkRelations"]
+__all__ = ["LinkPoses", "LinkRelations", "LinkTwists"]
 
 R = TypeVar("R", bound=Relation)
 
@@ -46,7 +46,7 @@ def _at_link(coordinates: Any, index: int) -> Any:
 
 
 def _rebuild(cls: Any, links: Any, semantics: Any, coordinates: Any) -> Any:
-    """Unpickle (see :meth:`LinkRelations.__reduce__`)."""
+    """Unpickle (see `LinkRelations.__reduce__`)."""
     return cls._make(links, semantics, coordinates)
 
 
@@ -81,8 +81,9 @@ class LinkRelations(Mapping[str, R], Generic[R]):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError(
-            f"{type(self).__name__} is returned by forward kinematics "
-            f"(tree.forward_kinematics(q)); it is not constructed directly"
+            f"{type(self).__name__} is returned by the kinematics "
+            f"(tree.forward_kinematics(q), tree.velocities(q, qdot)); it is not constructed "
+            f"directly"
         )
 
     @classmethod
@@ -148,7 +149,7 @@ class LinkRelations(Mapping[str, R], Generic[R]):
 
     @property
     def semantics(self) -> tuple[CoordinatesSemantics, ...]:
-        """The semantics of each link's relation, in the order of :attr:`links`."""
+        """The semantics of each link's relation, in the order of `links`."""
         return self._semantics
 
     @property
@@ -168,8 +169,21 @@ class LinkPoses(LinkRelations[Pose], relation=Pose):
 
     ``poses[link]`` is ``Pose((link,[link])|link,(base,[base])|base,[base])`` (with the
     model's labels; w.r.t. the base pose's reference when one was given) whose coordinates are
-    row ``links.index(link)`` of :attr:`coordinates`, one ``SE3`` batched ``(*batch, L)``:
+    row ``links.index(link)`` of `coordinates`, one ``SE3`` batched ``(*batch, L)``:
     ``poses.coordinates[..., i]`` is ``T_base_link`` of ``poses.links[i]``.
+    """
+
+    __slots__ = ()
+
+
+class LinkTwists(LinkRelations[Twist], relation=Twist):
+    """The twist of every link of a tree or chain w.r.t. the base: ``Mapping[str, Twist]``
+    over one array ``(*batch, L, 6)`` (rows ``(v, ω)``), from ``tree.velocities(q, qdot)``.
+
+    ``twists[link]`` is the link's twist in the representation asked for (by default
+    ``Twist(link|link,base,[base])``, pinocchio's ``LOCAL_WORLD_ALIGNED``), whose coordinates
+    are row ``links.index(link)`` of `coordinates`. For a CasADi joint vector,
+    `coordinates` is a tuple of one ``6x1`` expression per link.
     """
 
     __slots__ = ()
