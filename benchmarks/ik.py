@@ -68,6 +68,14 @@ Three comparisons, side by side in one process (CPU):
     ``--quick``: first ``QUICK_SUBSAMPLE``, extrapolated). Success: all four links within
     ``SUCCESS_POSITION`` / ``SUCCESS_ROTATION`` by pinocchio. Bar: >= 99 % in <= 1 s.
 
+``task_g1_4pose`` (N = 1000 problems)
+    Four pose targets at once (both ``*_ankle_roll_link`` feet and both ``*_hand_palm_link``
+    palms) on example-robot-data's 43-dof Unitree G1 with hands (the tree below ``pelvis``),
+    from pinocchio's FK of joint vectors uniform within the whole joint range; ``solve_ik``
+    defaults on the float32 batch; success by pinocchio's FK. The 14 finger joints move no
+    target and are left out of the LM systems. Bar (issue 27.4): >= 99.5 % in <= 1 s,
+    compile <= 8 s.
+
 ``compile_tree50``
     The compile of ``solve_ik`` (first call minus a steady call) on a generated 50-joint tree
     (``random_tree``) with pose targets on its four deepest leaves, beside the ahead-of-time
@@ -707,7 +715,7 @@ ROBOTS = {
 TASKS = (("spray6", "pose"), ("panda7", "pose"), ("spray6", "position"), ("spray6", "axis"))
 """``(robot, kind)`` rows of ``task_targets``."""
 TASK_BARS = {"pose": 0.995, "position": 0.999, "axis": 0.995, "pose x4": 0.99}
-TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25, "humanoid": 1.0}
+TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25, "humanoid": 1.0, "g1_with_hands": 1.0}
 AXIS = (0.0, 0.0, 1.0)
 
 
@@ -1096,6 +1104,8 @@ G1_LINKS = (
     "right_hand_palm_link",
 )
 """The four targets of ``task_g1_4pose``: both feet and both palms."""
+G1_SUCCESS_BAR = 0.995
+G1_COMPILE_BAR_S = 8.0
 
 
 def _g1_urdf() -> str | None:
@@ -1415,6 +1425,19 @@ def summarize(rows: list[Row], config: Config) -> str:
                 f"slowest kind; {ratio:.1f}x the chain's FK compile, "
                 f"{slowest['fk_compile_s']:.2f} s)"
             )
+    g1 = [r for r in mine if r["op"] == "task_g1_4pose" and r["impl"] == "solve_ik"]
+    if g1:
+        r = g1[0]
+        ok = (
+            r["success_rate"] >= G1_SUCCESS_BAR
+            and r["seconds_median"] <= 1.0
+            and r["compile_s"] <= G1_COMPILE_BAR_S
+        )
+        lines.append(
+            f"bar G1 4-target solve_ik (issue 27.4): {_verdict(ok)} (>= {G1_SUCCESS_BAR:.1%}: "
+            f"{r['success_rate']:.1%}; <= 1 s: {r['seconds_median']:.2f} s; compile <= "
+            f"{G1_COMPILE_BAR_S:g} s: {r['compile_s']:.1f} s)"
+        )
     compile_tree = {r["impl"]: r for r in mine if r["op"] == "compile_tree50"}
     if "solve_ik" in compile_tree:
         ik_compile = compile_tree["solve_ik"]["compile_s"]
