@@ -10,8 +10,8 @@ Internal API:
   ``columns`` are the variables (indices into ``q``'s last axis) the steps move; the others
   keep their start values.
 - `levenberg_marquardt` ``(system, evaluate, limits, q_start, group, slot_valid,
-  damping, rest_weight, max_iterations, rest, segments, aux0)``: LM on the starts ``q_start``
-  ``(M, dof)``. ``evaluate(q)`` returns ``(residual, jacobian, done, aux)``: residual
+  initial_damping, rest_weight, max_iterations, rest, segments, aux0)``: LM on the starts
+  ``q_start`` ``(M, dof)``. ``evaluate(q)`` returns ``(residual, jacobian, done, aux)``: residual
   components ``[(M,)] * n_rows``, Jacobian rows ``[(len(columns), M)] * n_rows`` (the
   derivatives by the variables ``columns``), ``done`` flags ``(n_flags, M)`` (a slot is done
   when all its flags are), and ``aux``, any pytree of ``(M, ...)`` leaves that is kept for
@@ -173,6 +173,8 @@ def levenberg_marquardt(
         from the best iterate's system, on the variables `movable_joints` leaves
         free."""
         x = variables(q)
+        if n == 0:  # nothing to solve for (every joint locked or moving no target)
+            return jnp.zeros((q.shape[0], 0), dtype)
         if dense:
             dense_gradient = jnp.einsum("mic,mi->mc", packed[..., 1:], packed[..., 0])
             if system.has_rest:

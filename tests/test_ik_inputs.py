@@ -152,3 +152,11 @@ def test_joints_that_move_no_target_keep_their_start(
     np.testing.assert_array_equal(np.asarray(rested.q)[other], rest[other])
     for q in (solution.q, rested.q):
         np.testing.assert_allclose(_pin_tip(tree, np.asarray(q)), tip, atol=1e-5)
+
+
+def test_every_joint_locked_leaves_nothing_to_solve() -> None:
+    """No unknown at all: the locked values come back, unconverged for a target they miss."""
+    locked = {name: 0.1 for name in SPRAY.joint_names}
+    solution = solvers.solve_ik(SPRAY, gs.examples_data.pose_e_b(), locked_joints=locked)
+    np.testing.assert_array_equal(np.asarray(solution.q), np.full(SPRAY.dof, 0.1))
+    assert not bool(solution.converged)
