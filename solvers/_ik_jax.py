@@ -514,7 +514,7 @@ def _ik_lm(
 ) -> Any:
     """The ``lm`` of `solvers._restarts.multistart` for the targets ``parameters``
     ``(B, n_targets, 7)``: LM on the slots' starts, done when every target is within
-    [`DONE_FRACTION`][] of its tolerances, keeping the target links' poses."""
+    `DONE_FRACTION` of its tolerances, keeping the target links' poses."""
     system = lm_system(static)
     position_stop = DONE_FRACTION * scalars[0]
     rotation_stop = DONE_FRACTION * scalars[1]

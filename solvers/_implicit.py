@@ -3,7 +3,7 @@
 Part of the least-squares core (`solvers._residuals`, `solvers._lm`,
 `solvers._restarts`). The iterations (``lax.while_loop`` s) run on
 ``lax.stop_gradient`` of their inputs; the solution then passes through
-[`implicit_solution`][], an identity on its primal values whose ``jax.custom_jvp`` rule is
+`implicit_solution`, an identity on its primal values whose ``jax.custom_jvp`` rule is
 the implicit derivative, so ``jax.jvp``/``jacfwd``, ``jax.vjp``/``jacrev``/``grad`` (the rule
 is linear in the tangent, which JAX transposes) and ``vmap`` all see it.
 
@@ -20,7 +20,7 @@ solution. At a solution that does not reach ``r = 0`` (unconverged, unreachable)
 formula at the returned point: the first-order change of the *linearised* least-squares
 solution, not the derivative of the returned iterate (which is piecewise constant in ``p``).
 
-Internal API: [`implicit_solution`][] ``(linearize, data_tangent, aux_tangent, columns,
+Internal API: `implicit_solution` ``(linearize, data_tangent, aux_tangent, columns,
 lower, upper)`` -> ``f(parameters, q, aux) -> (q, aux)`` for batched ``q`` ``(B, dof)``:
 
 - ``linearize(parameters, q, aux) -> (jacobian, extra)``: ``∂r/∂q`` by the variables
