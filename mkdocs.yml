@@ -42,6 +42,7 @@ nav:
   - Conventions: conventions.md
   - Kinematics: kinematics.md
   - Frame graph: frame_graph.md
+  - Velocities and forces: velocities.md
   - Solvers: solvers.md
   - Interop: interop.md
   - Scale: scale.md

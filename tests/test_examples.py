@@ -155,3 +155,12 @@ def test_frame_graph_example_looks_up_interpolates_and_catches_the_mistakes() ->
         stamps[-1].split(" in {cam}")[0].split("at ")[1]
         == stamps[-2].split(" in {cam}")[0].split("at ")[1]
     )  # clamped: after the last stamp the last sample holds
+
+
+def test_velocities_example_prints_the_twists_and_catches_the_mistake() -> None:
+    out = _run("velocities.py")
+    assert "Twist(tcp|tcp,world_link,[tcp]) with coordinates" in out
+    assert "J̇ q̇: SpatialAcceleration(tcp|tcp,world_link,[tcp])" in out
+    assert "joint torques balancing it:" in out
+    assert "Caught: Joint torques of Wrench(tcp|tcp,environment,[world_link])" in out
+    assert "change_coordinate_frame" in out
