@@ -2,20 +2,20 @@
 moved by a rigid transform. One formula for JAX and CasADi.
 
 Conventions (the library's): a twist (motion vector) is ``ξ = (v, ω)``, linear part first; a
-wrench (force vector) is ``w = (f, τ)``. A transform ``T = T_b_a = (R, t)`` (an :class:`SE3`,
+wrench (force vector) is ``w = (f, τ)``. A transform ``T = T_b_a = (R, t)`` (an [`SE3`][],
 or its components ``(qw, qx, qy, qz, tx, ty, tz)``) holds frame ``a`` in frame ``b``.
 
-- :func:`ad` ``(a, b)``: the motion cross product ``a ×ₘ b = ad_a b = (ω×v' + v×ω', ω×ω')``
+- [`ad`][] ``(a, b)``: the motion cross product ``a ×ₘ b = ad_a b = (ω×v' + v×ω', ω×ω')``
   (the Lie bracket of se(3); Featherstone's ``×``, pinocchio's ``Motion.cross(Motion)``).
-- :func:`ad_star` ``(a, w)``: the force cross product ``a ×* w = -ad_aᵀ w = (ω×f, ω×τ + v×f)``
+- [`ad_star`][] ``(a, w)``: the force cross product ``a ×* w = -ad_aᵀ w = (ω×f, ω×τ + v×f)``
   (Featherstone's ``×*``, pinocchio's ``Motion.cross(Force)``).
-- :func:`act_twist` ``(T, ξ)``: ``Ad_T ξ = (R v + t × R ω, R ω)``, the twist given in ``a``'s
+- [`act_twist`][] ``(T, ξ)``: ``Ad_T ξ = (R v + t × R ω, R ω)``, the twist given in ``a``'s
   coordinates (and at ``a``'s origin) in ``b``'s (at ``b``'s origin); pinocchio's ``T.act``.
-- :func:`act_twist_inverse` ``(T, ξ)``: ``Ad_T⁻¹ ξ = (Rᵀ (v - t × ω), Rᵀ ω)``; ``T.actInv``.
-- :func:`act_wrench` ``(T, w)``: the dual, ``Ad_T⁻ᵀ w = (R f, R τ + t × R f)``, so that the
+- [`act_twist_inverse`][] ``(T, ξ)``: ``Ad_T⁻¹ ξ = (Rᵀ (v - t × ω), Rᵀ ω)``; ``T.actInv``.
+- [`act_wrench`][] ``(T, w)``: the dual, ``Ad_T⁻ᵀ w = (R f, R τ + t × R f)``, so that the
   power ``w · ξ`` is invariant: ``act_wrench(T, w) · act_twist(T, ξ) == w · ξ``.
-- :func:`act_wrench_inverse` ``(T, w)``: ``Ad_Tᵀ w = (Rᵀ f, Rᵀ (τ - t × f))``.
-- :func:`ad_matrix`, :func:`adjoint_matrix`: the ``6x6`` matrices of ``ad_a`` and ``Ad_T``.
+- [`act_wrench_inverse`][] ``(T, w)``: ``Ad_Tᵀ w = (Rᵀ f, Rᵀ (τ - t × f))``.
+- [`ad_matrix`][], [`adjoint_matrix`][]: the ``6x6`` matrices of ``ad_a`` and ``Ad_T``.
 
 Each function takes arrays (``(*batch, 6)`` JAX arrays, broadcast against each other and the
 transform's batch; CasADi ``6x1`` vectors) and returns the same; or *component tuples* (six

@@ -1,14 +1,14 @@
 """Spatial (6-D) velocities, accelerations and forces: the classical acceleration of a point,
 and the bare-coordinate spatial algebra.
 
-- :func:`classical` ``(acceleration, twist)``: the classical acceleration ``a + ω × v`` of the
-  point of a :class:`~geosem_jax.SpatialAcceleration` (pinocchio's
+- [`classical`][] ``(acceleration, twist)``: the classical acceleration ``a + ω × v`` of the
+  point of a [`SpatialAcceleration`][geosem_jax.SpatialAcceleration] (pinocchio's
   ``getFrameClassicalAcceleration``), checked against the twist of the same labels.
 - On bare coordinates (``(*batch, 6)`` arrays or CasADi ``6x1`` vectors; twists ``(v, ω)``,
-  wrenches ``(f, τ)``): :func:`ad` (motion cross product), :func:`ad_star` (force cross
-  product, ``-ad_aᵀ``), :func:`act_twist` / :func:`act_twist_inverse` (``Ad_T``, ``Ad_T⁻¹``),
-  :func:`act_wrench` / :func:`act_wrench_inverse` (``Ad_T⁻ᵀ``, ``Ad_Tᵀ``), :func:`ad_matrix`,
-  :func:`adjoint_matrix`.
+  wrenches ``(f, τ)``): [`ad`][] (motion cross product), [`ad_star`][] (force cross
+  product, ``-ad_aᵀ``), [`act_twist`][] / [`act_twist_inverse`][] (``Ad_T``, ``Ad_T⁻¹``),
+  [`act_wrench`][] / [`act_wrench_inverse`][] (``Ad_T⁻ᵀ``, ``Ad_Tᵀ``), [`ad_matrix`][],
+  [`adjoint_matrix`][].
 """
 
 from typing import Any
@@ -47,7 +47,7 @@ def classical(acceleration: Any, twist: Any) -> Any:
 
     ``acceleration`` is ``SpatialAcceleration(e|C,D,[r])`` with coordinates ``(a, α)`` and
     ``twist`` the ``Twist(e|C,D,[r])`` ``(v, ω)`` of the same point, bodies and coordinate
-    frame (otherwise :class:`~geosem_jax.SemanticError` naming the labels that differ).
+    frame (otherwise [`SemanticError`][geosem_jax.SemanticError] naming the labels that differ).
     Returns ``LinearAcceleration(e|C,D,[r])``: ``d²p_e/dt²`` as seen from ``D``, in ``[r]``.
     On semantics objects (either level), only the rule runs and the result's semantics is
     returned.

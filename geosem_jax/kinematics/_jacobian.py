@@ -32,14 +32,14 @@ class JointJacobian:
     ``twist(qdot) == Twist(semantics, matrix @ qdot)``. A pytree: ``matrix`` is its child.
 
     Other representations (``tree.jacobian(q, link, representation=...)``) carry other twist
-    semantics; :meth:`change_point` and :meth:`change_coordinate_frame` reach any point fixed
-    to the link and any frame, with exactly the rules of a :class:`~geosem_jax.Twist` (each
-    column transforms as a twist). :meth:`joint_torques` maps a wrench on the link to the
+    semantics; [`change_point`][] and [`change_coordinate_frame`][] reach any point fixed
+    to the link and any frame, with exactly the rules of a [`Twist`][geosem_jax.Twist] (each
+    column transforms as a twist). [`joint_torques`][] maps a wrench on the link to the
     joint torques ``Jᵀ w``.
 
     With ``rate=True`` it is the time derivative ``J̇`` of such a Jacobian
     (``tree.jacobian_time_derivative``): ``J̇ @ qdot`` is then the bias
-    :class:`~geosem_jax.SpatialAcceleration` ``J̇ q̇`` (of the same labels) where the twist's
+    [`SpatialAcceleration`][geosem_jax.SpatialAcceleration] ``J̇ q̇`` (of the same labels) where the twist's
     coordinate frame has its origin at the twist's point (``"local"``, ``"world"``); in
     ``"local_world_aligned"`` ``J̇ q̇ + J q̈`` is the derivative of the twist's coordinates,
     ``(classical acceleration of the point, α)``, which is not a spatial acceleration: there
@@ -188,7 +188,7 @@ class JointJacobian:
 
         The wrench must be power-compatible with this Jacobian's twists, as ``gs.power``
         requires: the same point, the same body and the same coordinate frame; otherwise
-        :class:`~geosem_jax.SemanticError`, with a hint naming the ``change_point`` /
+        [`SemanticError`][geosem_jax.SemanticError], with a hint naming the ``change_point`` /
         ``change_coordinate_frame`` that brings the wrench (or the Jacobian) to the other.
         """
         self._refuse_rate("joint_torques")
@@ -212,10 +212,12 @@ class JointJacobian:
 
     @property
     def dtype(self) -> Any:
+        """The dtype of the matrix (float32 or float64)."""
         return self._matrix.dtype
 
     @property
     def ndim(self) -> int:
+        """``len(shape)``: the batch axes plus two."""
         return len(self.shape)
 
     def __array__(self, dtype: Any = None, copy: bool | None = None) -> np.ndarray:
@@ -226,7 +228,7 @@ class JointJacobian:
         return self._matrix[index]
 
     def __matmul__(self, qdot: JointValues) -> Twist:
-        """``J @ qdot`` is :meth:`twist`: the Twist with this Jacobian's semantics."""
+        """``J @ qdot`` is [`twist`][]: the Twist with this Jacobian's semantics."""
         return self.twist(qdot)
 
     def __repr__(self) -> str:

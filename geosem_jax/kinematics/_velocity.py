@@ -66,7 +66,7 @@ REPRESENTATIONS = ("local_world_aligned", "local", "world")
 
 
 def check_representation(representation: str) -> str:
-    """``representation`` if it is one of :data:`REPRESENTATIONS`, else ``ValueError``."""
+    """``representation`` if it is one of [`REPRESENTATIONS`][], else ``ValueError``."""
     if representation not in REPRESENTATIONS:
         raise ValueError(
             f"representation must be one of {', '.join(map(repr, REPRESENTATIONS))} "

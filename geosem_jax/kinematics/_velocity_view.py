@@ -29,7 +29,7 @@ Components = tuple[Any, ...]
 
 
 class MotionMethods:
-    """Mixin of :class:`~._view.ModelView`: the velocity pass's public methods."""
+    """Mixin of `ModelView`: the velocity pass's public methods."""
 
     __slots__ = ()
     _model: Any
@@ -116,7 +116,7 @@ class MotionMethods:
         representation: str = "local_world_aligned",
     ) -> Twist:
         """The twist of ``link`` w.r.t. the base at joint positions ``q`` and velocities
-        ``qdot``, in ``representation`` (see :meth:`twist_semantics_in`; pinocchio's
+        ``qdot``, in ``representation`` (see [`twist_semantics_in`][]; pinocchio's
         ``getFrameVelocity`` with ``LOCAL_WORLD_ALIGNED``, ``LOCAL``, ``WORLD``)."""
         link = self._resolve_link(link)
         semantics = self.twist_semantics_in(link, representation)
@@ -128,7 +128,7 @@ class MotionMethods:
     def velocities(
         self, q: JointValues, qdot: JointValues, representation: str = "local_world_aligned"
     ) -> LinkTwists:
-        """The twist of every link (:attr:`links` order) as one :class:`LinkTwists`, a
+        """The twist of every link (`links` order) as one [`LinkTwists`][], a
         ``Mapping[str, Twist]`` over one array ``(*batch, L, 6)``, from one pass."""
         check_representation(representation)
         links = self._model.links
@@ -173,7 +173,7 @@ class MotionMethods:
         representation: str = "local_world_aligned",
     ) -> SpatialAcceleration:
         """The spatial acceleration of ``link`` w.r.t. the base, in ``representation`` (the
-        labels of :meth:`twist`'s twist; pinocchio's ``getFrameAcceleration``)."""
+        labels of [`twist`][]'s twist; pinocchio's ``getFrameAcceleration``)."""
         link = self._resolve_link(link)
         semantics = as_kind(self.twist_semantics_in(link, representation), "SpatialAcceleration")
         ops, _, acc, batch, dtype, like = self._motion(q, qdot, qddot, link, representation)
@@ -207,7 +207,7 @@ class MotionMethods:
     ) -> JointJacobian:
         """``J̇``, the time derivative of the Jacobian of ``link`` in ``representation``
         (pinocchio's ``getFrameJacobianTimeVariation``), ``(*batch, 6, dof)``, a
-        :class:`JointJacobian` with ``rate=True``: ``J̇ q̇ + J q̈`` is the derivative of the
+        [`JointJacobian`][] with ``rate=True``: ``J̇ q̇ + J q̈`` is the derivative of the
         twist's coordinates, the spatial acceleration in ``"local"`` and ``"world"``."""
         link = self._resolve_link(link)
         semantics = self.twist_semantics_in(link, representation)
