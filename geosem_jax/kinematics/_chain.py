@@ -146,13 +146,8 @@ class KinematicChain(ModelView):
         link: str | None = None,
         representation: str = "local_world_aligned",
     ) -> tuple[Pose, JointJacobian]:
-<<<<<<< HEAD
-        """[`pose`][] and [`jacobian`][] of ``link`` from one pass over the chain."""
-        return self._pose_and_jacobian(q, self._link_or_tip(link))
-=======
         """[`pose`][] and [`jacobian`][] of ``link`` from one pass over the chain."""
         return self._pose_and_jacobian(q, self._link_or_tip(link), representation)
->>>>>>> velocity
 
     def casadi_function(self, link: str | None = None) -> Any:
         """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T`` = ``T_base_link``, 4x4.

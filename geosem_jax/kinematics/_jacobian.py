@@ -39,8 +39,9 @@ class JointJacobian:
 
     With ``rate=True`` it is the time derivative ``J̇`` of such a Jacobian
     (``tree.jacobian_time_derivative``): ``J̇ @ qdot`` is then the bias
-    [`SpatialAcceleration`][geosem_jax.SpatialAcceleration] ``J̇ q̇`` (of the same labels) where the twist's
-    coordinate frame has its origin at the twist's point (``"local"``, ``"world"``); in
+    [`SpatialAcceleration`][geosem_jax.SpatialAcceleration] ``J̇ q̇`` (of the same labels)
+    where the twist's coordinate frame has its origin at the twist's point (``"local"``,
+    ``"world"``); in
     ``"local_world_aligned"`` ``J̇ q̇ + J q̈`` is the derivative of the twist's coordinates,
     ``(classical acceleration of the point, α)``, which is not a spatial acceleration: there
     ``J̇ @ qdot`` refuses (take ``J̇.matrix``).

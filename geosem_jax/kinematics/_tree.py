@@ -114,12 +114,6 @@ class KinematicTree(ModelView):
     ) -> JointJacobian:
         """The geometric Jacobian of ``link`` w.r.t. the base, ``(*batch, 6, dof)``.
 
-<<<<<<< HEAD
-        Columns in `joint_names` order, zero for joints off the link's path; a mimic
-        joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``:
-        the velocity of the link frame's origin and the link's angular velocity, in the base
-        frame (pinocchio's ``LOCAL_WORLD_ALIGNED``): ``Twist(link|link,base,[base])``.
-=======
         Columns in `joint_names` order, zero for joints off the link's path; a mimic
         joint's column, times its multiplier, is added into its master's. Rows ``(v, ω)``.
         ``representation`` (pinocchio's names): ``"local_world_aligned"`` (default) the
@@ -128,21 +122,14 @@ class KinematicTree(ModelView):
         ``Twist(link|link,base,[link])``; ``"world"`` the velocity of the link's point at the
         base origin, in the base frame, ``Twist(base|link,base,[base])``. Each is the default
         one moved by ``change_point`` / ``change_coordinate_frame`` (the Twist rules).
->>>>>>> velocity
         """
         return self._pose_and_jacobian(q, self._link(link), representation)[1]
 
-<<<<<<< HEAD
-    def pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
-        """[`pose`][] and [`jacobian`][] of ``link`` from one pass."""
-        return self._pose_and_jacobian(q, self._link(link))
-=======
     def pose_and_jacobian(
         self, q: JointValues, link: str, representation: str = "local_world_aligned"
     ) -> tuple[Pose, JointJacobian]:
         """[`pose`][] and [`jacobian`][] of ``link`` from one pass."""
         return self._pose_and_jacobian(q, self._link(link), representation)
->>>>>>> velocity
 
     def casadi_function(self, link: str) -> Any:
         """``casadi.Function("fk", [q], [T])``: ``q`` is ``dof x 1``, ``T = T_base_link``, 4x4."""
