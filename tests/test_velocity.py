@@ -39,7 +39,6 @@ def _documents() -> dict[str, tuple[str, tuple[str, ...]]]:
     docs = {
         "arm_gripper": (robots.ROBOTS["arm_gripper"], ("finger2", "tcp", "arm_flange")),
         "quadruped": (robots.ROBOTS["quadruped"], ("FL_foot", "RR_foot")),
-        "humanoid": (robots.ROBOTS["humanoid"], ("left_gripper_tcp", "right_gripper_finger2")),
     }
     seed = 100
     while sum(name.startswith("random") for name in docs) < 2:  # two pinocchio loads

@@ -28,10 +28,10 @@ from typing import Any
 import jax.numpy as jnp
 
 from geosem_jax import _rules
-from geosem_jax._backend import Backend
+from geosem_jax._backend import Backend, backend_for
 from geosem_jax._kinds import class_of
 from geosem_jax._numerics import sum_of_products as _sp
-from geosem_jax._quaternion import quat_conjugate, quat_rotate
+from geosem_jax._quaternion import quat_conjugate, quat_rotate, quat_to_matrix_rows
 from geosem_jax._semantics import (
     OrientationCoordinatesSemantics,
     PositionCoordinatesSemantics,
@@ -43,7 +43,7 @@ from geosem_jax._spatial import (
     components_ad,
 )
 from geosem_jax._vector import cross
-from geosem_jax.kinematics._kernels import materialize
+from geosem_jax.kinematics._kernels import computed_once_all, materialize
 from geosem_jax.kinematics._model import IDENTITY, Model
 
 __all__ = [
@@ -117,9 +117,8 @@ def _neg(a: Components) -> Components:
     return tuple(_sp((-1.0, x)) for x in a)
 
 
-def _rotate_inverse(pose: Components, xi: Components) -> Components:
-    q = quat_conjugate(pose[:4])
-    return quat_rotate(q, xi[:3]) + quat_rotate(q, xi[3:])
+def _mat_vec(rows: Any, v: Components) -> Components:
+    return tuple(_sp((r[0], v[0]), (r[1], v[1]), (r[2], v[2])) for r in rows)
 
 
 def to_representation(pose: Components, xi: Components, representation: str) -> Components:
@@ -140,11 +139,20 @@ def columns_in(
     if representation == "local_world_aligned":
         return columns
     out = []
+    rows: Any = None
+    if representation == "local":
+        # Rᵀ as a matrix, materialised once: 9 products per rotated vector, not a quaternion
+        # rotation's 15 (XLA:CPU re-evaluates the quaternion algebra in every output's fusion).
+        rows = quat_to_matrix_rows(quat_conjugate(pose[:4]))
+        entries = tuple(c for row in rows for c in row)
+        if backend_for(*entries).is_jax and not all(isinstance(c, float) for c in entries):
+            flat = computed_once_all(entries, stacked=False)
+            rows = (flat[0:3], flat[3:6], flat[6:9])
     for column in columns:
         if all(isinstance(c, float) and c == 0.0 for c in column):
             out.append(column)
         elif representation == "local":
-            out.append(_rotate_inverse(pose, column))
+            out.append(_mat_vec(rows, column[:3]) + _mat_vec(rows, column[3:]))
         else:
             out.append(_add(column[:3], cross(pose[4:], column[3:])) + tuple(column[3:]))
     return out
