@@ -28,7 +28,7 @@ from typing import Any
 import jax.numpy as jnp
 
 from geosem_jax import _rules
-from geosem_jax._backend import Backend, backend_for
+from geosem_jax._backend import Backend
 from geosem_jax._kinds import class_of
 from geosem_jax._numerics import sum_of_products as _sp
 from geosem_jax._quaternion import quat_conjugate, quat_rotate, quat_to_matrix_rows
@@ -43,7 +43,7 @@ from geosem_jax._spatial import (
     components_ad,
 )
 from geosem_jax._vector import cross
-from geosem_jax.kinematics._kernels import computed_once_all, materialize
+from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._model import IDENTITY, Model
 
 __all__ = [
@@ -139,15 +139,10 @@ def columns_in(
     if representation == "local_world_aligned":
         return columns
     out = []
-    rows: Any = None
-    if representation == "local":
-        # Rᵀ as a matrix, materialised once: 9 products per rotated vector, not a quaternion
-        # rotation's 15 (XLA:CPU re-evaluates the quaternion algebra in every output's fusion).
-        rows = quat_to_matrix_rows(quat_conjugate(pose[:4]))
-        entries = tuple(c for row in rows for c in row)
-        if backend_for(*entries).is_jax and not all(isinstance(c, float) for c in entries):
-            flat = computed_once_all(entries, stacked=False)
-            rows = (flat[0:3], flat[3:6], flat[6:9])
+    # Rᵀ as a matrix: 9 products per rotated vector, not a quaternion rotation's 15. (Not
+    # materialised: that costs XLA:CPU more bytes than it saves flops, 10.5 vs 10.1 kB per
+    # configuration of the humanoid's Jacobian, against 9.4 kB for local_world_aligned.)
+    rows = quat_to_matrix_rows(quat_conjugate(pose[:4])) if representation == "local" else None
     for column in columns:
         if all(isinstance(c, float) and c == 0.0 for c in column):
             out.append(column)
