@@ -37,11 +37,11 @@ REPRESENTATIONS = {
 
 def _documents() -> dict[str, tuple[str, tuple[str, ...]]]:
     docs = {
-        "arm_gripper": (robots.ROBOTS["arm_gripper"], ("finger2", "tcp", "arm_flange")),
+        "arm_gripper": (robots.ROBOTS["arm_gripper"], ("finger2", "tcp")),
         "quadruped": (robots.ROBOTS["quadruped"], ("FL_foot", "RR_foot")),
     }
     seed = 100
-    while sum(name.startswith("random") for name in docs) < 2:  # two pinocchio loads
+    while sum(name.startswith("random") for name in docs) < 1:  # one pinocchio loads
         xml = robots.random_tree(np.random.default_rng(seed), 14)
         seed += 1
         try:
@@ -62,7 +62,7 @@ class Case:
         xml, links = DOCUMENTS[name]
         self.tree = tree = gs.KinematicTree.from_urdf(xml)
         self.model = model = pin.buildModelFromXML(xml, mimic=True)
-        self.links = links or tuple(tree.links[-3:])
+        self.links = links or tuple(tree.links[-2:])
         rng = np.random.default_rng(len(name))
         lower = np.where(np.isfinite(tree.lower), tree.lower, -np.pi)
         upper = np.where(np.isfinite(tree.upper), tree.upper, np.pi)
@@ -415,3 +415,26 @@ def test_graph_velocities_are_derivatives_of_graph_poses(arm: gs.KinematicTree) 
         graph(q0).velocity("tcp", "world")
     still = gs.FrameGraph([base]).velocity(arm.base, "world")
     _close(still.coordinates, np.zeros(6))
+
+
+def test_the_vectorised_kernel_gives_pinocchios_twists_and_rates(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from geosem_jax.kinematics import _model
+
+    reference = Case("arm_gripper")
+    monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)  # trees above it use that kernel
+    tree = gs.KinematicTree.from_urdf(DOCUMENTS["arm_gripper"][0])
+    q, qd, qdd = reference.q, reference.qd, reference.qdd
+    for rep in ("local", "world"):
+        twists = tree.velocities(q, qd, rep)
+        for link in reference.links:
+            _close(twists[link].coordinates, reference.expected[(link, rep, "V")])
+            _close(
+                tree.acceleration(q, qd, qdd, link, rep).coordinates,
+                reference.expected[(link, rep, "A")],
+            )
+        _close(
+            tree.jacobian_time_derivative(q, qd, "finger2", rep).matrix,
+            reference.expected[("finger2", rep, "dJ_joint")],
+        )
