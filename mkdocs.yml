@@ -48,6 +48,7 @@ nav:
   - Kinematics: kinematics.md
   - Full-tree kinematics: trees.md
   - Frame graph: frame_graph.md
+  - Velocities and forces: velocities.md
   - Solvers: solvers.md
   - Interop: interop.md
   - Scale: scale.md
