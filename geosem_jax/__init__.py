@@ -71,6 +71,8 @@ from geosem_jax.kinematics import JointJacobian as JointJacobian
 from geosem_jax.kinematics import KinematicChain as KinematicChain
 from geosem_jax.kinematics import KinematicTree as KinematicTree
 from geosem_jax.kinematics import LinkPoses as LinkPoses
+from geosem_jax.kinematics import MjcfError as MjcfError
+from geosem_jax.kinematics import MjcfWarning as MjcfWarning
 from geosem_jax.kinematics import UrdfError as UrdfError
 from geosem_jax.kinematics import UrdfWarning as UrdfWarning
 

@@ -195,7 +195,7 @@ def test_joint_type_columns_written_by_hand() -> None:
         "prismatic": (*axis, 0.0, 0.0, 0.0),
         "fixed": (0.0,) * 6,
     }
-    assert set(expected) == set(JOINT_TYPES)
+    assert set(expected) == {name for name, kind in JOINT_TYPES.items() if kind.nv <= 1}
     for name, column in expected.items():
         np.testing.assert_allclose(
             JOINT_TYPES[name].column(axis, origin, point), column, atol=1e-15

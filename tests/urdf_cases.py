@@ -415,13 +415,18 @@ MALFORMED: dict[str, tuple[str, str]] = {
         _robot('<joint name="j" type="fixed"><parent/><child link="b"/></joint>'),
         "joint 'j' has no <parent",
     ),
-    "floating joint": (
-        _robot(_joint(joint_type="floating")),
-        "joint 'j' has unsupported joint type 'floating': a floating joint is a free base",
+    "spherical joint": (
+        _robot(_joint(joint_type="spherical")),
+        "joint 'j' has unsupported joint type 'spherical': spherical is not a URDF joint type",
     ),
-    "floating joint points to base_pose": (_robot(_joint(joint_type="floating")), "base_pose="),
-    "planar joint": (_robot(_joint(joint_type="planar")), "unsupported joint type 'planar'"),
-    "planar joint points to base_pose": (_robot(_joint(joint_type="planar")), "base_pose="),
+    "planar joint with another normal": (
+        _robot(_joint(joint_type="planar", inner='<axis xyz="1 0 0"/>')),
+        "joint 'j' of type 'planar' has <axis xyz> (1.0, 0.0, 0.0): only the normal 0 0 1",
+    ),
+    "mimic on a floating joint": (
+        _robot(_joint(joint_type="floating", inner='<mimic joint="j"/>')),
+        "joint 'j' of type 'floating' has a <mimic>: only 1-dof joints",
+    ),
     "bogus joint type": (_robot(_joint(joint_type="bogus")), "unknown joint type 'bogus'"),
     "mimic of itself": (
         _robot(_joint(inner=f'<limit lower="-1" upper="1" {_LIMIT}/><mimic joint="j"/>')),

@@ -61,23 +61,34 @@ class _MathOps:
 
 
 def origin_components(joint: UrdfJoint) -> Components:
-    """``T(origin_xyz, origin_rpy)`` of a joint as Python floats (float64)."""
-    roll, pitch, yaw = joint.origin_rpy
-    quat = _quat_zyx(cast(Backend, _MathOps), yaw, pitch, roll)
+    """``T(origin_xyz, origin_rpy)`` (or ``origin_quat``) of a joint as Python floats."""
+    if joint.origin_quat is not None:
+        quat: Any = joint.origin_quat
+    else:
+        roll, pitch, yaw = joint.origin_rpy
+        quat = _quat_zyx(cast(Backend, _MathOps), yaw, pitch, roll)
     return tuple(snap(float(v)) for v in (*quat, *joint.origin_xyz))
 
 
 def tree_order(model: UrdfModel, base: str) -> tuple[UrdfJoint, ...]:
-    """The joints below ``base``, depth first, the children of a link by joint name."""
+    """The joints below ``base``, depth first, the children of a link by joint name (or in
+    document order, for a description whose ``joint_order`` is ``"document"``: MJCF, whose
+    ``qpos`` is in body order)."""
     children: dict[str, list[UrdfJoint]] = {}
     for joint in model.joints:
         children.setdefault(joint.parent, []).append(joint)
+    position = {joint.name: i for i, joint in enumerate(model.joints)}
+    by_name = getattr(model, "joint_order", "name") == "name"
+
+    def key(joint: UrdfJoint) -> Any:
+        return joint.name if by_name else position[joint.name]
+
     order: list[UrdfJoint] = []
-    stack = sorted(children.get(base, ()), key=lambda j: j.name, reverse=True)
+    stack = sorted(children.get(base, ()), key=key, reverse=True)
     while stack:
         joint = stack.pop()
         order.append(joint)
-        stack.extend(sorted(children.get(joint.child, ()), key=lambda j: j.name, reverse=True))
+        stack.extend(sorted(children.get(joint.child, ()), key=key, reverse=True))
     return tuple(order)
 
 
@@ -98,9 +109,11 @@ class Step:
 
     ``anchor`` is the index of the step whose child is the link this step's constants are
     relative to (the nearest ancestor moved by a joint), ``-1`` for the base. ``column`` is
-    the joint's column in ``q`` (``-1`` if it does not move); its value is
-    ``multiplier * q[column] + offset``. ``moving_path``: the moving steps from the base down
-    to this one (itself included if it moves), the joints whose motion moves this link.
+    the joint's (first) column in ``q`` (``-1`` if it does not move), ``v_column`` its first
+    velocity (Jacobian column); a 1-dof joint's value is ``multiplier * q[column] + offset``,
+    another type's are the ``nq`` numbers from ``q[column]`` on. ``moving_path``: the moving
+    steps from the base down to this one (itself included if it moves), the joints whose
+    motion moves this link.
     """
 
     __slots__ = (
@@ -113,6 +126,7 @@ class Step:
         "offset",
         "folded",
         "moving_path",
+        "v_column",
     )
 
     def __init__(
@@ -126,6 +140,7 @@ class Step:
         offset: float,
         folded: Folded,
         moving_path: tuple[int, ...],
+        v_column: int = -1,
     ) -> None:
         self.link = link
         self.joint = joint
@@ -136,6 +151,11 @@ class Step:
         self.offset = offset
         self.folded = folded
         self.moving_path = moving_path
+        self.v_column = v_column
+
+    def values(self, q: tuple[Any, ...]) -> tuple[Any, ...]:
+        """The ``nq`` configuration numbers of a joint that is not 1-dof."""
+        return tuple(q[self.column + k] for k in range(self.kind.nq))
 
     def value(self, q: tuple[Any, ...]) -> Any:
         """The joint value ``multiplier * q[column] + offset``."""
@@ -169,11 +189,25 @@ class Model:
                 master = by_name[joint.mimic.joint]
                 if master not in dof:
                     dof.append(master)
-        columns = {joint.name: i for i, joint in enumerate(dof)}
+        # Each joint's first configuration number (in q) and first velocity (in v).
+        columns: dict[str, tuple[int, int]] = {}
+        nq = nv = 0
+        for joint in dof:
+            columns[joint.name] = (nq, nv)
+            nq, nv = nq + joint.kind.nq, nv + joint.kind.nv
+        self.nq, self.nv = nq, nv
         self.joint_names: tuple[str, ...] = tuple(joint.name for joint in dof)
         self.joint_kinds: tuple[JointType, ...] = tuple(joint.kind for joint in dof)
-        self.lower = _frozen([joint.lower for joint in dof])
-        self.upper = _frozen([joint.upper for joint in dof])
+        self.q_offsets: tuple[int, ...] = tuple(columns[j.name][0] for j in dof)
+        self.v_offsets: tuple[int, ...] = tuple(columns[j.name][1] for j in dof)
+        self.q_names: tuple[str, ...] = _component_names(dof, "q")
+        self.v_names: tuple[str, ...] = _component_names(dof, "v")
+        limits = [joint.kind.q_limits(joint.lower, joint.upper) for joint in dof]
+        self.lower = _frozen([v for low, _ in limits for v in low])
+        self.upper = _frozen([v for _, high in limits for v in high])
+        self.q_angular = _frozen_bool([a for joint in dof for a in joint.kind.q_angular])
+        self.q_wraps = _frozen_bool([w for joint in dof for w in joint.kind.q_wraps])
+        self.neutral_q = _frozen([v for joint in dof for v in _neutral(joint)])
         self.mimic: dict[str, tuple[str, float, float]] = {
             joint.name: (joint.mimic.joint, joint.mimic.multiplier, joint.mimic.offset)
             for joint in order
@@ -192,19 +226,19 @@ class Model:
             folded = kind.fold(pre, tuple(snap(a) for a in joint.axis))  # type: ignore[arg-type]
             index = len(steps)
             if joint.is_fixed:
-                column, multiplier, offset = -1, 0.0, 0.0
+                column, v_column, multiplier, offset = -1, -1, 0.0, 0.0
                 anchor_of[joint.child] = anchor_of[joint.parent]
                 offset_of[joint.child] = pre
                 path_of[joint.child] = path_of[joint.parent]
             else:
                 if joint.mimic is None:
-                    column, multiplier, offset = columns[joint.name], 1.0, 0.0
+                    (column, v_column), multiplier, offset = columns[joint.name], 1.0, -joint.ref
                 else:
                     mimic = joint.mimic
-                    column, multiplier, offset = (
+                    (column, v_column), multiplier, offset = (
                         columns[mimic.joint],
                         mimic.multiplier,
-                        mimic.offset,
+                        mimic.offset - joint.ref,
                     )
                 anchor_of[joint.child] = index
                 offset_of[joint.child] = IDENTITY
@@ -220,6 +254,7 @@ class Model:
                     offset,
                     folded,
                     path_of[joint.child],
+                    v_column,
                 )
             )
         self.steps: tuple[Step, ...] = tuple(steps)
@@ -229,7 +264,8 @@ class Model:
 
     @property
     def dof(self) -> int:
-        return len(self.joint_names)
+        """The number of degrees of freedom, ``nv`` (the Jacobian's columns)."""
+        return self.nv
 
     def parent_link(self, link: str) -> str | None:
         if link == self.base:
@@ -238,17 +274,18 @@ class Model:
 
     # -- checking q ---------------------------------------------------------------------------
     def prepare(self, q: Any) -> tuple[Backend, tuple[Any, ...], tuple[int, ...], Any]:
-        """Check ``q`` and split it into its ``dof`` components: ``(ops, q, batch, dtype)``."""
+        """Check ``q`` and split it into its ``nq`` components: ``(ops, q, batch, dtype)``."""
         ops = backend_for(q)
-        expected = f"(*batch, {self.dof})"
-        names = list(self.joint_names)
+        nq = self.nq
+        expected = f"(*batch, {nq})"
+        names = list(self.q_names)
         if not ops.is_jax:
             shape = tuple(q.shape)
-            if shape not in ((self.dof, 1), (1, self.dof)) and not (self.dof == 0 and 0 in shape):
+            if shape not in ((nq, 1), (1, nq)) and not (nq == 0 and 0 in shape):
                 raise ValueError(
-                    f"q must be a CasADi {self.dof}x1 vector (joints {names}), got shape {shape}"
+                    f"q must be a CasADi {nq}x1 vector (joints {names}), got shape {shape}"
                 )
-            return ops, tuple(q[i] for i in range(self.dof)), (), None
+            return ops, tuple(q[i] for i in range(nq)), (), None
         if isinstance(q, jax.ShapeDtypeStruct):
             raise ValueError("q must be an array, not a ShapeDtypeStruct (trace under eval_shape)")
         q = jnp.asarray(q)
@@ -261,15 +298,16 @@ class Model:
             q = q.astype(jnp.result_type(float))
         if q.dtype not in (jnp.float32, jnp.float64):
             q = q.astype(jnp.promote_types(q.dtype, jnp.float32))
-        if q.ndim < 1 or q.shape[-1] != self.dof:
+        if q.ndim < 1 or q.shape[-1] != nq:
+            what = f"the {nq} joints" if nq == self.nv else f"the {nq} configuration numbers"
             raise ValueError(
-                f"q must have shape {expected} for the {self.dof} joints {names}, got shape "
+                f"q must have shape {expected} for {what} {names}, got shape "
                 f"{q.shape} (last axis {q.shape[-1] if q.ndim else 'missing'}, expected "
-                f"{self.dof})"
+                f"{nq})"
             )
         if is_concrete(q) and not np.all(np.isfinite(np.asarray(q))):
             raise ValueError(f"q of shape {expected} must be finite, got non-finite values")
-        return ops, Columns(q, self.dof), q.shape[:-1], q.dtype
+        return ops, Columns(q, nq), q.shape[:-1], q.dtype
 
     # -- evaluation ---------------------------------------------------------------------------
     def needed(self, links: Iterable[str]) -> set[int]:
@@ -375,6 +413,8 @@ class Model:
         kind = step.kind
         if not kind.moves:
             return kind.local(step.folded, None)
+        if not kind.scalar:
+            return kind.local(step.folded, step.values(q), ops)
         if kind.angular:
             if index in half_angles:
                 value = half_angles[index]
@@ -392,7 +432,7 @@ class Model:
         if not ops.is_jax:
             return {}
         indices = [
-            i for i in sorted(needed) if self.steps[i].kind.moves and self.steps[i].kind.angular
+            i for i in sorted(needed) if self.steps[i].kind.scalar and self.steps[i].kind.angular
         ]
         if not indices:
             return {}
@@ -440,9 +480,10 @@ class Model:
     def jacobian_columns(
         self, frames: Mapping[str, Components], link: str
     ) -> list[tuple[Any, ...]]:
-        """The ``dof`` columns ``(v, ω)`` of the Jacobian of ``link``'s origin, in the frame
+        """The ``nv`` columns ``(v, ω)`` of the Jacobian of ``link``'s origin, in the frame
         of the poses in ``frames`` (which :meth:`frames` gave ``with_moving``). A mimic
-        joint's column, times its multiplier, is added into its master's."""
+        joint's column, times its multiplier, is added into its master's; a joint of ``nv``
+        velocities fills ``nv`` columns (its motion subspace, in the child's frame)."""
         columns: list[tuple[Any, ...]] = [(0.0,) * 6 for _ in range(self.dof)]
         if link == self.base:
             return columns
@@ -450,11 +491,17 @@ class Model:
         for index in self.steps[self.step_of[link]].moving_path:
             step = self.steps[index]
             frame = frames[step.link]
+            if not step.kind.scalar:
+                for k, column in enumerate(
+                    step.kind.columns(frame[:4], frame[4:], point, step.folded.axis)
+                ):
+                    columns[step.v_column + k] = column
+                continue
             axis = _quat_rotate(frame[:4], step.folded.axis)
             column = step.kind.column(axis, frame[4:], point)
-            columns[step.column] = tuple(
+            columns[step.v_column] = tuple(
                 _sp((old,), (step.multiplier, new))
-                for old, new in zip(columns[step.column], column, strict=True)
+                for old, new in zip(columns[step.v_column], column, strict=True)
             )
         return columns
 
@@ -463,6 +510,38 @@ def _frozen(values: list[float]) -> np.ndarray:
     array = np.array(values, dtype=np.float64)
     array.setflags(write=False)
     return array
+
+
+def _frozen_bool(values: list[bool]) -> np.ndarray:
+    array = np.array(values, dtype=bool)
+    array.setflags(write=False)
+    return array
+
+
+_IDENTITY_Q = {"spherical": (1.0, 0.0, 0.0, 0.0), "floating": (0.0,) * 3 + (1.0, 0.0, 0.0, 0.0)}
+
+
+def _neutral(joint: UrdfJoint) -> tuple[float, ...]:
+    """A joint's configuration numbers in ``neutral()``: its own ``neutral`` if it has one
+    (MJCF's ``qpos0``), else ``ref`` (1-dof) or the identity (zero positions, ``qw = 1``)."""
+    if joint.neutral is not None:
+        return tuple(joint.neutral)
+    if joint.kind.scalar:
+        return (joint.ref,)
+    return _IDENTITY_Q.get(joint.type, (0.0,) * joint.kind.nq)
+
+
+def _component_names(joints: list[UrdfJoint], which: str) -> tuple[str, ...]:
+    """The name of each configuration number (``which="q"``) or velocity (``"v"``): a 1-dof
+    joint's own name, ``"<joint>:<component>"`` for the others (``root:qw``, ``root:vx``)."""
+    names: list[str] = []
+    for joint in joints:
+        kind = joint.kind
+        components = kind.q_components if which == "q" else kind.v_components
+        names.extend(f"{joint.name}:{c}" for c in components) if components else names.append(
+            joint.name
+        )
+    return tuple(names)
 
 
 def check_tree_link(model: Model, link: str, what: str) -> str:

@@ -11,8 +11,15 @@ from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSema
 from geosem_jax.kinematics._chain import KinematicChain
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
 from geosem_jax.kinematics._link_relations import LinkPoses
+from geosem_jax.kinematics._mjcf import parse_mjcf
 from geosem_jax.kinematics._model import Model
-from geosem_jax.kinematics._urdf import UrdfModel, chain_joints, parse_urdf
+from geosem_jax.kinematics._urdf import (
+    FLOATING_BASE_LINK,
+    UrdfModel,
+    chain_joints,
+    parse_urdf,
+    with_floating_base,
+)
 from geosem_jax.kinematics._view import ModelView
 
 __all__ = ["KinematicTree"]
@@ -57,13 +64,41 @@ class KinematicTree(ModelView):
         source: str | os.PathLike[str],
         base: str | None = None,
         labels: Mapping[str, tuple[str, str]] | None = None,
+        floating_base: bool = False,
     ) -> "KinematicTree":
         """The tree below ``base`` (default: the URDF root) of the URDF file or XML ``source``.
 
-        ``labels`` maps link names to ``(frame, body)`` label names. Malformed URDF, refused
-        joints (``floating``, ``planar``) and bad arguments raise ``ValueError`` naming them.
+        ``labels`` maps link names to ``(frame, body)`` label names. With ``floating_base``,
+        a ``floating`` joint named ``"root_joint"`` (pinocchio's name for its free-flyer)
+        moves ``base`` w.r.t. a new base link ``"world"``: ``q`` starts with the base's
+        ``x, y, z, qw, qx, qy, qz``. Malformed URDF, refused joints and bad arguments raise
+        ``ValueError`` naming them.
         """
-        return cls(parse_urdf(source), base, labels)
+        model = parse_urdf(source)
+        if floating_base is not True and floating_base is not False:
+            raise TypeError(f"floating_base must be True or False, got {floating_base!r}")
+        if floating_base:
+            model = with_floating_base(model, model.root if base is None else base)
+            base = FLOATING_BASE_LINK
+        return cls(model, base, labels)
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        source: Any,
+        base: str | None = None,
+        labels: Mapping[str, tuple[str, str]] | None = None,
+    ) -> "KinematicTree":
+        """The tree below ``base`` (default: ``"world"``) of an MJCF model compiled by MuJoCo.
+
+        ``source``: an MJCF path, an XML string or a ``mujoco.MjModel`` (needs the optional
+        ``mujoco`` package, ``pip install 'geosem_jax[mujoco]'``). Bodies and sites are links
+        (sites by their names), joints MuJoCo's, ``q`` is ``qpos`` (see ``_mjcf`` and
+        ``docs/mjcf.md``). What MuJoCo refuses is a ``ValueError`` with its message; tendons,
+        equality constraints and other features that are no joints are ignored with a
+        ``gs.MjcfWarning`` naming them.
+        """
+        return cls(parse_mjcf(source), base, labels)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (KinematicTree, self._urdf_args)

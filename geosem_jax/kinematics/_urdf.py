@@ -38,7 +38,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geosem_jax.kinematics._joints import JOINT_TYPES, REFUSED_JOINT_TYPES, JointType
+from geosem_jax.kinematics._joints import (
+    JOINT_TYPES,
+    REFUSED_JOINT_TYPES,
+    URDF_JOINT_TYPES,
+    JointType,
+)
 
 __all__ = [
     "SUPPORTED_JOINT_TYPES",
@@ -51,8 +56,8 @@ __all__ = [
     "parse_urdf",
 ]
 
-SUPPORTED_JOINT_TYPES: tuple[str, ...] = tuple(JOINT_TYPES)
-"""Joint types this loader accepts (the keys of the joint-type table)."""
+SUPPORTED_JOINT_TYPES: tuple[str, ...] = URDF_JOINT_TYPES
+"""Joint types this loader accepts (those of the joint-type table that URDF has)."""
 
 _ZERO_AXIS_NORM = 1e-12
 
@@ -96,6 +101,15 @@ class UrdfJoint:
     lower: float
     upper: float
     mimic: Mimic | None = None
+    origin_quat: tuple[float, float, float, float] | None = None
+    """The origin's rotation as a unit quaternion ``wxyz``, used instead of ``origin_rpy``
+    when given (models converted from MJCF keep MuJoCo's quaternions exactly)."""
+    neutral: tuple[float, ...] | None = None
+    """The configuration numbers of this joint in ``neutral()`` (default: ``ref`` for a 1-dof
+    joint, the identity for the others; MJCF models give MuJoCo's ``qpos0``)."""
+    ref: float = 0.0
+    """The joint value at which the child's pose is ``T(origin)`` (MJCF's ``ref``, a 1-dof
+    joint's ``qpos0``; ``0`` for URDF): the motion is by ``q - ref``."""
 
     @property
     def kind(self) -> JointType:
@@ -209,6 +223,34 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
     return UrdfModel(name=robot_name, links=links, joints=joints)
 
 
+FLOATING_BASE_LINK = "world"
+"""The base link that ``from_urdf(..., floating_base=True)`` adds above the robot."""
+
+FLOATING_BASE_JOINT = "root_joint"
+"""The floating joint it adds (pinocchio's name for the free-flyer of ``buildModel``)."""
+
+
+def with_floating_base(model: UrdfModel, base: str) -> UrdfModel:
+    """``model`` below ``base`` with a ``floating`` joint :data:`FLOATING_BASE_JOINT` from a new
+    link :data:`FLOATING_BASE_LINK` to ``base``."""
+    model._check_link(base, "base link")
+    for taken, what in ((FLOATING_BASE_LINK, "link"), (FLOATING_BASE_JOINT, "joint")):
+        names = model.links if what == "link" else model.joint_names
+        if taken in names:
+            raise UrdfError(
+                f"floating_base=True adds a {what} named {taken!r}, but robot {model.name!r} "
+                f"already has one; load it without floating_base and pass base_pose=..."
+            )
+    keep = {base, *model.descendants(base)}
+    joints = tuple(joint for joint in model.joints if joint.child in keep and joint.parent in keep)
+    free = UrdfJoint(
+        FLOATING_BASE_JOINT, "floating", FLOATING_BASE_LINK, base, (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), -math.inf, math.inf,
+    )  # fmt: skip
+    links = (FLOATING_BASE_LINK, *(link for link in model.links if link in keep))
+    return UrdfModel(name=model.name, links=links, joints=(free, *joints))
+
+
 def chain_joints(
     model: UrdfModel, base: str | None = None, tip: str | None = None
 ) -> tuple[str, str, tuple[UrdfJoint, ...]]:
@@ -314,7 +356,7 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
 
 def _check_joint_type(what: str, joint_type: str) -> None:
     """Raise ``UrdfError`` unless ``joint_type`` is one of :data:`SUPPORTED_JOINT_TYPES`."""
-    if joint_type in JOINT_TYPES:
+    if joint_type in URDF_JOINT_TYPES:
         return
     if joint_type in REFUSED_JOINT_TYPES:
         raise UrdfError(
@@ -339,6 +381,22 @@ def _link_reference(element: ET.Element, what: str, tag: str) -> str:
 def _parse_axis(element: ET.Element, what: str, joint_type: str) -> Vec3:
     """The unit-normalised joint axis (``(1, 0, 0)`` when absent, and for fixed joints)."""
     axis = _vec3(_single_child(element, what, "axis"), what, "axis", "xyz", (1.0, 0.0, 0.0))
+    if joint_type == "floating":
+        return (0.0, 0.0, 1.0)  # a floating joint has no axis
+    if joint_type == "planar":
+        # The plane is the xy-plane of the joint frame, as in pinocchio (which ignores
+        # <axis>): a missing axis means z; another explicit normal is refused, not ignored.
+        if _single_child(element, what, "axis") is not None and not np.allclose(
+            np.asarray(axis) / max(math.sqrt(sum(a * a for a in axis)), 1e-300),
+            (0.0, 0.0, 1.0),
+            atol=1e-12,
+        ):
+            raise UrdfError(
+                f"{what} of type 'planar' has <axis xyz> {axis}: only the normal 0 0 1 is "
+                "supported (the plane is the joint frame's xy-plane); rotate the joint's "
+                "<origin> so that the plane normal is its z axis"
+            )
+        return (0.0, 0.0, 1.0)
     norm = math.sqrt(sum(component * component for component in axis))
     if norm <= _ZERO_AXIS_NORM:
         if not JOINT_TYPES[joint_type].moves:
@@ -356,6 +414,8 @@ def _parse_limits(element: ET.Element, what: str, joint_type: str) -> tuple[floa
         if limit is not None and limit.get(attribute) is not None:
             _number(limit, what, "limit", attribute)
     kind = JOINT_TYPES[joint_type]
+    if not kind.scalar:  # fixed, or a multi-dof joint (positions unbounded)
+        return (-math.inf, math.inf) if kind.moves else (0.0, 0.0)
     if not kind.limited:
         return kind.limits(0.0, 0.0)
     if limit is None:
@@ -380,6 +440,11 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
             "pinocchio do)"
         )
         return None
+    if not JOINT_TYPES[joint_type].scalar:
+        raise UrdfError(
+            f"{what} of type {joint_type!r} has a <mimic>: only 1-dof joints (revolute, "
+            "continuous, prismatic) can mimic another joint"
+        )
     master = mimic.get("joint")
     if not master:
         raise UrdfError(f"{what}: <mimic> has no 'joint' attribute (the joint it mimics)")
@@ -427,10 +492,10 @@ def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:
             raise UrdfError(f"{what} names an unknown joint; joints: {_listing(by_name)}")
         if master is joint:
             raise UrdfError(f"{what}: a joint cannot mimic itself")
-        if master.is_fixed:
+        if not master.kind.scalar:
             raise UrdfError(
-                f"{what}: the master is a {master.type!r} joint; it must be a moving joint "
-                f"({_listing(t for t, k in JOINT_TYPES.items() if k.moves)})"
+                f"{what}: the master is a {master.type!r} joint; it must be a 1-dof moving "
+                f"joint ({_listing(t for t, k in JOINT_TYPES.items() if k.scalar)})"
             )
         if master.mimic is not None:
             cycle = " (a cycle)" if master.mimic.joint == joint.name else ""

@@ -23,7 +23,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from geosem_jax._backend import computed_once
+from geosem_jax._backend import JAX, computed_once
 from geosem_jax._se3 import SE3
 from geosem_jax._se3 import se3_compose as _compose
 from geosem_jax.kinematics._joints import Components
@@ -49,10 +49,15 @@ class VectorizedTree:
 
         self.a, self.b = stack("a", moving), stack("b", moving)
         self.t0, self.d = stack("t0", moving), stack("d", moving)
+        scalar = [steps[i].kind.scalar for i in moving]
         self.angular = np.array([steps[i].kind.angular for i in moving], bool)
-        self.column = np.array([steps[i].column for i in moving], np.int32)
-        self.multiplier = np.array([steps[i].multiplier for i in moving], np.float64)
-        self.offset = np.array([steps[i].offset for i in moving], np.float64)
+        # Joints that are not 1-dof (spherical, floating, planar) get the value 0 here
+        # (rotation a, translation t0) and their rows replaced by their own formula.
+        picked = [(steps[i], k) for i, k in zip(moving, scalar, strict=True)]
+        self.column = np.array([s.column if k else 0 for s, k in picked], np.int32)
+        self.multiplier = np.array([s.multiplier if k else 0.0 for s, k in picked])
+        self.offset = np.array([s.offset if k else 0.0 for s, k in picked])
+        self.other = [(row, s) for row, (s, k) in enumerate(picked) if not k]
         # anchor rows (m = the root) and the pointer-jumping rounds
         parent = np.array([row.get(steps[i].anchor, m) for i in moving], np.int64)
         rounds = []
@@ -102,7 +107,21 @@ class VectorizedTree:
                 const(self.a[:, k]) * cos + const(self.b[:, k]) * sin for k in range(4)
             )
             translation = tuple(const(self.t0[:, k]) + v * const(self.d[:, k]) for k in range(3))
-            rows = _once(rotation + translation)
+            local = rotation + translation
+            if self.other:
+                columns = tuple(q[..., i] for i in range(q.shape[-1]))
+                own = [
+                    step.kind.local(step.folded, step.values(columns), JAX)
+                    for _, step in self.other
+                ]
+                where = np.array([k for k, _ in self.other])
+                local = tuple(
+                    jnp.broadcast_to(c, (m, *q.shape[:-1]))
+                    .at[where]
+                    .set(jnp.stack(jnp.broadcast_arrays(*(o[n] for o in own))).astype(dtype))
+                    for n, c in enumerate(local)
+                )
+            rows = _once(local)
             for pointer in self.rounds:
                 # T[k] <- T[p[k]] @ T[k], the identity appended as row m (the root)
                 extended = jnp.stack(

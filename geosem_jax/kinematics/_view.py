@@ -12,6 +12,7 @@ from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics import _configuration
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
 from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
@@ -80,40 +81,90 @@ class ModelView:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        """The degrees of freedom, the columns of ``q`` (independent joints; see the class)."""
+        """The independent joints, in the order of their numbers in ``q`` (see the class)."""
         return self._model.joint_names
 
     @property
     def joint_types(self) -> tuple[str, ...]:
-        """The URDF type (``"revolute"``, ``"continuous"``, ``"prismatic"``) of each dof."""
+        """The type (``"revolute"``, ``"continuous"``, ``"prismatic"``, ``"spherical"``,
+        ``"floating"``, ``"planar"``) of each joint of :attr:`joint_names`."""
         return tuple(kind.name for kind in self._model.joint_kinds)
 
     @property
     def dof(self) -> int:
-        """The number of degrees of freedom (independent moving joints)."""
-        return self._model.dof
+        """The number of degrees of freedom, :attr:`nv` (the Jacobian's columns)."""
+        return self._model.nv
+
+    @property
+    def nq(self) -> int:
+        """The size of a configuration ``q`` (a quaternion joint has 4 or 7 numbers)."""
+        return self._model.nq
+
+    @property
+    def nv(self) -> int:
+        """The size of a velocity ``v`` (the tangent space; ``dof == nv``)."""
+        return self._model.nv
+
+    @property
+    def q_names(self) -> tuple[str, ...]:
+        """The name of each number of ``q``: a 1-dof joint's name, ``"<joint>:<component>"``
+        for the others (``"root:x"``, ``"root:qw"``, ...)."""
+        return self._model.q_names
+
+    @property
+    def v_names(self) -> tuple[str, ...]:
+        """The name of each velocity (Jacobian column): a 1-dof joint's name,
+        ``"<joint>:<component>"`` for the others (``"root:vx"``, ``"root:wz"``, ...)."""
+        return self._model.v_names
 
     @property
     def lower(self) -> np.ndarray:
-        """Lower position limits, float64 ``(dof,)`` (``-inf`` for continuous joints)."""
+        """Lower limits of the numbers of ``q``, float64 ``(nq,)`` (``-inf`` for continuous
+        joints and free positions, ``-1`` for quaternion components)."""
         return self._model.lower
 
     @property
     def upper(self) -> np.ndarray:
-        """Upper position limits, float64 ``(dof,)`` (``+inf`` for continuous joints)."""
+        """Upper limits of the numbers of ``q``, float64 ``(nq,)``."""
         return self._model.upper
 
     @property
     def angular(self) -> np.ndarray:
-        """bool ``(dof,)``: the joint value is an angle (``q`` and ``q + 2 pi`` give the same
-        pose), as for revolute and continuous joints."""
-        return _frozen_bool([kind.angular for kind in self._model.joint_kinds])
+        """bool ``(nq,)``: the number is an angle (``q`` and ``q + 2 pi`` give the same
+        pose), as for revolute and continuous joints and a planar joint's ``θ``."""
+        return self._model.q_angular
 
     @property
     def wraps(self) -> np.ndarray:
-        """bool ``(dof,)``: an unbounded angle (continuous joint): any value is valid and
-        ``q`` and ``q + 2 pi`` are the same configuration (limits ``±inf``)."""
-        return _frozen_bool([kind.wraps for kind in self._model.joint_kinds])
+        """bool ``(nq,)``: an unbounded angle (continuous joint, planar ``θ``): any value is
+        valid and ``q`` and ``q + 2 pi`` are the same configuration (limits ``±inf``)."""
+        return self._model.q_wraps
+
+    # -- configuration space (see ``_configuration``) -------------------------------------------
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration, float64 ``(nq,)``: zero joint values, identity
+        quaternions (MJCF models: MuJoCo's ``qpos0``)."""
+        return _configuration.neutral(self._model)
+
+    def integrate(self, q: JointValues, v: JointValues) -> Any:
+        """``q ⊕ v``, ``(*batch, nq)``: each joint moved by its velocity ``v`` (``(*batch,
+        nv)``) for unit time, on its Lie group (``T @ exp(ξ)`` for floating and planar
+        joints, ``q ⊗ exp(ω)`` for spherical ones): pinocchio's ``integrate``."""
+        return _configuration.integrate(self._model, q, v)
+
+    def difference(self, q0: JointValues, q1: JointValues) -> Any:
+        """``v`` with ``integrate(q0, v) == q1``, ``(*batch, nv)``: pinocchio's
+        ``difference``."""
+        return _configuration.difference(self._model, q0, q1)
+
+    def random_configuration(self, key: Any, shape: Any = (), dtype: Any = None) -> Any:
+        """Random configurations ``(*shape, nq)`` within the limits (unbounded angles in
+        ``[-π, π]``, free positions in ``[-1, 1]``, uniform rotations)."""
+        return _configuration.random_configuration(self._model, key, shape, dtype)
+
+    def normalize(self, q: JointValues) -> Any:
+        """``q`` with every quaternion scaled to unit norm."""
+        return _configuration.normalize(self._model, q)
 
     @property
     def mimic(self) -> dict[str, tuple[str, float, float]]:
@@ -240,20 +291,14 @@ class ModelView:
             self._pose_semantics[link],
             SE3._from_components(materialize(ops, frames[link], batch, dtype, q)),
         )
-        return pose, JointJacobian(self._twist_semantics[link], matrix, self._model.joint_names)
+        return pose, JointJacobian(self._twist_semantics[link], matrix, self._model.v_names)
 
     def _casadi_function(self, link: str) -> Any:
         import casadi
 
-        q = casadi.SX.sym("q", self.dof)
+        q = casadi.SX.sym("q", self.nq)
         matrix = self._local_pose(q, link, None).coordinates.as_matrix()
         return casadi.Function("fk", [q], [matrix], ["q"], ["T"])
-
-
-def _frozen_bool(values: list[bool]) -> np.ndarray:
-    array = np.array(values, dtype=bool)
-    array.setflags(write=False)
-    return array
 
 
 # One function object per (model view, link(s), chunk): sharded programs are compiled once.
