@@ -233,9 +233,30 @@ def test_neutral_random_and_normalize(typed) -> None:
 
 def test_configuration_arguments_are_checked(typed) -> None:
     tree, _ = typed[1]
-    with pytest.raises(ValueError, match=r"v must have shape \(\*batch, 10\)"):
+    with pytest.raises(ValueError, match=r"v must have shape \(\*batch, 11\)"):
         tree.integrate(tree.neutral(), np.zeros(13))
     with pytest.raises(ValueError, match=r"q0 must have shape \(\*batch, 13\)"):
         tree.difference(np.zeros(10), tree.neutral())
     with pytest.raises(ValueError, match=r"q must have shape \(\*batch, 13\)"):
         tree.forward_kinematics(np.zeros(10))
+
+
+@pytest.mark.usefixtures("x64")
+def test_twists_and_accelerations_of_floating_and_planar_joints_equal_pinocchio(mobile) -> None:
+    """The velocity pass over joints of several velocities: pinocchio's frame velocity and
+    spatial acceleration (``LOCAL``), with ``v`` and ``a`` pinocchio's own."""
+    tree, model = mobile
+    data = model.createData()
+    rng = np.random.default_rng(3)
+    q = _random(tree, 11)
+    v, a = rng.standard_normal(tree.nv), rng.standard_normal(tree.nv)
+    pin.forwardKinematics(model, data, to_pin(tree, q), v, a)
+    pin.updateFramePlacements(model, data)
+    for link in ("body", "tool"):
+        frame = model.getFrameId(link)
+        twist = pin.getFrameVelocity(model, data, frame, pin.LOCAL).vector
+        got = tree.twist(q, v, link, representation="local").coordinates
+        np.testing.assert_allclose(np.asarray(got), twist, atol=1e-12, err_msg=link)
+        acc = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector
+        got = tree.acceleration(q, v, a, link, representation="local").coordinates
+        np.testing.assert_allclose(np.asarray(got), acc, atol=1e-12, err_msg=link)
