@@ -46,6 +46,7 @@ nav:
   - Conventions: conventions.md
   - Conventions and decisions in full: design_notes.md
   - Kinematics: kinematics.md
+  - MJCF and configuration spaces: mjcf.md
   - Frame graph: frame_graph.md
   - Solvers: solvers.md
   - Interop: interop.md

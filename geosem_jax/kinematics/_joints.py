@@ -8,14 +8,14 @@ trees, CasADi, the Jacobians, the URDF parser's limit handling, the solvers' wra
 type's behaviour from its [`JointType`][] entry in [`JOINT_TYPES`][]; adding a joint type
 is adding one entry there.
 
-A type has ``nq`` configuration numbers and ``nv`` velocities (:attr:`JointType.nq`,
-:attr:`JointType.nv`): one each for revolute, continuous and prismatic joints; none for a
+A type has ``nq`` configuration numbers and ``nv`` velocities (``JointType.nq``,
+``JointType.nv``): one each for revolute, continuous and prismatic joints; none for a
 fixed joint; a unit quaternion ``(qw, qx, qy, qz)`` and 3 angular velocities for ``spherical``;
 ``(x, y, z, qw, qx, qy, qz)`` (MuJoCo's free-joint ``qpos`` order) and 6 velocities ``(v, ω)``
 for ``floating``; ``(x, y, θ)`` in the joint frame's xy-plane and ``(vx, vy, ωz)`` for
 ``planar``. The velocity of every joint is the twist of its child w.r.t. its parent at the
 child's origin in the child's frame (pinocchio's ``"local"`` joint velocity; for a 1-dof
-joint the joint rate), ``twist = S @ v`` with ``S`` = :meth:`JointType.motion_subspace`.
+joint the joint rate), ``twist = S @ v`` with ``S`` = ``JointType.motion_subspace``.
 The configuration-space maths of each type (``integrate``, ``difference``, ...) is in
 ``_configuration``.
 

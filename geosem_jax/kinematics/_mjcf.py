@@ -18,17 +18,17 @@ MuJoCo has already resolved defaults, ``childclass``, ``<include>``, ``<frame>``
   anchor after its joint's motion is a link named after the joint whenever it differs from
   the body's frame (a body with several joints, a joint with a non-zero ``pos``); a free
   joint's body takes its pose w.r.t. the world from ``qpos`` (its ``pos``/``quat`` are
-  ``qpos0``, the tree's :meth:`neutral`);
+  ``qpos0``, the tree's ``neutral``);
 - ``range`` of ``limited`` hinge and slide joints -> ``lower``/``upper``;
-- inertias -> :attr:`MjcfModel.inertials` (mass, centre of mass and rotational inertia about
+- inertias -> ``MjcfModel.inertials`` (mass, centre of mass and rotational inertia about
   it, in the body frame).
 
 Elements that do not change the kinematics of the bodies (geoms, actuators, sensors, cameras,
 lights, contacts, keyframes) are not read. Model features that constrain or drive the
 kinematics but cannot be represented by a tree of joints — tendons, equality constraints
 (joint couplings included: the joints stay independent so that ``q`` is ``qpos``), a ball
-joint's cone ``range``, mocap bodies — are ignored with a :class:`MjcfWarning` naming each.
-Anything MuJoCo's compiler refuses is a :class:`MjcfError` (a ``ValueError``) with its message.
+joint's cone ``range``, mocap bodies — are ignored with a ``MjcfWarning`` naming each.
+Anything MuJoCo's compiler refuses is a ``MjcfError`` (a ``ValueError``) with its message.
 """
 
 import math
@@ -67,7 +67,7 @@ class Inertial:
 @dataclass(frozen=True)
 class MjcfModel(UrdfModel):
     """A tree description compiled from MJCF (see the module): the links and joints of the
-    URDF loader's :class:`UrdfModel`, plus ``inertials`` (body link -> :class:`Inertial`),
+    URDF loader's ``UrdfModel``, plus ``inertials`` (body link -> ``Inertial``),
     ``bodies`` and ``sites`` (the links that are MuJoCo bodies and sites, by id), and
     ``joint_frames`` (the links at joint anchors)."""
 
@@ -358,7 +358,7 @@ def _warn_ignored(mujoco: Any, m: Any, mocap: list[str], cones: list[str]) -> No
 
 
 def _warn(message: str) -> None:
-    """A :class:`MjcfWarning` attributed to the first caller outside ``geosem_jax``."""
+    """A ``MjcfWarning`` attributed to the first caller outside ``geosem_jax``."""
     level, frame = 2, sys._getframe(1)
     while frame.f_back is not None and frame.f_globals.get("__name__", "").startswith("geosem_jax"):
         frame, level = frame.f_back, level + 1

@@ -231,8 +231,8 @@ FLOATING_BASE_JOINT = "root_joint"
 
 
 def with_floating_base(model: UrdfModel, base: str) -> UrdfModel:
-    """``model`` below ``base`` with a ``floating`` joint :data:`FLOATING_BASE_JOINT` from a new
-    link :data:`FLOATING_BASE_LINK` to ``base``."""
+    """``model`` below ``base`` with a ``floating`` joint ``FLOATING_BASE_JOINT`` from a new
+    link ``FLOATING_BASE_LINK`` to ``base``."""
     model._check_link(base, "base link")
     for taken, what in ((FLOATING_BASE_LINK, "link"), (FLOATING_BASE_JOINT, "joint")):
         names = model.links if what == "link" else model.joint_names

@@ -89,12 +89,12 @@ class ModelView(MotionMethods):
     @property
     def joint_types(self) -> tuple[str, ...]:
         """The type (``"revolute"``, ``"continuous"``, ``"prismatic"``, ``"spherical"``,
-        ``"floating"``, ``"planar"``) of each joint of :attr:`joint_names`."""
+        ``"floating"``, ``"planar"``) of each joint of ``joint_names``."""
         return tuple(kind.name for kind in self._model.joint_kinds)
 
     @property
     def dof(self) -> int:
-        """The number of degrees of freedom, :attr:`nv` (the Jacobian's columns)."""
+        """The number of degrees of freedom, ``nv`` (the Jacobian's columns)."""
         return self._model.nv
 
     @property
