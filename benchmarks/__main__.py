@@ -24,6 +24,7 @@ MODULES: list[str] = [
     "benchmarks.frame_graph",
     "benchmarks.interop",
     "benchmarks.scale",
+    "benchmarks.tree",
     "benchmarks.mjcf",
 ]
 

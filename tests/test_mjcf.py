@@ -276,3 +276,26 @@ def test_mjmodel_source_and_subtree(arm: gs.KinematicTree) -> None:
     assert tree.base == "link1"
     assert tree.joint_names == ("hinge_ref", "slide", "hinge2", "last")
     np.testing.assert_allclose(tree.neutral(), m.qpos0[11:])
+
+
+@pytest.mark.usefixtures("x64")
+@pytest.mark.parametrize("kernel", ["levels", "vectorized", "unrolled"])
+def test_every_full_tree_kernel_takes_the_new_joint_types(
+    kernel: str, monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator
+) -> None:
+    """The level kernel's `ConfigurationMotion`, the vectorised kernel's hook and the unrolled
+    kernel's per-type formulas all give MuJoCo's body poses."""
+    import geosem_jax.kinematics._model as model_module
+
+    monkeypatch.setattr(model_module, "FULL_TREE_KERNEL", kernel)
+    m = mujoco.MjModel.from_xml_string(ARM)
+    tree = gs.KinematicTree.from_mjcf(m)
+    d = mujoco.MjData(m)
+    q = np.stack([_random_qpos(m, rng) for _ in range(3)])
+    poses = np.asarray(tree.forward_kinematics(q).coordinates.as_matrix())
+    rows = [tree.links.index(b) for b in tree._urdf_args[0].bodies[1:]]
+    for b in range(3):
+        d.qpos[:] = q[b]
+        mujoco.mj_kinematics(m, d)
+        np.testing.assert_allclose(poses[b, rows, :3, 3], d.xpos[1:], atol=TOL)
+        np.testing.assert_allclose(poses[b, rows, :3, :3], d.xmat[1:].reshape(-1, 3, 3), atol=TOL)

@@ -32,12 +32,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, cast
 
+import jax.numpy as jnp
 import numpy as np
 
+from geosem_jax._backend import computed_once
 from geosem_jax._numerics import sum_of_products as _sp
 from geosem_jax._quaternion import quat_multiply as _quat_multiply
 from geosem_jax._quaternion import quat_rotate as _quat_rotate
 from geosem_jax._vector import cross as _cross
+from geosem_jax.kinematics._kernels import cos_sin
 
 __all__ = [
     "JOINT_TYPES",
@@ -92,6 +95,9 @@ class JointType:
     limited: bool
     _local: Callable[..., Components]
     _column: Callable[[Any, Any, Any], Components]
+    motion: "ScalarMotion | ConfigurationMotion"
+    """The batched formula of the level kernel (``_levels``) for joints of this type: types
+    sharing one formula are evaluated together, one formula per depth of the tree."""
     nq: int = 1
     nv: int = 1
     q_components: tuple[str, ...] = ()
@@ -223,11 +229,15 @@ def _unit_quaternion(ops: Any, q: Components) -> Components:
 
 def _rotated(a: Any, v: Components) -> Components:
     # R(a) v for a constant quaternion a (nothing to compute for the identity)
-    return tuple(v) if tuple(a) == (1.0, 0.0, 0.0, 0.0) else _quat_rotate(a, v)
+    return tuple(v) if _is_identity(a) else _quat_rotate(a, v)
 
 
 def _premultiplied(a: Any, q: Components) -> Components:
-    return tuple(q) if tuple(a) == (1.0, 0.0, 0.0, 0.0) else _quat_multiply(a, q)
+    return tuple(q) if _is_identity(a) else _quat_multiply(a, q)
+
+
+def _is_identity(a: Any) -> bool:
+    return all(isinstance(c, float) for c in a) and tuple(a) == (1.0, 0.0, 0.0, 0.0)
 
 
 def _translated(t0: tuple[float, ...], d: Components) -> Components:
@@ -250,8 +260,141 @@ def _planar_local(folded: Folded, value: Any, ops: Any) -> Components:
     x, y, theta = value
     half = 0.5 * theta
     turn = (ops.cos(half), 0.0, 0.0, ops.sin(half))
-    rotation = _premultiplied(folded.a, turn) if tuple(folded.a) != (1.0, 0.0, 0.0, 0.0) else turn
+    rotation = _premultiplied(folded.a, turn)
     return rotation + _translated(folded.t0, _rotated(folded.a, (x, y, 0.0)))
+
+
+class ScalarMotion:
+    """The level kernel's one formula for the joint types of one scalar (or none):
+    revolute, continuous, prismatic and fixed.
+
+    For ``k`` steps at once: rotation ``a cos(v/2) + b sin(v/2)`` and translation ``t0 + v d``
+    from the folded constants (`Folded`), with ``cos = 1`` for the non-angular types and
+    ``v = 0`` for fixed ones (whose ``b`` and ``d`` are exact zeros, as an angular joint's ``d``
+    and a prismatic joint's ``b``). Arrays are in the level kernel's tiled layout
+    ``(M, k, T)``: the batch of ``M * T`` configurations in ``M`` tiles of ``T`` lanes, the
+    steps on the middle axis (see ``_levels``).
+
+    A joint type of another shape (several values, ``nq != nv``) brings its own formula object
+    with the same three methods: `values` (the joint data of all its steps, computed
+    once from ``q``), `constants` and `local` (the transforms of a contiguous
+    slice of those steps).
+    """
+
+    name = "scalar"
+
+    def values(self, q: Any, steps: list[Any], dtype: Any) -> Any:
+        """``(cos(v/2), sin(v/2), v)`` of the ``steps`` as one materialised ``(3, M, k, T)``
+        array, from the tiled joint vector ``q`` ``(M, dof, T)``; ``step.column`` is the
+        offset of the step's value in ``q`` (``-1``: fixed, value 0)."""
+        dof = q.shape[1]
+        columns = np.array([s.column if s.column >= 0 else dof for s in steps], np.int64)
+        if np.all(columns < dof) and np.array_equal(
+            columns, np.arange(columns[0], columns[0] + len(columns))
+        ):
+            picked = q[:, int(columns[0]) : int(columns[0]) + len(columns)]
+        else:
+            padded = jnp.concatenate([q, jnp.zeros((q.shape[0], 1, q.shape[2]), q.dtype)], 1)
+            picked = padded[:, columns]
+        multiplier = np.array([s.multiplier if s.column >= 0 else 0.0 for s in steps])
+        offset = np.array([s.offset if s.column >= 0 else 0.0 for s in steps])
+        if np.all(multiplier[columns < dof] == 1.0) and np.all(offset == 0.0):
+            v = picked
+        else:
+            v = jnp.asarray(multiplier[:, None], dtype) * picked + jnp.asarray(
+                offset[:, None], dtype
+            )
+        v = v.astype(dtype)
+        cos, sin = cos_sin(0.5 * v)
+        angular = np.array([s.kind.moves and s.kind.angular for s in steps])
+        if not np.all(angular):
+            cos = jnp.where(jnp.asarray(angular[:, None]), cos, 1.0)
+        return computed_once(jnp.stack([cos, sin, v]))
+
+    def constants(self, steps: list[Any], dtype: Any) -> dict[str, Any]:
+        """The folded constants ``a``, ``b`` (4 arrays ``(k, 1)`` each), ``t0``, ``d`` (3 each)
+        of the ``steps`` (NumPy, ``dtype``)."""
+
+        def stack(field: str, width: int) -> tuple[Any, ...]:
+            values = np.array([getattr(s.folded, field) for s in steps], np.float64)
+            return tuple(values[:, k, None].astype(dtype) for k in range(width))
+
+        return {"a": stack("a", 4), "b": stack("b", 4), "t0": stack("t0", 3), "d": stack("d", 3)}
+
+    def local(self, values: Any, constants: dict[str, Any], rows: slice) -> Components:
+        """``T_anchor_child`` of the steps ``rows`` (7 arrays ``(M, k, T)``; constants that
+        are all ``0`` or all ``±1`` on the slice are folded away)."""
+        cos, sin, v = values[0, :, rows], values[1, :, rows], values[2, :, rows]
+        a = [_dropping_zeros(c[rows]) for c in constants["a"]]
+        b = [_dropping_zeros(c[rows]) for c in constants["b"]]
+        t0 = [_dropping_zeros(c[rows]) for c in constants["t0"]]
+        d = [_dropping_zeros(c[rows]) for c in constants["d"]]
+        rotation = tuple(_sp((ak, cos), (bk, sin)) for ak, bk in zip(a, b, strict=True))
+        translation = tuple(_sp((tk,), (dk, v)) for tk, dk in zip(t0, d, strict=True))
+        return rotation + translation
+
+
+def _dropping_zeros(constant: Any) -> Any:
+    """A constant array as is, or the Python float it is when all its entries are equal to
+    ``0`` or ``1`` (so `sum_of_products` folds it)."""
+
+    flat = np.asarray(constant).reshape(-1)
+    if flat.size and np.all(flat == flat[0]) and float(flat[0]) in (0.0, 1.0, -1.0):
+        return float(flat[0])
+    return jnp.asarray(constant)
+
+
+SCALAR_MOTION = ScalarMotion()
+
+
+class ConfigurationMotion:
+    """The level kernel's formula for a joint type whose configuration is not one number
+    (``spherical``, ``floating``, ``planar``), in the layout of `ScalarMotion`.
+
+    `values` turns each step's ``nq`` numbers into a unit quaternion and a translation
+    ``(w, x, y, z, px, py, pz)`` (``(7, M, k, T)``): the normalised quaternion of a spherical
+    or floating joint (as ``mj_kinematics``), ``(cos(θ/2), 0, 0, sin(θ/2))`` and ``(x, y, 0)``
+    of a planar one; `local` is then ``(a ⊗ quat, t0 + R(a) p)`` with the folded constants.
+    """
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def values(self, q: Any, steps: list[Any], dtype: Any) -> Any:
+        """``(7, M, k, T)``: each step's rotation and translation, from the tiled ``q``
+        ``(M, nq, T)`` (``step.column``: the offset of its first number)."""
+        width = {"spherical": 4, "floating": 7, "planar": 3}[self.name]
+        index = np.array([[s.column + j for j in range(width)] for s in steps], np.int64)
+        picked = jnp.moveaxis(q[:, index], 2, 0).astype(dtype)  # (width, M, k, T)
+        zero = jnp.zeros_like(picked[0])
+        if self.name == "planar":
+            cos, sin = cos_sin(0.5 * picked[2])
+            parts = [cos, zero, zero, sin, picked[0], picked[1], zero]
+        else:
+            quat = picked[3:7] if self.name == "floating" else picked
+            quat = quat / jnp.sqrt(jnp.sum(quat * quat, axis=0, keepdims=True))
+            position = list(picked[:3]) if self.name == "floating" else [zero, zero, zero]
+            parts = [*quat, *position]
+        return computed_once(jnp.stack(parts))
+
+    def constants(self, steps: list[Any], dtype: Any) -> dict[str, Any]:
+        """The folded constants ``a`` (4 arrays ``(k, 1)``) and ``t0`` (3) of the ``steps``."""
+
+        def stack(field: str, width: int) -> tuple[Any, ...]:
+            values = np.array([getattr(s.folded, field) for s in steps], np.float64)
+            return tuple(values[:, k, None].astype(dtype) for k in range(width))
+
+        return {"a": stack("a", 4), "t0": stack("t0", 3)}
+
+    def local(self, values: Any, constants: dict[str, Any], rows: slice) -> Components:
+        """``T_anchor_child`` of the steps ``rows``: ``(a ⊗ quat, t0 + R(a) p)``."""
+        quat = tuple(values[k, :, rows] for k in range(4))
+        position = tuple(values[k, :, rows] for k in range(4, 7))
+        a = tuple(_dropping_zeros(c[rows]) for c in constants["a"])
+        t0 = tuple(_dropping_zeros(c[rows]) for c in constants["t0"])
+        rotation = _premultiplied(a, quat)
+        moved = _rotated(a, position)
+        return rotation + tuple(_sp((t,), (1.0, m)) for t, m in zip(t0, moved, strict=True))
 
 
 def _no_column(axis: Any, origin: Any, point: Any) -> Components:
@@ -276,31 +419,29 @@ _QUATERNION = ("qw", "qx", "qy", "qz")
 JOINT_TYPES: dict[str, JointType] = {
     jt.name: jt
     for jt in (
+        JointType("revolute", True, True, True, _angular_local, _angular_column, SCALAR_MOTION,
+                  subspace=(("angular", None),)),
+        JointType("continuous", True, True, False, _angular_local, _angular_column, SCALAR_MOTION,
+                  subspace=(("angular", None),)),
+        JointType("prismatic", True, False, True, _prismatic_local, _prismatic_column,
+                  SCALAR_MOTION, subspace=(("linear", None),)),
+        JointType("fixed", False, False, False, _fixed_local, _no_column, SCALAR_MOTION,
+                  nq=0, nv=0),
         JointType(
-            "revolute", True, True, True, _angular_local, _angular_column,
-            subspace=(("angular", None),),
-        ),
-        JointType(
-            "continuous", True, True, False, _angular_local, _angular_column,
-            subspace=(("angular", None),),
-        ),
-        JointType(
-            "prismatic", True, False, True, _prismatic_local, _prismatic_column,
-            subspace=(("linear", None),),
-        ),
-        JointType("fixed", False, False, False, _fixed_local, _no_column, nq=0, nv=0),
-        JointType(
-            "spherical", True, False, False, _spherical_local, _no_column, nq=4, nv=3,
+            "spherical", True, False, False, _spherical_local, _no_column,
+            ConfigurationMotion("spherical"), nq=4, nv=3,
             q_components=_QUATERNION, v_components=("wx", "wy", "wz"), subspace=_ANGULAR3,
         ),
         JointType(
-            "floating", True, False, False, _floating_local, _no_column, nq=7, nv=6,
+            "floating", True, False, False, _floating_local, _no_column,
+            ConfigurationMotion("floating"), nq=7, nv=6,
             q_components=("x", "y", "z", *_QUATERNION),
             v_components=("vx", "vy", "vz", "wx", "wy", "wz"),
             subspace=_LINEAR3 + _ANGULAR3,
         ),
         JointType(
-            "planar", True, False, False, _planar_local, _no_column, nq=3, nv=3,
+            "planar", True, False, False, _planar_local, _no_column,
+            ConfigurationMotion("planar"), nq=3, nv=3,
             q_components=("x", "y", "theta"), v_components=("vx", "vy", "wz"),
             subspace=(("linear", _EX), ("linear", _EY), ("angular", _EZ)),
         ),
