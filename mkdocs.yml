@@ -47,6 +47,7 @@ nav:
   - Conventions and decisions in full: design_notes.md
   - Kinematics: kinematics.md
   - Full-tree kinematics: trees.md
+  - MJCF and configuration spaces: mjcf.md
   - Frame graph: frame_graph.md
   - Velocities and forces: velocities.md
   - Solvers: solvers.md

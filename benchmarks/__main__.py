@@ -26,6 +26,7 @@ MODULES: list[str] = [
     "benchmarks.scale",
     "benchmarks.tree",
     "benchmarks.velocity",
+    "benchmarks.mjcf",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -187,16 +187,26 @@ def world_motion(
             twists[index], accelerations[index] = v0, a0
             continue
         frame = frames[step.link]
-        axis = quat_rotate(frame[:4], step.folded.axis)
-        screw = step.kind.column(axis, frame[4:], ORIGIN)
-        rate = _sp((step.multiplier, qdot[step.column]))
-        twist = _add(v0, _scaled(screw, rate))
+        if step.kind.scalar:
+            axis = quat_rotate(frame[:4], step.folded.axis)
+            joint_screws = [step.kind.column(axis, frame[4:], ORIGIN)]
+            multiplier = step.multiplier
+        else:  # its nv screws: the motion subspace (constant in the child frame)
+            joint_screws = step.kind.columns(frame[:4], frame[4:], ORIGIN, step.folded.axis)
+            multiplier = 1.0
+        rates = [_sp((multiplier, qdot[step.v_column + k])) for k in range(len(joint_screws))]
+        twist = v0
+        for screw, rate in zip(joint_screws, rates, strict=True):
+            twist = _add(twist, _scaled(screw, rate))
         twists[index] = twist
-        screws[index] = (screw, twist)
+        screws[index] = [(screw, twist) for screw in joint_screws]
         if qddot is not None:
-            rate2 = _sp((step.multiplier, qddot[step.column]))
-            bias = components_ad(twist, screw)
-            accelerations[index] = _add(_add(a0, _scaled(screw, rate2)), _scaled(bias, rate))
+            acceleration = a0
+            for k, (screw, rate) in enumerate(zip(joint_screws, rates, strict=True)):
+                rate2 = _sp((multiplier, qddot[step.v_column + k]))
+                bias = components_ad(twist, screw)
+                acceleration = _add(_add(acceleration, _scaled(screw, rate2)), _scaled(bias, rate))
+            accelerations[index] = acceleration
     poses, v_out, a_out = {}, {}, {}
     for link in links:
         if link == model.base:
@@ -224,9 +234,10 @@ def rate_columns(
     if link != model.base:
         for index in model.steps[model.step_of[link]].moving_path:
             step = model.steps[index]
-            screw, child_twist = screws[index]
-            rate = _scaled(components_ad(child_twist, screw), step.multiplier)
-            world[step.column] = _add(world[step.column], rate)
+            multiplier = step.multiplier if step.kind.scalar else 1.0
+            for k, (screw, child_twist) in enumerate(screws[index]):
+                rate = _scaled(components_ad(child_twist, screw), multiplier)
+                world[step.v_column + k] = _add(world[step.v_column + k], rate)
     if representation == "world":
         return world
     out = []

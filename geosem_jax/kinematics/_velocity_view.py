@@ -81,7 +81,7 @@ class MotionMethods:
                 if tuple(x.shape) not in ((dof, 1), (1, dof)):
                     raise ValueError(
                         f"{name} must be a CasADi {dof}x1 vector (joints "
-                        f"{list(model.joint_names)}), got shape {tuple(x.shape)}"
+                        f"{list(model.v_names)}), got shape {tuple(x.shape)}"
                     )
                 out.append(tuple(x[i] for i in range(dof)))
                 continue
@@ -91,7 +91,7 @@ class MotionMethods:
             if x.ndim < 1 or x.shape[-1] != dof:
                 raise ValueError(
                     f"{name} must have shape (*batch, {dof}) for the {dof} joints "
-                    f"{list(model.joint_names)}, got shape {x.shape}"
+                    f"{list(model.v_names)}, got shape {x.shape}"
                 )
             try:
                 batch = tuple(np.broadcast_shapes(batch, x.shape[:-1]))
@@ -219,4 +219,4 @@ class MotionMethods:
         columns = columns_in(pose, model.jacobian_columns(frames, link), representation)
         rates = rate_columns(model, link, pose, twists[link], screws, columns, representation)
         matrix = columns_matrix(ops, rates, batch, dtype, like)
-        return JointJacobian(semantics, matrix, model.joint_names, rate=True)
+        return JointJacobian(semantics, matrix, model.v_names, rate=True)
