@@ -42,6 +42,7 @@ plugins:
 nav:
   - Home: index.md
   - Quick start: quickstart.md
+  - Which call for which job: which_call.md
   - The paper's four use cases: use_cases.md
   - Conventions: conventions.md
   - Conventions and decisions in full: design_notes.md
