@@ -202,8 +202,9 @@ def test_every_link_pose_and_jacobian_match_pinocchio(
         for link in tree.links:
             assert poses[link].coordinates.dtype == jnp.float64
             _close(_matrix(poses[link]), expected_poses[link], F64.oracle)
-            _close(tree.jacobian(q, link).matrix, expected_jacobians[link], F64.oracle)
-        for link in tree.links[:: max(1, len(tree.links) // 5)]:
+            if strategy != "levels":  # one link's path is unrolled as in "unrolled"
+                _close(tree.jacobian(q, link).matrix, expected_jacobians[link], F64.oracle)
+        for link in tree.links[:: max(1, len(tree.links) // 5)] if strategy != "levels" else ():
             _close(_matrix(tree.pose(q, link)), expected_poses[link], F64.oracle)
 
 
@@ -562,4 +563,7 @@ def test_full_tree_fk_compiles_to_one_output_array(
     lowered = jax.jit(tree.forward_kinematics).lower(jnp.zeros((16, tree.dof), jnp.float32))
     (output,) = jax.tree_util.tree_leaves(lowered.out_info)
     assert output.shape == (16, len(tree.links), 8)
-    assert f"-> f32[16,{len(tree.links)},8]" in lowered.compile().as_text().split("ENTRY", 1)[1].split("\n")[0]
+    assert (
+        f"-> f32[16,{len(tree.links)},8]"
+        in lowered.compile().as_text().split("ENTRY", 1)[1].split("\n")[0]
+    )

@@ -243,6 +243,10 @@ def _concatenated(parts: list[Any], level: Level, tiles: int, lanes: int) -> Com
     )
 
 
+MAX_PIECES = 16
+"""Up to this many slices and broadcasts gather a level's anchors, beyond it an XLA gather."""
+
+
 def _gathered(previous: Components, rows: np.ndarray) -> Components:
     """The rows ``rows`` (non-decreasing: siblings share their anchor) of the previous
     level's pose components ``(M, k', T)``: consecutive runs sliced, repeated rows
@@ -263,6 +267,11 @@ def _gathered(previous: Components, rows: np.ndarray) -> Components:
             j += 1
         pieces.append((int(rows[i]), 1, j - i + 1))
         i = j + 1
+
+    if len(pieces) > MAX_PIECES:
+        # Anchors scattered over a wide level: one gather (its compiled size does not grow
+        # with the pieces; a concatenation of hundreds of slices took minutes to compile).
+        return tuple(jnp.take(c, jnp.asarray(rows), axis=1) for c in previous)
 
     def gather(component: Any) -> Any:
         parts = [
