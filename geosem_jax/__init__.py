@@ -7,6 +7,7 @@ composition in matrix order; Jacobians for the right perturbation ``X @ exp(tau)
 
 from geosem_jax import backend as backend
 from geosem_jax import batching as batching
+from geosem_jax import collision as collision
 from geosem_jax import examples_data as examples_data
 from geosem_jax import spatial as spatial
 from geosem_jax import testing as testing
@@ -32,11 +33,13 @@ from geosem_jax._relations import AngularVelocity as AngularVelocity
 from geosem_jax._relations import Force as Force
 from geosem_jax._relations import LinearAcceleration as LinearAcceleration
 from geosem_jax._relations import LinearVelocity as LinearVelocity
+from geosem_jax._relations import Momentum as Momentum
 from geosem_jax._relations import Orientation as Orientation
 from geosem_jax._relations import Pose as Pose
 from geosem_jax._relations import Position as Position
 from geosem_jax._relations import Relation as Relation
 from geosem_jax._relations import SpatialAcceleration as SpatialAcceleration
+from geosem_jax._relations import SpatialInertia as SpatialInertia
 from geosem_jax._relations import Torque as Torque
 from geosem_jax._relations import Twist as Twist
 from geosem_jax._relations import Wrench as Wrench
@@ -60,6 +63,8 @@ from geosem_jax._semantics import (
     LinearVelocityCoordinatesSemantics as LinearVelocityCoordinatesSemantics,
 )
 from geosem_jax._semantics import LinearVelocitySemantics as LinearVelocitySemantics
+from geosem_jax._semantics import MomentumCoordinatesSemantics as MomentumCoordinatesSemantics
+from geosem_jax._semantics import MomentumSemantics as MomentumSemantics
 from geosem_jax._semantics import (
     OrientationCoordinatesSemantics as OrientationCoordinatesSemantics,
 )
@@ -73,6 +78,10 @@ from geosem_jax._semantics import (
     SpatialAccelerationCoordinatesSemantics as SpatialAccelerationCoordinatesSemantics,
 )
 from geosem_jax._semantics import SpatialAccelerationSemantics as SpatialAccelerationSemantics
+from geosem_jax._semantics import (
+    SpatialInertiaCoordinatesSemantics as SpatialInertiaCoordinatesSemantics,
+)
+from geosem_jax._semantics import SpatialInertiaSemantics as SpatialInertiaSemantics
 from geosem_jax._semantics import TorqueCoordinatesSemantics as TorqueCoordinatesSemantics
 from geosem_jax._semantics import TorqueSemantics as TorqueSemantics
 from geosem_jax._semantics import TwistCoordinatesSemantics as TwistCoordinatesSemantics

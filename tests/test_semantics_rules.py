@@ -995,7 +995,8 @@ REFUSALS = [
         (
             "change_coordinate_frame is not defined for PoseCoordinatesSemantics (defined "
             "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench, "
-            "SpatialAcceleration, LinearAcceleration, AngularAcceleration)"
+            "SpatialAcceleration, LinearAcceleration, AngularAcceleration, SpatialInertia, "
+            "Momentum)"
         ),
     ),
     (
@@ -1013,7 +1014,7 @@ REFUSALS = [
         ("lin", "pos"),
         (
             "change_point is not defined for LinearVelocitySemantics (defined for: Twist, "
-            "Wrench, SpatialAcceleration)"
+            "Wrench, SpatialAcceleration, SpatialInertia, Momentum)"
         ),
     ),
     (
@@ -1534,8 +1535,14 @@ def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
         "LinearVelocity",
         "AngularVelocity",
         "Twist",
+        "SpatialInertia",
     )
-    assert rules.REPRESENTATIONS["vector6"] == ("Twist", "Wrench", "SpatialAcceleration")
+    assert rules.REPRESENTATIONS["vector6"] == (
+        "Twist",
+        "Wrench",
+        "SpatialAcceleration",
+        "Momentum",
+    )
     assert rules.REPRESENTATIONS["SE3"] == ("Pose",)
     assert list(rules.POWER_PAIRS) == [
         ("Wrench", "Twist"),
