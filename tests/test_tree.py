@@ -270,7 +270,7 @@ def test_link_poses_are_a_mapping_over_one_se3(rng: np.random.Generator) -> None
     _close(np.asarray(clone.coordinates), np.asarray(poses.coordinates), 0.0)
     with pytest.raises(AttributeError, match="immutable"):
         poses._links = ()  # type: ignore[misc]
-    with pytest.raises(TypeError, match="returned by forward kinematics"):
+    with pytest.raises(TypeError, match="is returned by the kinematics"):
         gs.LinkPoses()
 
 
