@@ -46,6 +46,7 @@ nav:
   - Conventions: conventions.md
   - Conventions and decisions in full: design_notes.md
   - Kinematics: kinematics.md
+  - Full-tree kinematics: trees.md
   - Frame graph: frame_graph.md
   - Velocities and forces: velocities.md
   - Solvers: solvers.md

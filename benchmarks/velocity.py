@@ -1,11 +1,12 @@
-"""Velocity-level kinematics of the humanoid fixture tree (``tests/robots.py``): Jacobians in
-each representation and the twists of every link, geosem_jax beside pinocchio.
+"""Velocity-level kinematics of the Unitree G1 with hands (example-robot-data, 43 dof / 53
+links, as ``benchmarks/tree.py``): Jacobians in each representation and the twists of every
+link, geosem_jax beside pinocchio.
 
 Ops (group ``velocity``), side by side in one process on the same configurations:
 
 ``jac_rep``
-    ``jax.jit(lambda q: tree.jacobian(q, link, representation=r))`` for the left gripper's
-    tool point, ``r`` in ``local_world_aligned`` (today's Jacobian, the reference),
+    ``jax.jit(lambda q: tree.jacobian(q, link, representation=r))`` for the left hand's
+    index fingertip link, ``r`` in ``local_world_aligned`` (today's Jacobian, the reference),
     ``local`` and ``world``. The bar: each representation within 1.1x of
     ``local_world_aligned``'s time.
 ``twists_all``
@@ -25,7 +26,7 @@ import numpy as np
 
 from benchmarks._report import Row, make_row
 from benchmarks._timing import Case, Config, time_cases
-from benchmarks.kinematics import _humanoid, _robots, _scaled, _tree_configurations
+from benchmarks.tree import _configurations, _scaled, _tree
 
 try:  # pinocchio is optional (the "bench" extra)
     import pinocchio as pin
@@ -39,6 +40,8 @@ PIN_SAMPLE = 1_000
 BAR_REPRESENTATION = 1.1
 BAR_PIN = 10.0
 REPRESENTATIONS = ("local_world_aligned", "local", "world")
+ROBOT = "g1"
+LINK = "left_hand_index_1_link"
 
 
 def _pinocchio_twists(xml: str, tree: Any) -> tuple[Any, Any]:
@@ -47,10 +50,11 @@ def _pinocchio_twists(xml: str, tree: Any) -> tuple[Any, Any]:
     frames = [model.getFrameId(link, pin.BODY) for link in tree.links]
     columns = [model.idx_vs[model.getJointId(j)] for j in tree.joint_names]
     q_columns = [model.idx_qs[model.getJointId(j)] for j in tree.joint_names]
+    assert model.nq == model.nv == tree.dof  # revolute joints only: q is pinocchio's q
 
     def to_pin(q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q_out, v_out = np.zeros((len(q), model.nq)), np.zeros((len(q), model.nv))
-        q_out[:, q_columns] = q  # the humanoid has no continuous joints
+        q_out[:, q_columns] = q
         v_out[:, columns] = v
         return q_out, v_out
 
@@ -64,13 +68,13 @@ def _pinocchio_twists(xml: str, tree: Any) -> tuple[Any, Any]:
 
 
 def velocity(config: Config) -> list[Row]:
-    xml, tree = _humanoid()
-    link = _robots().END_LINKS["humanoid"][0]
+    xml, tree = _tree(ROBOT)
+    link = LINK
     dtype = jnp.dtype(config.dtype)
     rows: list[Row] = []
     extra = {"links": len(tree.links), "dof": tree.dof}
     for n in config.sizes_for(FULL_SIZES, QUICK_SIZES):
-        q64 = _tree_configurations(tree, n, config.seed)
+        q64 = _configurations(tree, n, config.seed)
         v64 = np.random.default_rng(config.seed + 1).normal(size=q64.shape)
         q = jax.device_put(jnp.asarray(q64, dtype))
         v = jax.device_put(jnp.asarray(v64, dtype))

@@ -213,6 +213,13 @@ class IKSolution:
     ``target_rotation_errors <= rotation_tolerance`` for every target), never from a solver's
     status. Every field is defined whatever happened: a failed solve is ``converged=False``
     with the (finite) joints it ended at. Pickles and copies.
+
+    Joints that move none of the targets (not on the path from the base to any target's link)
+    are left out of [`solvers.solve_ik`][]'s LM systems: in ``q`` they keep their start
+    values (``rest`` when given, else ``q0``), as locked joints keep their locked values.
+    ``solve_ik``'s fields are differentiable w.r.t. the targets by JAX (the implicit
+    derivative ``dq = -J⁺ (∂r/∂p) dp``: minimum-norm for redundant arms; see the solvers
+    documentation for unconverged solutions).
     """
 
     q: Any
@@ -328,3 +335,12 @@ def build_solution(
         target_rotation_errors=rotation_errors,
         poses=tuple(poses),
     )
+
+
+def empty_solution(problem: Problem, tolerances: tuple[Any, Any]) -> IKSolution:
+    """The result of a batch with no targets (a zero in ``problem.batch``): every field
+    empty, shaped ``(*batch, ...)`` as for any other batch (as forward kinematics of an empty
+    batch is)."""
+    dof = len(problem.model.joint_names)
+    q = np.zeros((*problem.batch, dof), problem.dtype)
+    return build_solution(problem, q, np.zeros(problem.batch, np.int32), tolerances)

@@ -12,6 +12,7 @@ from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics._dynamics import Dynamics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
 from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
@@ -25,8 +26,8 @@ __all__ = ["ModelView"]
 Components = tuple[Any, ...]
 
 
-class ModelView(MotionMethods):
-    """Semantic poses and Jacobians of the links of a `Model`.
+class ModelView(MotionMethods, Dynamics):
+    """Semantic poses, Jacobians, velocities and dynamics of the links of a `Model`.
 
     Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
     """
@@ -143,6 +144,9 @@ class ModelView(MotionMethods):
 
     def _describe(self) -> str:
         return f"below {self.base!r}"
+
+    def _what_name(self) -> str:
+        return self._what
 
     def _base_root(self, base_pose: Pose | None, q: Any) -> tuple[Any, Components | None]:
         """The semantic check of ``base_pose`` (against the base link's pose semantics) and
