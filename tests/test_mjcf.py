@@ -183,8 +183,8 @@ def test_written_model_structure(arm: gs.KinematicTree) -> None:
     np.testing.assert_allclose(arm.upper[7 + 4], 1.0)
     m = mujoco.MjModel.from_xml_string(ARM)
     np.testing.assert_array_equal(arm.neutral(), m.qpos0)
-    inertial = arm._urdf_args[0].inertials["link1"]
-    assert inertial.mass == pytest.approx(float(m.body_mass[2]))
+    inertial = arm._urdf_args[0].inertial("link1")
+    assert inertial is not None and inertial.mass == pytest.approx(float(m.body_mass[2]))
 
 
 @pytest.mark.usefixtures("x64")
@@ -299,3 +299,32 @@ def test_every_full_tree_kernel_takes_the_new_joint_types(
         mujoco.mj_kinematics(m, d)
         np.testing.assert_allclose(poses[b, rows, :3, 3], d.xpos[1:], atol=TOL)
         np.testing.assert_allclose(poses[b, rows, :3, :3], d.xmat[1:].reshape(-1, 3, 3), atol=TOL)
+
+
+HINGES = """<mujoco><worldbody>
+  <body name="a" pos="0 0 1" quat="0.9 0.1 0.2 0.3"><joint name="j1" axis="0 1 0" pos="0 0 0.1"/>
+    <geom type="box" size=".1 .2 .3" pos=".1 0 0" euler="0.3 0.2 0.1"/>
+    <body name="b" pos="0.3 0 0"><joint name="j2" axis="1 0 0"/><joint name="j3" type="slide"/>
+      <geom type="capsule" size=".05 .2" pos="0 .1 0" euler="1 0 0"/></body></body>
+</worldbody></mujoco>"""
+
+
+@pytest.mark.usefixtures("x64")
+def test_inertias_give_mujocos_mass_matrix_and_bias_forces() -> None:
+    """MuJoCo's body inertias become the tree's ``<inertial>``s: the dynamics' CRBA and bias
+    torques equal ``mj_fullM`` and ``qfrc_bias``."""
+    m = mujoco.MjModel.from_xml_string(HINGES)
+    d = mujoco.MjData(m)
+    tree = gs.KinematicTree.from_mjcf(HINGES)
+    d.qpos[:], d.qvel[:] = [0.3, -0.5, 0.2], [0.4, -0.3, 0.2]
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    np.testing.assert_allclose(np.asarray(tree.mass_matrix(d.qpos)), full, atol=1e-12)
+    bias = tree.bias_torques(d.qpos, d.qvel, gravity=np.array([0.0, 0.0, -9.81]))
+    np.testing.assert_allclose(np.asarray(bias), d.qfrc_bias, atol=1e-12)
+
+
+def test_dynamics_refuse_joints_of_several_velocities(arm: gs.KinematicTree) -> None:
+    with pytest.raises(ValueError, match="joint 'free' is a 'floating' joint: the dynamics"):
+        arm.mass_matrix(arm.neutral())

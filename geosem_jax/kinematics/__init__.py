@@ -20,7 +20,6 @@ from geosem_jax.kinematics._joints import JointType as JointType
 from geosem_jax.kinematics._link_relations import LinkPoses as LinkPoses
 from geosem_jax.kinematics._link_relations import LinkRelations as LinkRelations
 from geosem_jax.kinematics._link_relations import LinkTwists as LinkTwists
-from geosem_jax.kinematics._mjcf import Inertial as Inertial
 from geosem_jax.kinematics._mjcf import MjcfError as MjcfError
 from geosem_jax.kinematics._mjcf import MjcfModel as MjcfModel
 from geosem_jax.kinematics._mjcf import MjcfWarning as MjcfWarning

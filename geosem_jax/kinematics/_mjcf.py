@@ -20,8 +20,8 @@ MuJoCo has already resolved defaults, ``childclass``, ``<include>``, ``<frame>``
   joint's body takes its pose w.r.t. the world from ``qpos`` (its ``pos``/``quat`` are
   ``qpos0``, the tree's ``neutral``);
 - ``range`` of ``limited`` hinge and slide joints -> ``lower``/``upper``;
-- inertias -> ``MjcfModel.inertials`` (mass, centre of mass and rotational inertia about
-  it, in the body frame).
+- inertias -> the description's ``inertials`` (URDF ``<inertial>``s: mass, centre of mass
+  and rotational inertia about it in the body frame's axes), for the dynamics.
 
 Elements that do not change the kinematics of the bodies (geoms, actuators, sensors, cameras,
 lights, contacts, keyframes) are not read. Model features that constrain or drive the
@@ -35,14 +35,14 @@ import math
 import os
 import sys
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from geosem_jax.kinematics._urdf import UrdfJoint, UrdfModel
+from geosem_jax.kinematics._urdf import UrdfInertial, UrdfJoint, UrdfModel
 
-__all__ = ["Inertial", "MjcfError", "MjcfModel", "MjcfWarning", "parse_mjcf"]
+__all__ = ["MjcfError", "MjcfModel", "MjcfWarning", "parse_mjcf"]
 
 
 class MjcfError(ValueError):
@@ -54,24 +54,12 @@ class MjcfWarning(UserWarning):
 
 
 @dataclass(frozen=True)
-class Inertial:
-    """A body's mass properties: ``mass``, centre of mass ``com`` (3) in the body frame, and
-    ``inertia``, the 3x3 rotational inertia about the centre of mass in the body frame (from
-    MuJoCo's ``body_inertia`` principal moments and ``body_iquat``)."""
-
-    mass: float
-    com: tuple[float, float, float]
-    inertia: tuple[tuple[float, float, float], ...]
-
-
-@dataclass(frozen=True)
 class MjcfModel(UrdfModel):
     """A tree description compiled from MJCF (see the module): the links and joints of the
-    URDF loader's ``UrdfModel``, plus ``inertials`` (body link -> ``Inertial``),
+    URDF loader's ``UrdfModel`` (``inertials``: each body's, as a URDF ``<inertial>``), plus
     ``bodies`` and ``sites`` (the links that are MuJoCo bodies and sites, by id), and
     ``joint_frames`` (the links at joint anchors)."""
 
-    inertials: dict[str, Inertial] = field(default_factory=dict)
     bodies: tuple[str, ...] = ()
     sites: tuple[str, ...] = ()
     joint_frames: tuple[str, ...] = ()
@@ -214,7 +202,7 @@ def parse_mjcf(source: Any) -> MjcfModel:
         name=m.names.split(b"\0", 1)[0].decode() or "mjcf",
         links=tuple(links),
         joints=tuple(out),
-        inertials={bodies[i]: _inertial(m, i) for i in range(1, m.nbody)},
+        inertials=tuple((bodies[i], _inertial(m, i)) for i in range(1, m.nbody)),
         bodies=tuple(bodies),
         sites=tuple(sites),
         joint_frames=tuple(frames),
@@ -308,7 +296,10 @@ def _rotate(q: tuple[float, ...], v: tuple[float, ...]) -> tuple[float, float, f
     return (float(out[0]), float(out[1]), float(out[2]))
 
 
-def _inertial(m: Any, i: int) -> Inertial:
+def _inertial(m: Any, i: int) -> UrdfInertial:
+    """Body ``i``'s mass, centre of mass ``body_ipos`` and rotational inertia about it, as a
+    URDF ``<inertial>`` with the axes of the body frame (``R diag(body_inertia) Rᵀ``,
+    ``R = R(body_iquat)``: no Euler angles in between)."""
     w, x, y, z = _quat(m.body_iquat[i])
     r = np.array(
         [
@@ -317,12 +308,14 @@ def _inertial(m: Any, i: int) -> Inertial:
             [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
         ]
     )
-    inertia = r @ np.diag(np.asarray(m.body_inertia[i], np.float64)) @ r.T
-    return Inertial(
+    c = r @ np.diag(np.asarray(m.body_inertia[i], np.float64)) @ r.T
+    return UrdfInertial(
         float(m.body_mass[i]),
         _vec(m.body_ipos[i]),
-        tuple(_vec(row) for row in inertia),
-    )
+        (0.0, 0.0, 0.0),
+        (float(c[0, 0]), float(c[0, 1]), float(c[0, 2]), float(c[1, 1]), float(c[1, 2]),
+         float(c[2, 2])),
+    )  # fmt: skip
 
 
 def _warn_ignored(mujoco: Any, m: Any, mocap: list[str], cones: list[str]) -> None:
