@@ -12,6 +12,7 @@ import numpy as np
 import geosem_jax as gs
 from geosem_jax import batching
 from solvers import _targets
+from solvers._configuration import check_vector_space
 from solvers._options import IKOptions, _float_array
 from solvers._targets import TargetSpec
 
@@ -102,6 +103,7 @@ def make_problem(model: Any, targets: Any) -> Problem:
                 f"model must be a gs.KinematicChain or gs.KinematicTree (it has no {name!r}), "
                 f"got {type(model).__name__}"
             )
+    check_vector_space(model)
     specs, values = _targets.resolve_targets(model, targets)
     if len(values) == 1 and isinstance(values[0], np.ndarray):  # nothing to broadcast
         batch = values[0].shape[:-1]
