@@ -328,3 +328,21 @@ def test_inertias_give_mujocos_mass_matrix_and_bias_forces() -> None:
 def test_dynamics_refuse_joints_of_several_velocities(arm: gs.KinematicTree) -> None:
     with pytest.raises(ValueError, match="joint 'free' is a 'floating' joint: the dynamics"):
         arm.mass_matrix(arm.neutral())
+
+
+@pytest.mark.usefixtures("x64")
+def test_casadi_forward_kinematics_and_integrate(arm: gs.KinematicTree) -> None:
+    """CasADi expressions of the same formulas: FK of a free/ball/hinge/slide tree and
+    ``integrate`` on its configuration space equal the JAX values."""
+    casadi = pytest.importorskip("casadi")
+    m = mujoco.MjModel.from_xml_string(ARM)
+    q = _random_qpos(m, np.random.default_rng(0))
+    v = np.random.default_rng(1).standard_normal(arm.nv)
+    fk = arm.casadi_function("tool")
+    expected = np.asarray(arm.pose(q, "tool").coordinates.as_matrix())
+    np.testing.assert_allclose(np.array(fk(q)), expected, atol=1e-12)
+    qs, vs = casadi.SX.sym("q", arm.nq), casadi.SX.sym("v", arm.nv)
+    step = casadi.Function("step", [qs, vs], [arm.integrate(qs, vs)])
+    np.testing.assert_allclose(
+        np.array(step(q, v)).ravel(), np.asarray(arm.integrate(q, v)), atol=1e-12
+    )
