@@ -287,6 +287,13 @@ class DynamicsModel:
         steps = model.steps
         urdf = model.urdf
         moving = [i for i, step in enumerate(steps) if step.kind.moves]
+        for i in moving:
+            if not steps[i].kind.scalar:
+                raise ValueError(
+                    f"joint {steps[i].joint!r} is a {steps[i].kind.name!r} joint: the dynamics "
+                    "algorithms take 1-dof joints only so far (kinematics, Jacobians, "
+                    "velocities and the configuration space take every joint type)"
+                )
         body_of_step = {step_index: k for k, step_index in enumerate(moving)}
         self.nb = nb = len(moving)
         self.dof = model.dof

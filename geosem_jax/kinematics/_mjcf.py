@@ -20,8 +20,8 @@ MuJoCo has already resolved defaults, ``childclass``, ``<include>``, ``<frame>``
   joint's body takes its pose w.r.t. the world from ``qpos`` (its ``pos``/``quat`` are
   ``qpos0``, the tree's ``neutral``);
 - ``range`` of ``limited`` hinge and slide joints -> ``lower``/``upper``;
-- inertias -> ``MjcfModel.inertials`` (mass, centre of mass and rotational inertia about
-  it, in the body frame).
+- inertias -> the description's ``inertials`` (URDF ``<inertial>``s: mass, centre of mass
+  and rotational inertia about it in the body frame's axes), for the dynamics.
 
 Elements that do not change the kinematics of the bodies (geoms, actuators, sensors, cameras,
 lights, contacts, keyframes) are not read. Model features that constrain or drive the
@@ -56,9 +56,9 @@ class MjcfWarning(UserWarning):
 @dataclass(frozen=True)
 class MjcfModel(UrdfModel):
     """A tree description compiled from MJCF (see the module): the links and joints of the
-    URDF loader's ``UrdfModel`` (with ``inertials`` in its ``UrdfInertial`` form, so the
-    dynamics read both alike), ``bodies`` and ``sites`` (the links that are MuJoCo bodies
-    and sites, by id), and ``joint_frames`` (the links at joint anchors)."""
+    URDF loader's ``UrdfModel`` (``inertials``: each body's, as a URDF ``<inertial>``), plus
+    ``bodies`` and ``sites`` (the links that are MuJoCo bodies and sites, by id), and
+    ``joint_frames`` (the links at joint anchors)."""
 
     bodies: tuple[str, ...] = ()
     sites: tuple[str, ...] = ()
@@ -297,9 +297,9 @@ def _rotate(q: tuple[float, ...], v: tuple[float, ...]) -> tuple[float, float, f
 
 
 def _inertial(m: Any, i: int) -> UrdfInertial:
-    """Body ``i``'s mass, centre of mass and rotational inertia about it in the body frame
-    (MuJoCo's principal moments ``body_inertia`` in the axes ``body_iquat``), as a URDF
-    ``<inertial>`` would give them: origin at the centre of mass, body-frame axes."""
+    """Body ``i``'s mass, centre of mass ``body_ipos`` and rotational inertia about it, as a
+    URDF ``<inertial>`` with the axes of the body frame (``R diag(body_inertia) Rᵀ``,
+    ``R = R(body_iquat)``: no Euler angles in between)."""
     w, x, y, z = _quat(m.body_iquat[i])
     r = np.array(
         [
@@ -308,19 +308,14 @@ def _inertial(m: Any, i: int) -> UrdfInertial:
             [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
         ]
     )
-    inertia = r @ np.diag(np.asarray(m.body_inertia[i], np.float64)) @ r.T
+    c = r @ np.diag(np.asarray(m.body_inertia[i], np.float64)) @ r.T
     return UrdfInertial(
-        mass=float(m.body_mass[i]),
-        origin_xyz=_vec(m.body_ipos[i]),
-        inertia=(
-            float(inertia[0, 0]),
-            float(inertia[0, 1]),
-            float(inertia[0, 2]),
-            float(inertia[1, 1]),
-            float(inertia[1, 2]),
-            float(inertia[2, 2]),
-        ),
-    )
+        float(m.body_mass[i]),
+        _vec(m.body_ipos[i]),
+        (0.0, 0.0, 0.0),
+        (float(c[0, 0]), float(c[0, 1]), float(c[0, 2]), float(c[1, 1]), float(c[1, 2]),
+         float(c[2, 2])),
+    )  # fmt: skip
 
 
 def _warn_ignored(mujoco: Any, m: Any, mocap: list[str], cones: list[str]) -> None:
