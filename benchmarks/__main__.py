@@ -24,6 +24,9 @@ MODULES: list[str] = [
     "benchmarks.frame_graph",
     "benchmarks.interop",
     "benchmarks.scale",
+    "benchmarks.tree",
+    "benchmarks.velocity",
+    "benchmarks.mjcf",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -1,7 +1,7 @@
 """Geodesic interpolation of poses and orientations, and time-stamped pose trajectories.
 
 ``interpolate(a, b, alpha)`` is the Lie-group geodesic ``a @ exp(alpha * log(a^-1 @ b))``
-between two relations of the same semantics; :class:`PoseTrajectory` is a time series of one
+between two relations of the same semantics; [`PoseTrajectory`][] is a time series of one
 Pose, evaluated at any time by interpolating between its two neighbouring samples.
 """
 
@@ -37,7 +37,7 @@ def interpolate(a: _M, b: _M, alpha: Any) -> _M:
 
     ``interpolate(a, b, t).coordinates == a.coordinates @ exp(t * log(a.coordinates^-1 @
     b.coordinates))`` for two Poses (SE3: the screw motion) or two Orientations (SO3: slerp)
-    of *equal* semantics — anything else raises :class:`SemanticError` naming each differing
+    of *equal* semantics — anything else raises [`SemanticError`][] naming each differing
     label. ``alpha`` broadcasts against the batch axes of ``a`` and ``b`` (shape
     ``(*batch,)``, or a scalar); values outside ``[0, 1]`` extrapolate along the geodesic.
     """
@@ -95,17 +95,17 @@ class PoseTrajectory:
 
     ``times`` has shape ``(T,)`` with ``T >= 1`` and is strictly increasing and finite
     (checked when the values are concrete, with a ``ValueError``); ``pose`` is one
-    :class:`Pose` batched over a leading time axis, batch axes ``(T, *batch)``. :meth:`at`
+    [`Pose`][] batched over a leading time axis, batch axes ``(T, *batch)``. [`at`][]
     interpolates along the SE3 geodesic between the two samples around ``t`` and reports
     whether ``t`` lies in ``[times[0], times[-1]]``; outside it the first or last sample holds
     (clamped). A pytree: the times and the pose's coordinates are its leaves.
 
     Precision of the times: concrete times (NumPy, Python or JAX numbers) are stored *relative
-    to the first stamp* (:attr:`time_origin`, a float64 Python float kept as static pytree
+    to the first stamp* ([`time_origin`][], a float64 Python float kept as static pytree
     data), computed in float64 on the host, so epoch stamps (ROS: ``1.7e9`` s) keep their
     sub-second digits in float32; a lookup time given as NumPy/Python numbers is made relative
     the same way. A traced lookup time (inside ``jit``) is made relative in its own dtype, so
-    pass traced times relative to :attr:`time_origin` (or use float64). Complex and half
+    pass traced times relative to [`time_origin`][] (or use float64). Complex and half
     precision times raise ``TypeError``; relative times that float32 cannot tell apart raise
     ``ValueError``.
     """
@@ -182,7 +182,7 @@ class PoseTrajectory:
 
     @property
     def times(self) -> Any:
-        """The sample times, shape ``(T,)``: the stored array when :attr:`time_origin` is 0,
+        """The sample times, shape ``(T,)``: the stored array when [`time_origin`][] is 0,
         else the absolute times, float64 NumPy (``time_origin + relative_times``)."""
         if self._origin == 0.0:
             return self._times
@@ -192,7 +192,7 @@ class PoseTrajectory:
 
     @property
     def relative_times(self) -> Float[Array, " T"]:
-        """The stored sample times, relative to :attr:`time_origin`."""
+        """The stored sample times, relative to [`time_origin`][]."""
         return self._times
 
     @property
@@ -280,7 +280,7 @@ def _take(array: Any, index: Any) -> Any:
 
 
 def _take_pose(pose: Pose, index: Any) -> Pose:
-    """``pose[index]`` over the leading batch axis (see :func:`_take`), unchecked."""
+    """``pose[index]`` over the leading batch axis (see `_take`), unchecked."""
     coordinates = jax.tree_util.tree_map(lambda leaf: _take(leaf, index), pose.coordinates)
     return Pose._make(pose.semantics, coordinates)
 

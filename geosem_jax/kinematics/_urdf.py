@@ -1,11 +1,12 @@
 """URDF loading: a strict parser into plain frozen dataclasses (pure Python + numpy, no JAX).
 
-Only what kinematics needs is read: links, and joints of the types of
-:data:`~geosem_jax.kinematics._joints.JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
+Only what kinematics and dynamics need is read: links and their ``<inertial>`` (mass, centre
+of mass and rotational inertia; a link without one is massless), and joints of the types of
+`JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
 their origin, axis, position limits and ``<mimic>``. Everything else in a URDF (visuals,
-inertias, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
+collisions, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
 ``<safety_controller>``, unknown elements) is ignored. Anything malformed or unsupported raises
-:class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never drops
+[`UrdfError`][] (a ``ValueError``) naming the element and attribute: the parser never drops
 or guesses.
 
 Conventions (those of the URDF specification):
@@ -22,7 +23,7 @@ Conventions (those of the URDF specification):
   non-mimic joint of the same robot.
 
 Two ``<mimic>`` elements that urdfdom and pinocchio ignore are ignored here too, each with a
-:class:`UrdfWarning` naming the joint: one on a ``fixed`` joint (it does not move, so there is
+[`UrdfWarning`][] naming the joint: one on a ``fixed`` joint (it does not move, so there is
 nothing to couple), and one naming a joint the robot does not have (the joint is then an
 independent degree of freedom, as in pinocchio's default loader).
 """
@@ -39,11 +40,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geosem_jax.kinematics._joints import JOINT_TYPES, REFUSED_JOINT_TYPES, JointType
+from geosem_jax.kinematics._joints import (
+    JOINT_TYPES,
+    REFUSED_JOINT_TYPES,
+    URDF_JOINT_TYPES,
+    JointType,
+)
 
 __all__ = [
     "SUPPORTED_JOINT_TYPES",
     "Mimic",
+    "UrdfInertial",
     "UrdfError",
     "UrdfJoint",
     "UrdfWarning",
@@ -52,8 +59,8 @@ __all__ = [
     "parse_urdf",
 ]
 
-SUPPORTED_JOINT_TYPES: tuple[str, ...] = tuple(JOINT_TYPES)
-"""Joint types this loader accepts (the keys of the joint-type table)."""
+SUPPORTED_JOINT_TYPES: tuple[str, ...] = URDF_JOINT_TYPES
+"""Joint types this loader accepts (those of the joint-type table that URDF has)."""
 
 _ZERO_AXIS_NORM = 1e-12
 
@@ -79,6 +86,19 @@ class Mimic:
 
 
 @dataclass(frozen=True)
+class UrdfInertial:
+    """A link's ``<inertial>``: ``mass`` (kg), the centre of mass and the axes of ``inertia``
+    given by ``origin_xyz``/``origin_rpy`` in the link frame, and the rotational inertia about
+    the centre of mass in those axes, ``inertia = (ixx, ixy, ixz, iyy, iyz, izz)`` (the URDF
+    attributes, kg m²)."""
+
+    mass: float
+    origin_xyz: Vec3 = (0.0, 0.0, 0.0)
+    origin_rpy: Vec3 = (0.0, 0.0, 0.0)
+    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
+
+
+@dataclass(frozen=True)
 class UrdfJoint:
     """One URDF joint: the pose of ``child`` w.r.t. ``parent`` is ``T(origin) @ motion(axis, q)``.
 
@@ -97,10 +117,19 @@ class UrdfJoint:
     lower: float
     upper: float
     mimic: Mimic | None = None
+    origin_quat: tuple[float, float, float, float] | None = None
+    """The origin's rotation as a unit quaternion ``wxyz``, used instead of ``origin_rpy``
+    when given (models converted from MJCF keep MuJoCo's quaternions exactly)."""
+    neutral: tuple[float, ...] | None = None
+    """The configuration numbers of this joint in ``neutral()`` (default: ``ref`` for a 1-dof
+    joint, the identity for the others; MJCF models give MuJoCo's ``qpos0``)."""
+    ref: float = 0.0
+    """The joint value at which the child's pose is ``T(origin)`` (MJCF's ``ref``, a 1-dof
+    joint's ``qpos0``; ``0`` for URDF): the motion is by ``q - ref``."""
 
     @property
     def kind(self) -> JointType:
-        """The entry of the joint-type table for :attr:`type`."""
+        """The entry of the joint-type table for `type`."""
         return JOINT_TYPES[self.type]
 
     @property
@@ -114,12 +143,14 @@ class UrdfModel:
     """A URDF robot: its links and joints, in document order, forming one tree.
 
     Construction checks the tree structure (declared links, unique names, one parent joint per
-    link, no cycle, exactly one root) and raises :class:`UrdfError` otherwise.
+    link, no cycle, exactly one root) and raises [`UrdfError`][] otherwise. ``inertials``
+    pairs each link that has an ``<inertial>`` with it (the others are massless).
     """
 
     name: str
     links: tuple[str, ...]
     joints: tuple[UrdfJoint, ...]
+    inertials: tuple[tuple[str, UrdfInertial], ...] = ()
 
     def __post_init__(self) -> None:
         """Check that links and joints form a single tree."""
@@ -139,6 +170,11 @@ class UrdfModel:
         """The links that are no joint's parent, in document order."""
         parents = {joint.parent for joint in self.joints}
         return tuple(link for link in self.links if link not in parents)
+
+    def inertial(self, link: str) -> UrdfInertial | None:
+        """The ``<inertial>`` of ``link``, ``None`` if it has none (a massless link)."""
+        self._check_link(link)
+        return next((value for name, value in self.inertials if name == link), None)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -195,10 +231,10 @@ class UrdfModel:
 
 
 def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
-    """Parse a URDF file or XML string into a checked :class:`UrdfModel`.
+    """Parse a URDF file or XML string into a checked [`UrdfModel`][].
 
     ``source`` is a path (``str`` or ``os.PathLike``) or the XML text itself (a ``str`` whose
-    stripped text starts with ``<``). Raises :class:`UrdfError` (a ``ValueError``) naming the
+    stripped text starts with ``<``). Raises [`UrdfError`][] (a ``ValueError``) naming the
     offending element for anything malformed or unsupported.
     """
     root = _read_xml(source)
@@ -207,9 +243,43 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
     robot_name = root.get("name")
     if not robot_name:
         raise UrdfError("<robot> has no 'name' attribute")
-    links = tuple(_parse_link(element) for element in root.findall("link"))
+    link_elements = root.findall("link")
+    links = tuple(_parse_link(element) for element in link_elements)
+    inertials = tuple(
+        (name, inertial)
+        for name, element in zip(links, link_elements, strict=True)
+        if (inertial := _parse_inertial(element, f"link {name!r}")) is not None
+    )
     joints = _without_unknown_masters(tuple(_parse_joint(e) for e in root.findall("joint")))
-    return UrdfModel(name=robot_name, links=links, joints=joints)
+    return UrdfModel(name=robot_name, links=links, joints=joints, inertials=inertials)
+
+
+FLOATING_BASE_LINK = "world"
+"""The base link that ``from_urdf(..., floating_base=True)`` adds above the robot."""
+
+FLOATING_BASE_JOINT = "root_joint"
+"""The floating joint it adds (pinocchio's name for the free-flyer of ``buildModel``)."""
+
+
+def with_floating_base(model: UrdfModel, base: str) -> UrdfModel:
+    """``model`` below ``base`` with a ``floating`` joint ``FLOATING_BASE_JOINT`` from a new
+    link ``FLOATING_BASE_LINK`` to ``base``."""
+    model._check_link(base, "base link")
+    for taken, what in ((FLOATING_BASE_LINK, "link"), (FLOATING_BASE_JOINT, "joint")):
+        names = model.links if what == "link" else model.joint_names
+        if taken in names:
+            raise UrdfError(
+                f"floating_base=True adds a {what} named {taken!r}, but robot {model.name!r} "
+                f"already has one; load it without floating_base and pass base_pose=..."
+            )
+    keep = {base, *model.descendants(base)}
+    joints = tuple(joint for joint in model.joints if joint.child in keep and joint.parent in keep)
+    free = UrdfJoint(
+        FLOATING_BASE_JOINT, "floating", FLOATING_BASE_LINK, base, (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), -math.inf, math.inf,
+    )  # fmt: skip
+    links = (FLOATING_BASE_LINK, *(link for link in model.links if link in keep))
+    return UrdfModel(name=model.name, links=links, joints=(free, *joints))
 
 
 def chain_joints(
@@ -286,6 +356,40 @@ def _parse_link(element: ET.Element) -> str:
     return name
 
 
+_INERTIA_ATTRIBUTES = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _parse_inertial(element: ET.Element, what: str) -> UrdfInertial | None:
+    """The ``<inertial>`` of a ``<link>`` (``None`` if absent): ``<mass value>`` and all six
+    ``<inertia>`` attributes are required, ``<origin>`` is optional (identity)."""
+    inertial = _single_child(element, what, "inertial")
+    if inertial is None:
+        return None
+    what = f"{what} <inertial>"
+    mass_element = _single_child(inertial, what, "mass")
+    if mass_element is None:
+        raise UrdfError(f"{what} has no <mass value=...>")
+    mass = _number(mass_element, what, "mass", "value")
+    if mass < 0.0:
+        raise UrdfError(f"{what}: <mass value={mass_element.get('value')!r}> must be >= 0")
+    inertia_element = _single_child(inertial, what, "inertia")
+    if inertia_element is None:
+        raise UrdfError(f"{what} has no <inertia ixx=... ixy=... ixz=... iyy=... iyz=... izz=...>")
+    ixx, ixy, ixz, iyy, iyz, izz = (
+        _number(inertia_element, what, "inertia", name) for name in _INERTIA_ATTRIBUTES
+    )
+    for name, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz)):
+        if value < 0.0:
+            raise UrdfError(f"{what}: <inertia {name}={value!r}> must be >= 0")
+    origin = _single_child(inertial, what, "origin")
+    return UrdfInertial(
+        mass=mass,
+        origin_xyz=_vec3(origin, what, "origin", "xyz", (0.0, 0.0, 0.0)),
+        origin_rpy=_vec3(origin, what, "origin", "rpy", (0.0, 0.0, 0.0)),
+        inertia=(ixx, ixy, ixz, iyy, iyz, izz),
+    )
+
+
 def _parse_joint(element: ET.Element) -> UrdfJoint:
     """Parse one ``<joint>`` element."""
     name = element.get("name")
@@ -316,8 +420,8 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
 
 
 def _check_joint_type(what: str, joint_type: str) -> None:
-    """Raise ``UrdfError`` unless ``joint_type`` is one of :data:`SUPPORTED_JOINT_TYPES`."""
-    if joint_type in JOINT_TYPES:
+    """Raise ``UrdfError`` unless ``joint_type`` is one of [`SUPPORTED_JOINT_TYPES`][]."""
+    if joint_type in URDF_JOINT_TYPES:
         return
     if joint_type in REFUSED_JOINT_TYPES:
         raise UrdfError(
@@ -342,6 +446,22 @@ def _link_reference(element: ET.Element, what: str, tag: str) -> str:
 def _parse_axis(element: ET.Element, what: str, joint_type: str) -> Vec3:
     """The unit-normalised joint axis (``(1, 0, 0)`` when absent, and for fixed joints)."""
     axis = _vec3(_single_child(element, what, "axis"), what, "axis", "xyz", (1.0, 0.0, 0.0))
+    if joint_type == "floating":
+        return (0.0, 0.0, 1.0)  # a floating joint has no axis
+    if joint_type == "planar":
+        # The plane is the xy-plane of the joint frame, as in pinocchio (which ignores
+        # <axis>): a missing axis means z; another explicit normal is refused, not ignored.
+        if _single_child(element, what, "axis") is not None and not np.allclose(
+            np.asarray(axis) / max(math.sqrt(sum(a * a for a in axis)), 1e-300),
+            (0.0, 0.0, 1.0),
+            atol=1e-12,
+        ):
+            raise UrdfError(
+                f"{what} of type 'planar' has <axis xyz> {axis}: only the normal 0 0 1 is "
+                "supported (the plane is the joint frame's xy-plane); rotate the joint's "
+                "<origin> so that the plane normal is its z axis"
+            )
+        return (0.0, 0.0, 1.0)
     norm = math.sqrt(sum(component * component for component in axis))
     if norm <= _ZERO_AXIS_NORM:
         if not JOINT_TYPES[joint_type].moves:
@@ -359,6 +479,8 @@ def _parse_limits(element: ET.Element, what: str, joint_type: str) -> tuple[floa
         if limit is not None and limit.get(attribute) is not None:
             _number(limit, what, "limit", attribute)
     kind = JOINT_TYPES[joint_type]
+    if not kind.scalar:  # fixed, or a multi-dof joint (positions unbounded)
+        return (-math.inf, math.inf) if kind.moves else (0.0, 0.0)
     if not kind.limited:
         return kind.limits(0.0, 0.0)
     if limit is None:
@@ -383,6 +505,11 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
             "pinocchio do)"
         )
         return None
+    if not JOINT_TYPES[joint_type].scalar:
+        raise UrdfError(
+            f"{what} of type {joint_type!r} has a <mimic>: only 1-dof joints (revolute, "
+            "continuous, prismatic) can mimic another joint"
+        )
     master = mimic.get("joint")
     if not master:
         raise UrdfError(f"{what}: <mimic> has no 'joint' attribute (the joint it mimics)")
@@ -394,7 +521,7 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
 
 
 def _warn(message: str) -> None:
-    """A :class:`UrdfWarning` attributed to the first caller outside ``geosem_jax``."""
+    """A [`UrdfWarning`][] attributed to the first caller outside ``geosem_jax``."""
     level, frame = 2, sys._getframe(1)
     while frame.f_back is not None and frame.f_globals.get("__name__", "").startswith("geosem_jax"):
         frame, level = frame.f_back, level + 1
@@ -403,7 +530,7 @@ def _warn(message: str) -> None:
 
 def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, ...]:
     """``joints`` with each ``<mimic>`` that names no joint of the robot dropped (with a
-    :class:`UrdfWarning`): that joint is then independent, as in pinocchio's default loader."""
+    [`UrdfWarning`][]): that joint is then independent, as in pinocchio's default loader."""
     names = {joint.name for joint in joints}
     kept = []
     for joint in joints:
@@ -466,10 +593,10 @@ def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:
             raise UrdfError(f"{what} names an unknown joint; joints: {_listing(by_name)}")
         if master is joint:
             raise UrdfError(f"{what}: a joint cannot mimic itself")
-        if master.is_fixed:
+        if not master.kind.scalar:
             raise UrdfError(
-                f"{what}: the master is a {master.type!r} joint; it must be a moving joint "
-                f"({_listing(t for t, k in JOINT_TYPES.items() if k.moves)})"
+                f"{what}: the master is a {master.type!r} joint; it must be a 1-dof moving "
+                f"joint ({_listing(t for t, k in JOINT_TYPES.items() if k.scalar)})"
             )
         if master.mimic is not None:
             cycle = " (a cycle)" if master.mimic.joint == joint.name else ""

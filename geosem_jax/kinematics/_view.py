@@ -12,19 +12,23 @@ from geosem_jax._operations import compose
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics, TwistCoordinatesSemantics
+from geosem_jax.kinematics import _configuration
+from geosem_jax.kinematics._dynamics import Dynamics
 from geosem_jax.kinematics._jacobian import JointJacobian, JointValues
 from geosem_jax.kinematics._kernels import materialize
 from geosem_jax.kinematics._link_labels import resolve_labels
 from geosem_jax.kinematics._link_relations import LinkPoses
 from geosem_jax.kinematics._model import IDENTITY, Model
+from geosem_jax.kinematics._velocity import check_representation, columns_in
+from geosem_jax.kinematics._velocity_view import MotionMethods
 
 __all__ = ["ModelView"]
 
 Components = tuple[Any, ...]
 
 
-class ModelView:
-    """Semantic poses and Jacobians of the links of a :class:`~._model.Model`.
+class ModelView(MotionMethods, Dynamics):
+    """Semantic poses, Jacobians, velocities and dynamics of the links of a `Model`.
 
     Subclasses set ``_what`` (``"chain"``/``"tree"``, for messages) and choose a default link.
     """
@@ -80,40 +84,90 @@ class ModelView:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        """The degrees of freedom, the columns of ``q`` (independent joints; see the class)."""
+        """The independent joints, in the order of their numbers in ``q`` (see the class)."""
         return self._model.joint_names
 
     @property
     def joint_types(self) -> tuple[str, ...]:
-        """The URDF type (``"revolute"``, ``"continuous"``, ``"prismatic"``) of each dof."""
+        """The type (``"revolute"``, ``"continuous"``, ``"prismatic"``, ``"spherical"``,
+        ``"floating"``, ``"planar"``) of each joint of ``joint_names``."""
         return tuple(kind.name for kind in self._model.joint_kinds)
 
     @property
     def dof(self) -> int:
-        """The number of degrees of freedom (independent moving joints)."""
-        return self._model.dof
+        """The number of degrees of freedom, ``nv`` (the Jacobian's columns)."""
+        return self._model.nv
+
+    @property
+    def nq(self) -> int:
+        """The size of a configuration ``q`` (a quaternion joint has 4 or 7 numbers)."""
+        return self._model.nq
+
+    @property
+    def nv(self) -> int:
+        """The size of a velocity ``v`` (the tangent space; ``dof == nv``)."""
+        return self._model.nv
+
+    @property
+    def q_names(self) -> tuple[str, ...]:
+        """The name of each number of ``q``: a 1-dof joint's name, ``"<joint>:<component>"``
+        for the others (``"root:x"``, ``"root:qw"``, ...)."""
+        return self._model.q_names
+
+    @property
+    def v_names(self) -> tuple[str, ...]:
+        """The name of each velocity (Jacobian column): a 1-dof joint's name,
+        ``"<joint>:<component>"`` for the others (``"root:vx"``, ``"root:wz"``, ...)."""
+        return self._model.v_names
 
     @property
     def lower(self) -> np.ndarray:
-        """Lower position limits, float64 ``(dof,)`` (``-inf`` for continuous joints)."""
+        """Lower limits of the numbers of ``q``, float64 ``(nq,)`` (``-inf`` for continuous
+        joints and free positions, ``-1`` for quaternion components)."""
         return self._model.lower
 
     @property
     def upper(self) -> np.ndarray:
-        """Upper position limits, float64 ``(dof,)`` (``+inf`` for continuous joints)."""
+        """Upper limits of the numbers of ``q``, float64 ``(nq,)``."""
         return self._model.upper
 
     @property
     def angular(self) -> np.ndarray:
-        """bool ``(dof,)``: the joint value is an angle (``q`` and ``q + 2 pi`` give the same
-        pose), as for revolute and continuous joints."""
-        return _frozen_bool([kind.angular for kind in self._model.joint_kinds])
+        """bool ``(nq,)``: the number is an angle (``q`` and ``q + 2 pi`` give the same
+        pose), as for revolute and continuous joints and a planar joint's ``θ``."""
+        return self._model.q_angular
 
     @property
     def wraps(self) -> np.ndarray:
-        """bool ``(dof,)``: an unbounded angle (continuous joint): any value is valid and
-        ``q`` and ``q + 2 pi`` are the same configuration (limits ``±inf``)."""
-        return _frozen_bool([kind.wraps for kind in self._model.joint_kinds])
+        """bool ``(nq,)``: an unbounded angle (continuous joint, planar ``θ``): any value is
+        valid and ``q`` and ``q + 2 pi`` are the same configuration (limits ``±inf``)."""
+        return self._model.q_wraps
+
+    # -- configuration space (see ``_configuration``) -------------------------------------------
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration, float64 ``(nq,)``: zero joint values, identity
+        quaternions (MJCF models: MuJoCo's ``qpos0``)."""
+        return _configuration.neutral(self._model)
+
+    def integrate(self, q: JointValues, v: JointValues) -> Any:
+        """``q ⊕ v``, ``(*batch, nq)``: each joint moved by its velocity ``v`` (``(*batch,
+        nv)``) for unit time, on its Lie group (``T @ exp(ξ)`` for floating and planar
+        joints, ``q ⊗ exp(ω)`` for spherical ones): pinocchio's ``integrate``."""
+        return _configuration.integrate(self._model, q, v)
+
+    def difference(self, q0: JointValues, q1: JointValues) -> Any:
+        """``v`` with ``integrate(q0, v) == q1``, ``(*batch, nv)``: pinocchio's
+        ``difference``."""
+        return _configuration.difference(self._model, q0, q1)
+
+    def random_configuration(self, key: Any, shape: Any = (), dtype: Any = None) -> Any:
+        """Random configurations ``(*shape, nq)`` within the limits (unbounded angles in
+        ``[-π, π]``, free positions in ``[-1, 1]``, uniform rotations)."""
+        return _configuration.random_configuration(self._model, key, shape, dtype)
+
+    def normalize(self, q: JointValues) -> Any:
+        """``q`` with every quaternion scaled to unit norm."""
+        return _configuration.normalize(self._model, q)
 
     @property
     def mimic(self) -> dict[str, tuple[str, float, float]]:
@@ -142,6 +196,9 @@ class ModelView:
     def _describe(self) -> str:
         return f"below {self.base!r}"
 
+    def _what_name(self) -> str:
+        return self._what
+
     def _base_root(self, base_pose: Pose | None, q: Any) -> tuple[Any, Components | None]:
         """The semantic check of ``base_pose`` (against the base link's pose semantics) and
         its components; ``(None, None)`` without a base pose."""
@@ -163,7 +220,7 @@ class ModelView:
         chunk_size: int | None = None,
     ) -> Pose:
         """The pose of ``link`` from the joints on its path only; shard by shard for a sharded
-        batch (see :func:`~geosem_jax._batching.over_batch_shards`), in chunks of
+        batch (see `over_batch_shards`), in chunks of
         ``chunk_size`` configurations when given."""
         chunk_size = check_chunk_size(chunk_size)  # before the cache: True == 1 there
         return over_batch_shards(_pose_fn(self, link, chunk_size), q, base_pose)
@@ -171,8 +228,8 @@ class ModelView:
     def _link_poses(
         self, q: JointValues, base_pose: Pose | None = None, chunk_size: int | None = None
     ) -> LinkPoses:
-        """The poses of every link as one :class:`LinkPoses` (sharded and chunked as
-        :meth:`_pose`)."""
+        """The poses of every link as one [`LinkPoses`][] (sharded and chunked as
+        `_pose`)."""
         chunk_size = check_chunk_size(chunk_size)
         return over_batch_shards(_link_poses_fn(self, chunk_size), q, base_pose)
 
@@ -216,13 +273,21 @@ class ModelView:
             semantics = compose(base_pose.semantics, semantics)
         return semantics
 
-    def _pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
-        return over_batch_shards(_pose_and_jacobian_fn(self, link), q)
+    def _pose_and_jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> tuple[Pose, JointJacobian]:
+        check_representation(representation)
+        return over_batch_shards(_pose_and_jacobian_fn(self, link, representation), q)
 
-    def _local_pose_and_jacobian(self, q: JointValues, link: str) -> tuple[Pose, JointJacobian]:
+    def _local_pose_and_jacobian(
+        self, q: JointValues, link: str, representation: str = "local_world_aligned"
+    ) -> tuple[Pose, JointJacobian]:
+        semantics = self.twist_semantics_in(link, representation)
         ops, components, batch, dtype = self._model.prepare(q)
         frames = self._model.frames(ops, components, (link,), with_moving=True)
         columns = self._model.jacobian_columns(frames, link)
+        frame = frames[link] if link != self._model.base else IDENTITY
+        columns = columns_in(frame, columns, representation)
         rows = [
             materialize(ops, tuple(column[row] for column in columns), batch, dtype, q)
             for row in range(6)
@@ -240,20 +305,14 @@ class ModelView:
             self._pose_semantics[link],
             SE3._from_components(materialize(ops, frames[link], batch, dtype, q)),
         )
-        return pose, JointJacobian(self._twist_semantics[link], matrix, self._model.joint_names)
+        return pose, JointJacobian(semantics, matrix, self._model.v_names)
 
     def _casadi_function(self, link: str) -> Any:
         import casadi
 
-        q = casadi.SX.sym("q", self.dof)
+        q = casadi.SX.sym("q", self.nq)
         matrix = self._local_pose(q, link, None).coordinates.as_matrix()
         return casadi.Function("fk", [q], [matrix], ["q"], ["T"])
-
-
-def _frozen_bool(values: list[bool]) -> np.ndarray:
-    array = np.array(values, dtype=bool)
-    array.setflags(write=False)
-    return array
 
 
 # One function object per (model view, link(s), chunk): sharded programs are compiled once.
@@ -275,6 +334,6 @@ def _link_poses_fn(view: ModelView, chunk_size: int | None) -> Callable[[Any, An
 
 @functools.lru_cache(maxsize=256)
 def _pose_and_jacobian_fn(
-    view: ModelView, link: str
+    view: ModelView, link: str, representation: str
 ) -> Callable[[Any], tuple[Pose, JointJacobian]]:
-    return lambda q: view._local_pose_and_jacobian(q, link)
+    return lambda q: view._local_pose_and_jacobian(q, link, representation)
