@@ -377,8 +377,9 @@ def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> S
     return x._with_frame(orientation.ref_orientation_frame)
 
 
-def _change_coordinate_frame_hint(x: Semantics, orientation: Semantics) -> Callable[[], str]:
-    """What to pass to ``change_coordinate_frame`` instead (issue 27.3)."""
+def _change_coordinate_frame_hint(x: Semantics, orientation: Semantics) -> Callable[[], str] | None:
+    """What to pass to ``change_coordinate_frame`` instead when ``orientation`` is the wrong
+    way round (issue 27.3); ``None`` otherwise (the paper's message stands alone)."""
     current = x.coordinate_frame
     needed = (
         f"change_coordinate_frame takes the Orientation of the current coordinate frame "
@@ -393,7 +394,7 @@ def _change_coordinate_frame_hint(x: Semantics, orientation: Semantics) -> Calla
             current,
             needed,
         )
-    return _subject("{} (Orientation([{}] w.r.t. the new frame))", needed, current)
+    return None
 
 
 def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
@@ -415,8 +416,9 @@ def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
     return type(x)._new((p.point, x.body, x.ref_body))
 
 
-def _change_point_hint(x: Semantics, p: Semantics) -> Callable[[], str]:
-    """What to pass to ``change_point`` instead (issue 27.3)."""
+def _change_point_hint(x: Semantics, p: Semantics) -> Callable[[], str] | None:
+    """What to pass to ``change_point`` instead when ``p`` is the wrong way round (issue
+    27.3); ``None`` otherwise (the paper's message stands alone)."""
     needed = (
         f"change_point takes the Position of the new point w.r.t. the point {x.point} of {x}, "
         f"both points of the body {x.body} (Position(new|{x.body},{x.point}|{x.body}))"
@@ -430,7 +432,7 @@ def _change_point_hint(x: Semantics, p: Semantics) -> Callable[[], str]:
             p.ref_point,
             needed,
         )
-    return _subject("{}", needed)
+    return None
 
 
 def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:

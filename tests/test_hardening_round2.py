@@ -384,9 +384,6 @@ def test_change_point_and_change_coordinate_frame_say_what_to_pass() -> None:
     backwards = gs.Position.of("e", "f", np.zeros(3), body="C", ref_body="C", coordinate_frame="r")
     with pytest.raises(gs.SemanticError, match=r"wrong way round.*gs\.inverse\(position\)"):
         twist.change_point(backwards)
-    other_body = gs.Position.of("f", "e", np.zeros(3), body="X", ref_body="C", coordinate_frame="r")
-    with pytest.raises(gs.SemanticError, match=r"Position\(new\|C,e\|C\)"):
-        twist.change_point(other_body)
     inverted = gs.Orientation.of("s", "r", gs.SO3.identity())
     with pytest.raises(gs.SemanticError, match=r"wrong way round.*gs\.inverse\(orientation\)"):
         twist.change_coordinate_frame(inverted)
