@@ -54,5 +54,6 @@ nav:
   - Solvers: solvers.md
   - Interop: interop.md
   - Scale: scale.md
+  - Inputs, precision and errors: inputs_and_precision.md
   - Testing: testing.md
   - API reference: reference/geosem_jax.md  # replaced by docs/hooks/reference.py
