@@ -346,3 +346,15 @@ def test_casadi_forward_kinematics_and_integrate(arm: gs.KinematicTree) -> None:
     np.testing.assert_allclose(
         np.array(step(q, v)).ravel(), np.asarray(arm.integrate(q, v)), atol=1e-12
     )
+
+
+@pytest.mark.usefixtures("x64")
+def test_frame_graph_takes_configurations_of_size_nq(arm: gs.KinematicTree) -> None:
+    m = mujoco.MjModel.from_xml_string(ARM)
+    d = mujoco.MjData(m)
+    q = _random_qpos(m, np.random.default_rng(0))
+    graph = gs.FrameGraph().add_robot(arm, q, qdot=np.zeros(arm.nv))
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    got = np.asarray(graph.pose("tool", "world").coordinates.translation())
+    np.testing.assert_allclose(got, d.site_xpos[m.site("tool").id], atol=TOL)
