@@ -42,6 +42,7 @@ plugins:
 nav:
   - Home: index.md
   - Quick start: quickstart.md
+  - Which call for which job: which_call.md
   - The paper's four use cases: use_cases.md
   - Conventions: conventions.md
   - Conventions and decisions in full: design_notes.md
@@ -49,6 +50,7 @@ nav:
   - Full-tree kinematics: trees.md
   - MJCF and configuration spaces: mjcf.md
   - Frame graph: frame_graph.md
+  - Velocities and forces: velocities.md
   - Solvers: solvers.md
   - Interop: interop.md
   - Scale: scale.md

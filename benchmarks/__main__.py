@@ -25,6 +25,7 @@ MODULES: list[str] = [
     "benchmarks.interop",
     "benchmarks.scale",
     "benchmarks.tree",
+    "benchmarks.velocity",
     "benchmarks.mjcf",
 ]
 

@@ -20,6 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from geosem_jax._coordinate_adapters import coordinate_ops
 from geosem_jax._errors import SemanticError
 from geosem_jax._interpolation import PoseTrajectory
 from geosem_jax._operations import compose, inverse
@@ -69,9 +70,42 @@ def _kernel(kernel: Any, *args: SE3) -> SE3:
     once per shape and dtype instead of once per edge (see `benchmarks/frame_graph.py`);
     inside an outer ``jit`` XLA inlines the calls, so the optimised HLO is the hand-written
     product's (``tests/test_frame_graph.py``). CasADi coordinates take the plain kernel."""
+    if not all(isinstance(arg, SE3) for arg in args):
+        # Foreign coordinates (NumPy matrices, jaxlie): their registered adapter computes
+        # (issue 28.17: an inverted NumPy/jaxlie edge raised AttributeError on `.ops`).
+        ops = coordinate_ops(args[0], "SE3", "Pose")
+        return ops.inverse(args[0]) if kernel is _inverse else ops.compose(*args)
     if all(arg.ops.is_jax for arg in args):
         return cast(SE3, _JITTED[kernel](*args))
     return cast(SE3, kernel(*args))
+
+
+def _lift(edge: Pose, batch_axes: tuple[int, ...]) -> Pose:
+    """``edge`` with its batch axes reshaped to ``batch_axes`` (the same elements, ones
+    inserted in front), unchecked."""
+    old = edge.batch_axes
+
+    def reshape(leaf: Any) -> Any:
+        return leaf.reshape(batch_axes + tuple(np.shape(leaf))[len(old) :])
+
+    return Pose._make(edge.semantics, jax.tree_util.tree_map(reshape, edge.coordinates))
+
+
+def _check_batches(
+    semantics: Any, coordinates: Any, step: Any, c: Any, start: Frame, end: Frame
+) -> None:
+    """``ValueError`` naming the lookup, the two partial poses and their batch shapes unless
+    they broadcast (issue 28.18: a raw ``mul got incompatible shapes`` before)."""
+    a = Pose._make(step, c).batch_axes
+    b = Pose._make(semantics, coordinates).batch_axes
+    try:
+        np.broadcast_shapes(a, b)
+    except ValueError:
+        raise ValueError(
+            f"the lookup of {format_frame(end)} w.r.t. {format_frame(start)} composes {step} "
+            f"(batch shape {a}) with {semantics} (batch shape {b}), and the batch shapes do "
+            "not broadcast"
+        ) from None
 
 
 class FrameLookupError(SemanticError):
@@ -189,6 +223,7 @@ class _Structure:
             raise FrameLookupError(
                 f"Lookup of frame {name!r} ({role}) in the frame graph",
                 [_unknown(repr(name), hint, self._frames)],
+                hint=f"did you mean {' or '.join(hint)}?" if hint else None,
             )
         if (
             isinstance(name, tuple)
@@ -204,6 +239,7 @@ class _Structure:
             raise FrameLookupError(
                 f"Lookup of frame {text} ({role}) in the frame graph",
                 [_unknown(text, close, self._frames)],
+                hint=_near_misses([frame], list(self._frames), unknown=True),
             )
         raise TypeError(
             f"a frame is named by its point name (str) or its (point, orientation_frame, body) "
@@ -217,14 +253,16 @@ class _Structure:
         if cached is not None:
             return cached
         if not self.connected(start, end):
+            of_side, wrt_side = self.component_of(end), self.component_of(start)
             raise FrameLookupError(
                 f"Lookup of the pose of {format_frame(end)} w.r.t. {format_frame(start)} in "
                 "the frame graph",
                 [
                     f"{format_frame(end)} and {format_frame(start)} are not connected: "
-                    f"{format_frame(end)} is connected to [{_listing(self.component_of(end))}] "
-                    f"and {format_frame(start)} to [{_listing(self.component_of(start))}]"
+                    f"{format_frame(end)} is connected to [{_listing(of_side)}] "
+                    f"and {format_frame(start)} to [{_listing(wrt_side)}]"
                 ],
+                hint=_near_misses(of_side, wrt_side),
             )
         came_from: dict[Frame, tuple[Frame, int] | None] = {start: None}
         queue = [start]
@@ -251,6 +289,67 @@ def _unknown(text: str, close: Sequence[str], frames: Sequence[Frame]) -> str:
     if close:
         return f"{text} names no frame of the graph; the closest known: {', '.join(close)}"
     return f"{text} names no frame of the graph; the known frames: [{_listing(list(frames))}]"
+
+
+_ROLES = ("point", "orientation frame", "body")
+_NEAR_PAIRS = 40_000  # frame pairs compared by spelling (beyond: exact one-label misses only)
+
+
+def _differing(a: Frame, b: Frame) -> list[int]:
+    return [i for i in range(3) if a[i] != b[i]]
+
+
+def _alike(x: str, y: str) -> bool:
+    """Two labels a user would take for one: equal but for case, or close in spelling."""
+    return x.casefold() == y.casefold() or difflib.SequenceMatcher(None, x, y).ratio() >= 0.75
+
+
+def _near_misses(
+    side: Sequence[Frame], other: Sequence[Frame], unknown: bool = False
+) -> str | None:
+    """The hint naming frames of ``side`` and ``other`` that differ in one label, or whose
+    differing labels look alike, e.g. ``(camera,[camera])|camera`` and
+    ``(camera,[camera])|Camera`` share the point and frame but not the body (issue 27.3).
+    ``unknown``: ``side`` is a frame the graph does not hold (a "did you mean")."""
+    found: list[tuple[int, Frame, Frame]] = []
+    if len(side) * len(other) <= _NEAR_PAIRS:
+        for a in side:
+            for b in other:
+                differ = _differing(a, b)
+                if differ and (len(differ) == 1 or all(_alike(a[i], b[i]) for i in differ)):
+                    found.append((len(differ), a, b))
+    else:  # large components: only frames equal in two labels, found by an index
+        index: dict[tuple[int, str, str], list[Frame]] = {}
+        for b in other:
+            for skip in range(3):
+                kept = [b[i] for i in range(3) if i != skip]
+                index.setdefault((skip, kept[0], kept[1]), []).append(b)
+        for a in side:
+            for skip in range(3):
+                kept = [a[i] for i in range(3) if i != skip]
+                found.extend((1, a, b) for b in index.get((skip, kept[0], kept[1]), []) if b != a)
+    if not found:
+        return None
+    found.sort(key=lambda item: item[0])
+    lines = []
+    for _, a, b in found[:3]:
+        differ = _differing(a, b)
+        same = [_ROLES[i] for i in range(3) if i not in differ]
+        pairs = list(dict.fromkeys(f"{a[i]!r} vs {b[i]!r}" for i in differ))
+        roles = " and ".join(_ROLES[i] for i in differ)
+        relation = (
+            f"share the {' and '.join(same)} but not the {roles}"
+            if same
+            else (f"differ only in the spelling of the {roles}")
+        )
+        line = f"{format_frame(a)} and {format_frame(b)} {relation} ({', '.join(pairs)})"
+        lines.append(line + (f": did you mean {format_frame(b)}?" if unknown else ""))
+    advice = (
+        ""
+        if unknown
+        else ": one of their edges probably misspells a label; fix it so that they are one frame"
+    )
+    return "; ".join(lines) + advice
 
 
 class FrameGraph:
@@ -292,6 +391,10 @@ class FrameGraph:
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("FrameGraph is immutable")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # __setattr__ is disabled: rebuild from the edges (pickle, copy, deepcopy; issue 28.12).
+        return (FrameGraph, (self._edges,))
 
     # -- building -----------------------------------------------------------------------------
     def add(self, relation: Edge) -> "FrameGraph":
@@ -435,12 +538,24 @@ class FrameGraph:
         start = self._structure.resolve(wrt, "wrt")
         end = self._structure.resolve(of, "of")
         path = self._structure.path(start, end) if start != end else ()
-        valid: Any = None if time is None else jnp.ones(jnp.shape(time), bool)
+        valid: Any = None
+        timed = time is not None and any(
+            isinstance(self._edges[index], PoseTrajectory) for _, index in path
+        )
+        time_axes: tuple[int, ...] = ()
+        if time is not None:
+            time_axes = tuple(np.shape(time))
+            valid = jnp.ones(time_axes, bool)
+        # The result's batch axes are (*time, *batch) with batch the broadcast of the edges'
+        # own batch axes: each edge is lifted to that rank (issue 28.3: a static batched edge
+        # was paired with the time axis of a trajectory's lookup).
+        rank = max((len(self._edges[index].batch_axes) for _, index in path), default=0)
         semantics: Any = None
         coordinates: Any = None
         # From the `of` end towards `wrt`, as the paper's outline: T_w_a @ (T_a_b @ T_b_of).
         for nxt, index in reversed(path):
             edge = self._edges[index]
+            edge_axes = edge.batch_axes
             if isinstance(edge, PoseTrajectory):
                 if time is None:
                     raise ValueError(
@@ -449,6 +564,12 @@ class FrameGraph:
                     )
                 edge, inside = edge.at(time)
                 valid = valid & inside
+                if len(edge_axes) < rank:
+                    edge = _lift(edge, (*time_axes, *(1,) * (rank - len(edge_axes)), *edge_axes))
+            elif timed:
+                edge = _lift(
+                    edge, ((1,) * len(time_axes) + (1,) * (rank - len(edge_axes))) + edge_axes
+                )
             # The edge as Pose(nxt w.r.t. the frame before it): stored that way, or inverted
             # (gs.inverse's rule on the semantics, SE3.inverse on the coordinates).
             step: Any = edge.semantics
@@ -458,6 +579,7 @@ class FrameGraph:
             if semantics is None:
                 semantics, coordinates = step, c
             else:
+                _check_batches(semantics, coordinates, step, c, start, end)
                 # gs.compose's rule in matrix order (step @ result), checked on the semantics.
                 semantics, coordinates = step @ semantics, _kernel(_product, c, coordinates)
         if semantics is None:

@@ -6,16 +6,16 @@ optimisation): this module turns *targets* into *rows*; `solvers._lm` solves row
 
 Internal API (all batched over ``M`` slots, one row of ``q`` ``(M, dof)`` per slot):
 
-- [`task_rows`][] ``(model, specs, columns, parameters, q)``: the targets' weighted
+- `task_rows` ``(model, specs, columns, parameters, q)``: the targets' weighted
   residual components ``[(M,)] * m`` and their Jacobian rows ``[(len(columns), M)] * m``
   (only the variables ``columns`` -- the joints the LM system solves for), each target's
   ``(position, rotation)`` errors ``(n_targets, 2, M)`` and each target link's pose. The
-  Jacobian is analytic ([`task_jacobian`][] on the model's geometric Jacobian).
-- [`task_linearization`][], [`target_tangent`][], [`pose_tangents`][]: the pieces of
+  Jacobian is analytic (`task_jacobian` on the model's geometric Jacobian).
+- `task_linearization`, `target_tangent`, `pose_tangents`: the pieces of
   the implicit derivative (`solvers._implicit`): ``dr/dq`` as one array with the link
   Jacobians, ``(∂r/∂p) dp`` at fixed link poses, and the link poses' tangents for ``dq``.
-- [`target_support`][] ``(model, specs)``: which joints move each target ``(n_targets,
-  dof)``; [`solved_columns`][] the joints an LM system keeps (moving a target, not locked).
+- `target_support` ``(model, specs)``: which joints move each target ``(n_targets,
+  dof)``; `solved_columns` the joints an LM system keeps (moving a target, not locked).
 """
 
 import functools
@@ -57,7 +57,7 @@ def solved_columns(
     model: Any, specs: Sequence[TargetSpec], locked: Sequence[bool]
 ) -> tuple[int, ...]:
     """The joints an IK system solves for, in joint order: those that move at least one
-    target ([`target_support`][]) and are not locked. The others stay where they start."""
+    target (`target_support`) and are not locked. The others stay where they start."""
     moves = np.any(target_support(model, specs), axis=0)
     return tuple(int(i) for i in np.flatnonzero(moves & ~np.asarray(locked, bool)))
 
@@ -134,7 +134,7 @@ def task_rows(
     target order; each target's ``(position, rotation)`` errors, shape ``(n_targets, 2, M)``,
     and each target link's pose (batch ``(M,)``).
 
-    [`task_jacobian`][] is applied to the link Jacobian's six rows at once: each entry of
+    `task_jacobian` is applied to the link Jacobian's six rows at once: each entry of
     its one "column" is a whole row ``(len(columns), M)``, which the per-slot components
     ``(M,)`` broadcast against (about a quarter fewer XLA kernels than per-entry components).
     """

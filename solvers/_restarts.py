@@ -11,13 +11,13 @@ its starts converges; among the converged starts of a problem the one nearest ``
 
 Internal API:
 
-- [`multistart`][] ``(schedule, lm, limits, q0, valid, seeds, support, hold, aux_init)``:
+- `multistart` ``(schedule, lm, limits, q0, valid, seeds, support, hold, aux_init)``:
   ``lm(rows, start, group, slot_valid, segments)`` runs LM on starts ``(M, dof)`` of the
   problems ``rows`` ``(M,)`` (indices into the batch; ``None``: the slots are the problems)
   and returns ``(q, each_done (n_tasks, M), cost, iterations, aux)``; ``hold`` ``(dof,)``
   marks the variables every start keeps at ``q0`` (locked joints, joints that move no
   task). Returns the best ``q``, iterations (``-1``: none ran) and ``aux`` per problem.
-- [`problem_seeds`][] ``(key, parameters)``: one 32-bit seed per problem from the key and the
+- `problem_seeds` ``(key, parameters)``: one 32-bit seed per problem from the key and the
   bits of its data, so a problem's random starts do not depend on the batch it is solved in.
 """
 

@@ -15,6 +15,7 @@ from geosem_jax._quaternion import quat_rotate
 from geosem_jax._relations import Orientation, Position, SpatialAcceleration, Twist, Wrench
 from geosem_jax._semantics import TwistCoordinatesSemantics
 from geosem_jax._so3 import SO3
+from geosem_jax._validation import real_array
 from geosem_jax._vector import cross
 
 __all__ = ["JointJacobian", "JointValues"]
@@ -114,7 +115,7 @@ class JointJacobian:
             import casadi
 
             return relation._make(semantics, casadi.mtimes(self._matrix, cast(Any, qdot)))
-        qdot = jnp.asarray(qdot)
+        qdot = real_array("qdot", qdot)  # complex/half refused, integers exact (issue 28.8)
         if qdot.ndim < 1 or qdot.shape[-1] != dof:
             raise ValueError(f"qdot must have shape (*batch, {dof}), got shape {qdot.shape}")
         return relation._make(semantics, jnp.einsum("...ij,...j->...i", self._matrix, qdot))

@@ -31,7 +31,7 @@ from geosem_jax import _rules
 from geosem_jax._backend import Backend
 from geosem_jax._kinds import class_of
 from geosem_jax._numerics import sum_of_products as _sp
-from geosem_jax._quaternion import quat_conjugate, quat_rotate
+from geosem_jax._quaternion import quat_conjugate, quat_rotate, quat_to_matrix_rows
 from geosem_jax._semantics import (
     OrientationCoordinatesSemantics,
     PositionCoordinatesSemantics,
@@ -117,9 +117,8 @@ def _neg(a: Components) -> Components:
     return tuple(_sp((-1.0, x)) for x in a)
 
 
-def _rotate_inverse(pose: Components, xi: Components) -> Components:
-    q = quat_conjugate(pose[:4])
-    return quat_rotate(q, xi[:3]) + quat_rotate(q, xi[3:])
+def _mat_vec(rows: Any, v: Components) -> Components:
+    return tuple(_sp((r[0], v[0]), (r[1], v[1]), (r[2], v[2])) for r in rows)
 
 
 def to_representation(pose: Components, xi: Components, representation: str) -> Components:
@@ -140,11 +139,15 @@ def columns_in(
     if representation == "local_world_aligned":
         return columns
     out = []
+    # Rᵀ as a matrix: 9 products per rotated vector, not a quaternion rotation's 15. (Not
+    # materialised: that costs XLA:CPU more bytes than it saves flops, 10.5 vs 10.1 kB per
+    # configuration of the humanoid's Jacobian, against 9.4 kB for local_world_aligned.)
+    rows = quat_to_matrix_rows(quat_conjugate(pose[:4])) if representation == "local" else None
     for column in columns:
         if all(isinstance(c, float) and c == 0.0 for c in column):
             out.append(column)
         elif representation == "local":
-            out.append(_rotate_inverse(pose, column))
+            out.append(_mat_vec(rows, column[:3]) + _mat_vec(rows, column[3:]))
         else:
             out.append(_add(column[:3], cross(pose[4:], column[3:])) + tuple(column[3:]))
     return out
