@@ -43,6 +43,7 @@ nav:
   - Kinematics: kinematics.md
   - Frame graph: frame_graph.md
   - Solvers: solvers.md
+  - Collision: collision.md
   - Interop: interop.md
   - Scale: scale.md
   - API reference: reference/geosem_jax.md  # replaced by docs/hooks/reference.py

@@ -24,6 +24,7 @@ MODULES: list[str] = [
     "benchmarks.frame_graph",
     "benchmarks.interop",
     "benchmarks.scale",
+    "benchmarks.collision",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

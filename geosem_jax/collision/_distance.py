@@ -9,7 +9,7 @@ import jax.numpy as jnp
 from geosem_jax._errors import report
 from geosem_jax._frame_graph import FrameGraph
 from geosem_jax._relations import Pose
-from geosem_jax.collision._kernels import kernel_for
+from geosem_jax.collision._kernels import kernel_for, matrix_to_soa
 from geosem_jax.collision._shapes import Shape, check_shape, kernel_kind, kernel_parameters
 
 __all__ = ["CollisionWorld", "distance", "reference_of", "rotation_translation"]
@@ -44,17 +44,18 @@ def check_same_reference(subject: str, poses: Sequence[tuple[str, Pose]]) -> Non
 
 
 def rotation_translation(pose: Pose) -> tuple[Any, Any]:
-    """``R (*batch, 3, 3)`` and ``t (*batch, 3)`` of a Pose's coordinates."""
-    matrix = pose.coordinates.as_matrix()
-    return matrix[..., :3, :3], matrix[..., :3, 3]
+    """The rotation rows and translation components of a Pose's coordinates (see
+    ``_kernels``: tuples of arrays of shape ``batch``)."""
+    return matrix_to_soa(pose.coordinates.as_matrix())
 
 
 def pair_distance(a: Shape, ra: Any, ta: Any, b: Shape, rb: Any, tb: Any, dtype: Any = None) -> Any:
-    """The signed distance of two shapes from bare rotations and translations."""
+    """The signed distance of two shapes from their rotations and translations (``_kernels``
+    layout)."""
     kernel, swap = kernel_for(kernel_kind(a), kernel_kind(b))
-    dtype = jnp.result_type(ta) if dtype is None else dtype
-    pa = jnp.asarray(kernel_parameters(a), dtype)
-    pb = jnp.asarray(kernel_parameters(b), dtype)
+    dtype = jnp.result_type(*ta) if dtype is None else dtype
+    pa = tuple(jnp.asarray(v, dtype) for v in kernel_parameters(a))
+    pb = tuple(jnp.asarray(v, dtype) for v in kernel_parameters(b))
     if swap:
         return kernel(rb, tb, pb, ra, ta, pa)
     return kernel(ra, ta, pa, rb, tb, pb)
@@ -85,7 +86,7 @@ def distance(a: Shape, pose_a: Pose, b: Shape, pose_b: Pose) -> jax.Array:
     )
     ra, ta = rotation_translation(pose_a)
     rb, tb = rotation_translation(pose_b)
-    dtype = jnp.result_type(ta, tb)
+    dtype = jnp.result_type(*ta, *tb)
     return pair_distance(a, ra, ta, b, rb, tb, dtype)
 
 

@@ -1,18 +1,21 @@
 """Signed distances of placed primitives on bare arrays (the maths; no labels).
 
-Every kernel takes the shapes' rotations ``R (..., 3, 3)`` and translations ``t (..., 3)`` in
-one common frame and their parameters ``(..., 3)`` (see ``_shapes``), broadcasts the leading
-axes, and returns the signed distance ``(...)``: the distance between the shapes when they
-are apart, minus the penetration depth (the shortest translation that separates them) when
-they overlap. All are exact (no iterations):
+Layout: structure of arrays. A vector is a tuple of 3 arrays, a rotation a tuple of 3 rows
+of 3 arrays (``R[i][j]``), shape parameters a tuple of 3 arrays; all broadcast together, so
+XLA runs every formula over contiguous batches (an array with a trailing axis of 3 would
+vectorise poorly on CPUs). Every kernel ``kernel(ra, ta, pa, rb, tb, pb)`` takes the shapes'
+rotations and translations in one common frame and their parameters (see ``_shapes``), and
+returns the signed distance: the distance between the shapes when apart, minus the
+penetration depth (the shortest translation that separates them) when they overlap. All are
+exact (no iterations):
 
 - swept–swept (sphere, capsule): segment–segment closest points (Ericson, *Real-Time Collision
   Detection*, 2005, §5.1.9), minus both radii;
 - swept–box: apart, the least of the two end points' distances to the box and the twelve
   segment–edge distances (the closest features of a segment and a box are one of those);
   segment inside the box, the separating-axis overlap over the box's three face normals and
-  the three ``segment × edge`` directions (the face normals of the segment-swept box, so the
-  least overlap is the penetration depth); minus the radius in both cases;
+  the three ``segment × edge`` directions (the face normals of the box swept along the
+  segment, so the least overlap is the penetration depth); minus the radius in both cases;
 - box–box: apart, the least of the 16 vertex–box and 144 edge–edge distances; overlapping,
   the least overlap over the 15 separating axes (face normals of the Minkowski difference:
   the exact penetration depth);
@@ -32,67 +35,92 @@ import numpy as np
 from jax import lax
 
 Array = Any
+Vec = tuple[Any, Any, Any]
+Rot = tuple[Vec, Vec, Vec]
 
-# The 12 box edges in the box frame, as start + direction in units of the half extents:
-# for axis k, the four edges parallel to it start at -h_k on k and at (+-h_i, +-h_j) on the
-# other two, and run 2 h_k along k.
-_EDGE_START = []
-_EDGE_DIR = []
+# The 12 box edges in units of the half extents: for axis k, the four edges parallel to it
+# start at -h_k on k and at (+-h_i, +-h_j) on the other two, and run 2 h_k along k.
+_start, _direction = [], []
 for _k in range(3):
     _others = [i for i in range(3) if i != _k]
     for _a in (-1.0, 1.0):
         for _b in (-1.0, 1.0):
-            start = [0.0, 0.0, 0.0]
-            start[_k] = -1.0
-            start[_others[0]] = _a
-            start[_others[1]] = _b
-            direction = [0.0, 0.0, 0.0]
-            direction[_k] = 2.0
-            _EDGE_START.append(start)
-            _EDGE_DIR.append(direction)
-EDGE_START = np.array(_EDGE_START)
-EDGE_DIR = np.array(_EDGE_DIR)
-VERTICES = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)])
+            _s = [0.0, 0.0, 0.0]
+            _s[_k], _s[_others[0]], _s[_others[1]] = -1.0, _a, _b
+            _d = [0.0, 0.0, 0.0]
+            _d[_k] = 2.0
+            _start.append(_s)
+            _direction.append(_d)
+EDGE_START = np.array(_start).T  # (3, 12)
+EDGE_DIR = np.array(_direction).T
+VERTICES = np.array(
+    [[x, y, z] for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)]
+).T  # (3, 8)
 
 
-def _dot(a: Array, b: Array) -> Array:
-    return jnp.sum(a * b, axis=-1)
+def dot(a: Vec, b: Vec) -> Array:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def safe_norm(x: Array) -> Array:
-    """``|x|`` over the last axis, with a zero (not NaN) gradient at ``x = 0``."""
-    sq = _dot(x, x)
+def add(a: Vec, b: Vec) -> Vec:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def sub(a: Vec, b: Vec) -> Vec:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def scale(a: Vec, s: Array) -> Vec:
+    return (a[0] * s, a[1] * s, a[2] * s)
+
+
+def cross(a: Vec, b: Vec) -> Vec:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def column(r: Rot, j: int) -> Vec:
+    return (r[0][j], r[1][j], r[2][j])
+
+
+def rotate(r: Rot, v: Vec) -> Vec:
+    """``R v``."""
+    return (dot(r[0], v), dot(r[1], v), dot(r[2], v))
+
+
+def rotate_back(r: Rot, v: Vec) -> Vec:
+    """``Rᵀ v``."""
+    return (dot(column(r, 0), v), dot(column(r, 1), v), dot(column(r, 2), v))
+
+
+def safe_sqrt_of_square(sq: Array) -> Array:
+    """``sqrt(sq)`` for ``sq >= 0`` with a zero (not NaN) gradient at 0."""
     positive = sq > 0
     # the safe value inside jnp.where: sqrt never sees 0, so its gradient stays finite
     return jnp.where(positive, jnp.sqrt(jnp.where(positive, sq, 1.0)), 0.0)
 
 
-def _safe_unit(x: Array, tiny: float) -> tuple[Array, Array]:
-    """``x / |x|`` and whether ``|x|^2 > tiny`` (else the unit is a dummy ``x``-sized zero)."""
-    sq = _dot(x, x)
-    ok = sq > tiny
-    norm = jnp.sqrt(jnp.where(ok, sq, 1.0))
-    return jnp.where(ok[..., None], x / norm[..., None], 0.0), ok
+def safe_norm(v: Vec) -> Array:
+    return safe_sqrt_of_square(dot(v, v))
 
 
 def _tiny(dtype: Any) -> float:
     return float(np.finfo(dtype).eps) ** 2 * 16.0
 
 
-def segment_parameters(p1: Array, d1: Array, p2: Array, d2: Array) -> tuple[Array, Array]:
+def segment_parameters(p1: Vec, d1: Vec, p2: Vec, d2: Vec) -> tuple[Array, Array]:
     """``(s, t)`` in ``[0, 1]`` of the closest points ``p1 + s d1`` and ``p2 + t d2`` of two
     segments (Ericson 2005, ``ClosestPtSegmentSegment``; degenerate and parallel segments
     included), without gradient."""
-    p1, d1, p2, d2 = (lax.stop_gradient(x) for x in (p1, d1, p2, d2))
-    dtype = jnp.result_type(p1)
+    p1, d1, p2, d2 = jax.tree_util.tree_map(lax.stop_gradient, (p1, d1, p2, d2))
+    dtype = jnp.result_type(*p1, *d1, *p2, *d2)
     tiny = _tiny(dtype)
     eps = float(np.finfo(dtype).eps)
-    r = p1 - p2
-    a = _dot(d1, d1)
-    e = _dot(d2, d2)
-    f = _dot(d2, r)
-    c = _dot(d1, r)
-    b = _dot(d1, d2)
+    r = sub(p1, p2)
+    a = dot(d1, d1)
+    e = dot(d2, d2)
+    f = dot(d2, r)
+    c = dot(d1, r)
+    b = dot(d1, d2)
     a_ok = a > tiny
     e_ok = e > tiny
     a_safe = jnp.where(a_ok, a, 1.0)
@@ -114,131 +142,147 @@ def segment_parameters(p1: Array, d1: Array, p2: Array, d2: Array) -> tuple[Arra
     return s, t
 
 
-def segment_distance(p1: Array, d1: Array, p2: Array, d2: Array) -> Array:
+def segment_distance(p1: Vec, d1: Vec, p2: Vec, d2: Vec) -> Array:
     """The distance between the segments ``p1 + s d1`` and ``p2 + t d2``, ``s, t in [0, 1]``."""
     s, t = segment_parameters(p1, d1, p2, d2)
-    return safe_norm(p1 + s[..., None] * d1 - p2 - t[..., None] * d2)
+    return safe_norm(sub(add(p1, scale(d1, s)), add(p2, scale(d2, t))))
 
 
-def _segment(rotation: Array, translation: Array, half_length: Array) -> tuple[Array, Array]:
+def _segment(r: Rot, t: Vec, half_length: Array) -> tuple[Vec, Vec]:
     """Start point and direction of a swept shape's segment (along its frame's ``z``)."""
-    axis = rotation[..., :, 2]
-    return translation - half_length[..., None] * axis, 2.0 * half_length[..., None] * axis
+    axis = column(r, 2)
+    return sub(t, scale(axis, half_length)), scale(axis, 2.0 * half_length)
 
 
-def _to_local(rotation: Array, translation: Array, points: Array) -> Array:
-    """Points ``(..., 3)`` in the frame ``(rotation, translation)``: ``R^T (p - t)``."""
-    return jnp.einsum("...ji,...j->...i", rotation, points - translation)
+def point_box_distance(p: Vec, half: Vec) -> Array:
+    """Unsigned distance of a point (box frame) to the box (0 inside)."""
+    gap = tuple(jnp.maximum(jnp.abs(p[i]) - half[i], 0.0) for i in range(3))
+    return safe_norm(gap)  # type: ignore[arg-type]
 
 
-def _rotate_back(rotation: Array, vectors: Array) -> Array:
-    """``R^T v`` for vectors ``(..., 3)``."""
-    return jnp.einsum("...ji,...j->...i", rotation, vectors)
-
-
-def point_box_distance(points: Array, half: Array) -> Array:
-    """Unsigned distance of points ``(..., 3)`` (box frame) to the box (0 inside)."""
-    return safe_norm(jnp.maximum(jnp.abs(points) - half, 0.0))
-
-
-def swept_swept(ra: Array, ta: Array, pa: Array, rb: Array, tb: Array, pb: Array) -> Array:
+def swept_swept(ra: Rot, ta: Vec, pa: Vec, rb: Rot, tb: Vec, pb: Vec) -> Array:
     """Sphere/capsule vs sphere/capsule."""
-    p1, d1 = _segment(ra, ta, pa[..., 1])
-    p2, d2 = _segment(rb, tb, pb[..., 1])
-    return segment_distance(p1, d1, p2, d2) - pa[..., 0] - pb[..., 0]
+    p1, d1 = _segment(ra, ta, pa[1])
+    p2, d2 = _segment(rb, tb, pb[1])
+    return segment_distance(p1, d1, p2, d2) - pa[0] - pb[0]
 
 
-def _interval_overlap(lo_a: Array, hi_a: Array, lo_b: Array, hi_b: Array) -> Array:
+def _overlap(lo_a: Array, hi_a: Array, lo_b: Array, hi_b: Array) -> Array:
     """How far two intervals overlap (negative: the gap between them)."""
     return jnp.minimum(hi_a - lo_b, hi_b - lo_a)
 
 
-def swept_box(ra: Array, ta: Array, pa: Array, rb: Array, tb: Array, pb: Array) -> Array:
+def expand(v: Vec) -> Vec:
+    """A trailing axis of one on every component (to broadcast against edges/vertices)."""
+    return (v[0][..., None], v[1][..., None], v[2][..., None])
+
+
+def _edges(half: Vec, dtype: Any) -> tuple[Vec, Vec]:
+    """The twelve edges of a box (its frame): start points and directions, trailing axis 12.
+    (A trailing axis measured faster than a leading one with XLA on CPUs.)"""
+    start = tuple(jnp.asarray(EDGE_START[i], dtype) * half[i][..., None] for i in range(3))
+    direction = tuple(jnp.asarray(EDGE_DIR[i], dtype) * half[i][..., None] for i in range(3))
+    return start, direction
+
+
+def swept_box(ra: Rot, ta: Vec, pa: Vec, rb: Rot, tb: Vec, pb: Vec) -> Array:
     """Sphere/capsule (a) vs box (b), in the box's frame."""
-    dtype = jnp.result_type(ta)
+    dtype = jnp.result_type(*ta, *tb)
     half = pb
-    p_world, d_world = _segment(ra, ta, pa[..., 1])
-    p = _to_local(rb, tb, p_world)
-    d = _rotate_back(rb, d_world)
-    q = p + d
-    batch = jnp.broadcast_shapes(p.shape, half.shape)[:-1]
+    p_world, d_world = _segment(ra, ta, pa[1])
+    p = rotate_back(rb, sub(p_world, tb))
+    d = rotate_back(rb, d_world)
+    q = add(p, d)
     # apart: end points and the twelve edges
-    edge_p = jnp.asarray(EDGE_START, dtype) * half[..., None, :]
-    edge_d = jnp.asarray(EDGE_DIR, dtype) * half[..., None, :]
-    edges = segment_distance(p[..., None, :], d[..., None, :], edge_p, edge_d)
+    edge_p, edge_d = _edges(half, dtype)
+    edges = segment_distance(expand(p), expand(d), edge_p, edge_d)
     apart = jnp.minimum(
         jnp.minimum(point_box_distance(p, half), point_box_distance(q, half)),
         jnp.min(edges, axis=-1),
     )
-    # overlapping: separating axes (box normals, segment x box edges)
-    eye = jnp.broadcast_to(jnp.eye(3, dtype=dtype), (*batch, 3, 3))
+    # overlapping: separating axes. Box normals: the segment's interval against [-h, h];
+    depth = jnp.min(
+        jnp.stack(
+            [
+                _overlap(jnp.minimum(p[i], q[i]), jnp.maximum(p[i], q[i]), -half[i], half[i])
+                for i in range(3)
+            ]
+        ),
+        axis=0,
+    )
+    # d x e_i (perpendicular to the segment, which projects to the point n·p).
     rel_tiny = 1e-8 if dtype == jnp.float32 else 1e-14
-    threshold = rel_tiny * _dot(d, d)[..., None] + _tiny(dtype)
-    crosses, ok = _safe_unit(jnp.cross(d[..., None, :], eye), threshold)
-    axes = jnp.concatenate([eye, crosses], axis=-2)  # (..., 6, 3)
-    valid = jnp.concatenate([jnp.ones((*batch, 3), bool), ok], axis=-1)
-    sp = _dot(axes, p[..., None, :])
-    sq = _dot(axes, q[..., None, :])
-    radius = jnp.sum(jnp.abs(axes) * half[..., None, :], axis=-1)
-    overlap = _interval_overlap(jnp.minimum(sp, sq), jnp.maximum(sp, sq), -radius, radius)
-    depth = jnp.min(jnp.where(valid, overlap, jnp.inf), axis=-1)
-    return jnp.where(depth > 0.0, -depth, apart) - pa[..., 0]
+    threshold = rel_tiny * dot(d, d) + _tiny(dtype)
+    zero = 0.0 * d[0]
+    for n in ((zero, d[2], -d[1]), (-d[2], zero, d[0]), (d[1], -d[0], zero)):
+        sq = dot(n, n)
+        ok = sq > threshold
+        inv = jnp.where(ok, 1.0 / jnp.sqrt(jnp.where(ok, sq, 1.0)), 0.0)
+        centre = dot(n, p) * inv
+        radius = (jnp.abs(n[0]) * half[0] + jnp.abs(n[1]) * half[1] + jnp.abs(n[2]) * half[2]) * inv
+        depth = jnp.where(ok, jnp.minimum(depth, radius - jnp.abs(centre)), depth)
+    return jnp.where(depth > 0.0, -depth, apart) - pa[0]
 
 
-def box_box(ra: Array, ta: Array, pa: Array, rb: Array, tb: Array, pb: Array) -> Array:
+def box_box(ra: Rot, ta: Vec, pa: Vec, rb: Rot, tb: Vec, pb: Vec) -> Array:
     """Box (a) vs box (b), in a's frame."""
-    dtype = jnp.result_type(ta)
-    rel = jnp.einsum("...ji,...jk->...ik", ra, rb)  # R_a^T R_b: b's axes in a's frame
-    c = _to_local(ra, ta, tb)  # b's centre in a's frame
-    batch = jnp.broadcast_shapes(rel.shape[:-2], c.shape[:-1], pa.shape[:-1], pb.shape[:-1])
-    rel = jnp.broadcast_to(rel, (*batch, 3, 3))
-    c = jnp.broadcast_to(c, (*batch, 3))
-    ha = jnp.broadcast_to(pa, (*batch, 3))
-    hb = jnp.broadcast_to(pb, (*batch, 3))
-    # separating axes: a's normals, b's normals, the nine edge crosses (in a's frame)
-    eye = jnp.broadcast_to(jnp.eye(3, dtype=dtype), (*batch, 3, 3))
-    b_axes = jnp.swapaxes(rel, -1, -2)  # row j: b's axis j
-    crosses = jnp.cross(eye[..., :, None, :], b_axes[..., None, :, :]).reshape(*batch, 9, 3)
-    units, ok = _safe_unit(crosses, 1e-8 if dtype == jnp.float32 else 1e-14)
-    axes = jnp.concatenate([eye, b_axes, units], axis=-2)  # (..., 15, 3)
-    valid = jnp.concatenate([jnp.ones((*batch, 6), bool), ok], axis=-1)
-    radius_a = jnp.sum(jnp.abs(axes) * ha[..., None, :], axis=-1)
-    radius_b = jnp.sum(jnp.abs(jnp.einsum("...ni,...ij->...nj", axes, rel)) * hb[..., None, :], -1)
-    overlap = radius_a + radius_b - jnp.abs(_dot(axes, c[..., None, :]))
-    depth = jnp.min(jnp.where(valid, overlap, jnp.inf), axis=-1)
+    dtype = jnp.result_type(*ta, *tb)
+    # b's axes and centre in a's frame: rel[i][j] = (R_aᵀ R_b)[i][j]
+    b_axes = [rotate_back(ra, column(rb, j)) for j in range(3)]
+    rel = tuple(tuple(b_axes[j][i] for j in range(3)) for i in range(3))
+    c = rotate_back(ra, sub(tb, ta))
+    ha, hb = pa, pb
+    a_axes = [
+        (1.0 + 0.0 * c[0], 0.0 * c[0], 0.0 * c[0]),
+        (0.0 * c[0], 1.0 + 0.0 * c[0], 0.0 * c[0]),
+        (0.0 * c[0], 0.0 * c[0], 1.0 + 0.0 * c[0]),
+    ]
+    depth: Any = None
+    candidates = a_axes + b_axes + [cross(a, b) for a in a_axes for b in b_axes]
+    threshold = 1e-8 if dtype == jnp.float32 else 1e-14
+    for k, n in enumerate(candidates):
+        sq = dot(n, n)
+        ok = sq > threshold
+        inv = jnp.where(ok, 1.0 / jnp.sqrt(jnp.where(ok, sq, 1.0)), 0.0)
+        radius_a = (jnp.abs(n[0]) * ha[0] + jnp.abs(n[1]) * ha[1] + jnp.abs(n[2]) * ha[2]) * inv
+        radius_b = sum(jnp.abs(dot(n, b_axes[j])) * hb[j] for j in range(3)) * inv
+        overlap = radius_a + radius_b - jnp.abs(dot(n, c)) * inv
+        overlap = overlap if k < 6 else jnp.where(ok, overlap, jnp.inf)
+        depth = overlap if depth is None else jnp.minimum(depth, overlap)
     # apart: vertices of each against the other, edges against edges
-    verts = jnp.asarray(VERTICES, dtype)
-    vb = jnp.einsum("...ij,...vj->...vi", rel, verts * hb[..., None, :]) + c[..., None, :]
-    va_in_b = jnp.einsum("...ji,...vj->...vi", rel, verts * ha[..., None, :] - c[..., None, :])
+    corners_b = tuple(jnp.asarray(VERTICES[i], dtype) * hb[i][..., None] for i in range(3))
+    rel_e = tuple(tuple(x[..., None] for x in row) for row in rel)
+    vb = add(rotate(rel_e, corners_b), expand(c))  # type: ignore[arg-type]
+    corners_a = tuple(jnp.asarray(VERTICES[i], dtype) * ha[i][..., None] for i in range(3))
+    va_in_b = rotate_back(rel_e, sub(corners_a, expand(c)))  # type: ignore[arg-type]
     vertex = jnp.minimum(
-        jnp.min(point_box_distance(vb, ha[..., None, :]), axis=-1),
-        jnp.min(point_box_distance(va_in_b, hb[..., None, :]), axis=-1),
+        jnp.min(point_box_distance(vb, expand(ha)), axis=-1),
+        jnp.min(point_box_distance(va_in_b, expand(hb)), axis=-1),
     )
-    ea_p = jnp.asarray(EDGE_START, dtype) * ha[..., None, :]
-    ea_d = jnp.asarray(EDGE_DIR, dtype) * ha[..., None, :]
-    eb_p = jnp.einsum("...ij,...ej->...ei", rel, jnp.asarray(EDGE_START, dtype) * hb[..., None, :])
-    eb_p = eb_p + c[..., None, :]
-    eb_d = jnp.einsum("...ij,...ej->...ei", rel, jnp.asarray(EDGE_DIR, dtype) * hb[..., None, :])
-    edges = segment_distance(
-        ea_p[..., :, None, :], ea_d[..., :, None, :], eb_p[..., None, :, :], eb_d[..., None, :, :]
-    )
+    ea_p, ea_d = _edges(ha, dtype)
+    eb_p0, eb_d0 = _edges(hb, dtype)
+    eb_p = add(rotate(rel_e, eb_p0), expand(c))  # type: ignore[arg-type]
+    eb_d = rotate(rel_e, eb_d0)  # type: ignore[arg-type]
+    col = lambda v: tuple(x[..., :, None] for x in v)  # noqa: E731
+    row = lambda v: tuple(x[..., None, :] for x in v)  # noqa: E731
+    edges = segment_distance(col(ea_p), col(ea_d), row(eb_p), row(eb_d))
     apart = jnp.minimum(vertex, jnp.min(edges, axis=(-1, -2)))
     return jnp.where(depth > 0.0, -depth, apart)
 
 
-def swept_halfspace(ra: Array, ta: Array, pa: Array, rb: Array, tb: Array, pb: Array) -> Array:
+def swept_halfspace(ra: Rot, ta: Vec, pa: Vec, rb: Rot, tb: Vec, pb: Vec) -> Array:
     """Sphere/capsule (a) vs the half space ``z <= 0`` of b's frame."""
-    normal = rb[..., :, 2]
-    height = _dot(normal, ta - tb)
-    reach = jnp.abs(_dot(normal, ra[..., :, 2])) * pa[..., 1]
-    return height - reach - pa[..., 0]
+    normal = column(rb, 2)
+    height = dot(normal, sub(ta, tb))
+    reach = jnp.abs(dot(normal, column(ra, 2))) * pa[1]
+    return height - reach - pa[0]
 
 
-def box_halfspace(ra: Array, ta: Array, pa: Array, rb: Array, tb: Array, pb: Array) -> Array:
+def box_halfspace(ra: Rot, ta: Vec, pa: Vec, rb: Rot, tb: Vec, pb: Vec) -> Array:
     """Box (a) vs the half space ``z <= 0`` of b's frame."""
-    normal = rb[..., :, 2]
-    height = _dot(normal, ta - tb)
-    reach = jnp.sum(jnp.abs(jnp.einsum("...i,...ij->...j", normal, ra)) * pa, axis=-1)
+    normal = column(rb, 2)
+    height = dot(normal, sub(ta, tb))
+    reach = sum(jnp.abs(dot(normal, column(ra, j))) * pa[j] for j in range(3))
     return height - reach
 
 
@@ -250,7 +294,6 @@ KERNELS = {
     ("box", "halfspace"): box_halfspace,
 }
 """The kernel of each unordered pair of kinds, keyed in the order of its arguments."""
-
 
 JITTED = {key: jax.jit(kernel) for key, kernel in KERNELS.items()}
 """The kernels compiled once per argument shapes and dtype (parameters are arguments, so
@@ -267,3 +310,15 @@ def kernel_for(kind_a: str, kind_b: str) -> tuple[Any, bool]:
         "the distance between two half spaces is not defined (they intersect unless parallel); "
         "collision pairs need at least one bounded shape"
     )
+
+
+def matrix_to_soa(matrix: Array) -> tuple[Rot, Vec]:
+    """``(R rows, t)`` components of homogeneous matrices ``(..., 4, 4)``."""
+    r = tuple(tuple(matrix[..., i, j] for j in range(3)) for i in range(3))
+    t = tuple(matrix[..., i, 3] for i in range(3))
+    return r, t  # type: ignore[return-value]
+
+
+def parameters_soa(values: Array) -> Vec:
+    """Shape parameters ``(..., 3)`` as three arrays."""
+    return (values[..., 0], values[..., 1], values[..., 2])

@@ -7,14 +7,16 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax import lax
 
+from geosem_jax._quaternion import quat_to_matrix_rows
 from geosem_jax._relations import Pose
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import PoseCoordinatesSemantics
 from geosem_jax.collision._distance import CollisionWorld, check_same_reference
-from geosem_jax.collision._kernels import kernel_for
+from geosem_jax.collision._kernels import kernel_for, matrix_to_soa
 from geosem_jax.collision._shapes import Shape, check_shape, kernel_kind, kernel_parameters
-from geosem_jax.collision._urdf_geometry import read_collisions
+from geosem_jax.collision._urdf_geometry import read_collisions, read_disabled_pairs
 from geosem_jax.kinematics import KinematicTree, LinkPoses
 
 __all__ = ["CollisionModel"]
@@ -50,6 +52,7 @@ class CollisionModel:
         "_jitted",
         "_fixed",
         "_base_world_pairs",
+        "_disabled",
     )
     _tree: KinematicTree
     _geometry: tuple[tuple[str, Shape, Pose], ...]
@@ -59,6 +62,7 @@ class CollisionModel:
     _jitted: Any
     _fixed: tuple[bool, ...]
     _base_world_pairs: bool
+    _disabled: frozenset[frozenset[str]]
 
     def __init__(
         self,
@@ -66,8 +70,10 @@ class CollisionModel:
         geometry: Sequence[tuple[str, Shape, Any]],
         *,
         base_world_pairs: bool = False,
+        disabled: Sequence[tuple[str, str]] = (),
     ) -> None:
-        """``geometry``: ``(link, shape, T_link_shape)`` with a 4x4 matrix or an ``SE3``."""
+        """``geometry``: ``(link, shape, T_link_shape)`` with a 4x4 matrix or an ``SE3``;
+        ``disabled``: link pairs never checked (an SRDF's ``<disable_collisions>``)."""
         if not isinstance(tree, KinematicTree):
             raise TypeError(f"tree must be a gs.KinematicTree, got {type(tree).__name__}")
         set_ = object.__setattr__
@@ -99,6 +105,7 @@ class CollisionModel:
         set_(self, "_jitted", jax.jit(self._evaluate, static_argnums=3))
         set_(self, "_fixed", tuple(self._fixed_to_base(link) for link in links))
         set_(self, "_base_world_pairs", bool(base_world_pairs))
+        set_(self, "_disabled", frozenset(frozenset(pair) for pair in disabled))
         set_(self, "_self_pairs", ())
         set_(self, "_self_pairs", self._filter_self_pairs())
 
@@ -110,6 +117,7 @@ class CollisionModel:
         package_dirs: Sequence[str | os.PathLike[str]] | None = None,
         *,
         base_world_pairs: bool = False,
+        srdf: str | os.PathLike[str] | None = None,
     ) -> "CollisionModel":
         """The ``<collision>`` elements of the links of ``tree`` in the URDF ``source``.
 
@@ -117,11 +125,15 @@ class CollisionModel:
         :class:`Capsule` of its radius and length, a ``<mesh>`` the least-volume bounding
         capsule of its vertices (``trimesh``; without it a ``ValueError`` names the mesh).
         ``package://`` meshes are looked up in ``package_dirs``, then next to the URDF.
+        ``srdf`` (a path or XML text): its ``<disable_collisions link1 link2>`` pairs are not
+        checked (bounding capsules are fatter than the meshes: an arm's SRDF says which
+        neighbours never collide).
         """
         dirs = [os.fspath(d) for d in (package_dirs or ())]
         found = read_collisions(source, tree.links, dirs)
         geometry = [(c.link, c.shape, c.transform) for c in found]
-        return cls(tree, geometry, base_world_pairs=base_world_pairs)
+        disabled = read_disabled_pairs(srdf) if srdf is not None else ()
+        return cls(tree, geometry, base_world_pairs=base_world_pairs, disabled=disabled)
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError("CollisionModel is immutable")
@@ -171,6 +183,8 @@ class CollisionModel:
             for j in range(i + 1, n):
                 a, b = self._links[i], self._links[j]
                 if a == b or self._geometric_parent(a) == b or self._geometric_parent(b) == a:
+                    continue
+                if frozenset((a, b)) in self._disabled:
                     continue
                 candidates.append((i, j))
         if not candidates:
@@ -225,28 +239,52 @@ class CollisionModel:
                 [("link poses", first)]
                 + [(f"world.items[{k}]", p) for k, (_, p) in enumerate(world.items)],
             )
-        matrices = poses.coordinates.as_matrix()  # (*batch, L, 4, 4)
-        dtype = matrices.dtype
+        coordinates = poses.coordinates
+        dtype = coordinates.dtype
         index = np.array([poses.links.index(link) for link in self._links], np.intp)
-        local = jnp.asarray(self._transforms, dtype)
-        shapes_m = matrices[..., index, :, :] @ local  # (*batch, G, 4, 4)
+        # every link's rotation rows and translation, (*batch, L) each, gathered per shape
+        rows = quat_to_matrix_rows(coordinates.wxyz_components)
+        r_link = [[_pick(rows[i][k], index) for k in range(3)] for i in range(3)]
+        t_link = [_pick(coordinates.xyz_components[i], index) for i in range(3)]
+        local = self._transforms
+        # T_base_shape = T_base_link @ T_link_shape, component by component
+        rot = [
+            [sum(r_link[i][k] * local[:, k, j].astype(dtype) for k in range(3)) for j in range(3)]
+            for i in range(3)
+        ]
+        trans = [
+            sum(r_link[i][k] * local[:, k, 3].astype(dtype) for k in range(3)) + t_link[i]
+            for i in range(3)
+        ]
         shapes: list[Shape] = [s for _, s, _ in self._geometry]
         if world is not None:
-            world_m = jnp.stack(
-                [jnp.asarray(p.coordinates.as_matrix(), dtype) for _, p in world.items], axis=-3
-            )
-            batch = jnp.broadcast_shapes(shapes_m.shape[:-3], world_m.shape[:-3])
-            shapes_m = jnp.concatenate(
-                [
-                    jnp.broadcast_to(shapes_m, (*batch, *shapes_m.shape[-3:])),
-                    jnp.broadcast_to(world_m, (*batch, *world_m.shape[-3:])),
-                ],
-                axis=-3,
-            )
+            placed = [
+                matrix_to_soa(jnp.asarray(p.coordinates.as_matrix(), dtype)) for _, p in world.items
+            ]
+            w_rot = [
+                [jnp.stack([p[0][i][j] for p in placed], -1) for j in range(3)] for i in range(3)
+            ]
+            w_trans = [jnp.stack([p[1][i] for p in placed], -1) for i in range(3)]
+            batch = jnp.broadcast_shapes(trans[0].shape[:-1], w_trans[0].shape[:-1])
+
+            def join(a: Any, b: Any) -> Any:
+                return jnp.concatenate(
+                    [
+                        jnp.broadcast_to(a, (*batch, a.shape[-1])),
+                        jnp.broadcast_to(b, (*batch, b.shape[-1])),
+                    ],
+                    axis=-1,
+                )
+
+            rot = [[join(rot[i][j], w_rot[i][j]) for j in range(3)] for i in range(3)]
+            trans = [join(trans[i], w_trans[i]) for i in range(3)]
             shapes += list(world.shapes)
+        # Materialise the placements once: otherwise XLA fuses (recomputes) them into every
+        # consumer, e.g. once per box edge of every capsule-box pair.
+        rot, trans = lax.optimization_barrier((rot, trans))
         n_robot = len(self._geometry)
         if not pairs:
-            return jnp.zeros((*shapes_m.shape[:-3], 0), dtype)
+            return jnp.zeros((*trans[0].shape[:-1], 0), dtype)
         slots = [(i, n_robot + j[1] if isinstance(j, tuple) else j) for i, j in pairs]
         groups: dict[Any, list[tuple[int, int, int]]] = {}
         for position, (i, j) in enumerate(slots):
@@ -255,18 +293,33 @@ class CollisionModel:
             groups.setdefault(kernel, []).append((position, a, b))
         values: list[Any] = []
         order: list[int] = []
+
+        def gather(ids: np.ndarray) -> tuple[Any, Any, Any]:
+            r = tuple(tuple(_pick(rot[i][j], ids) for j in range(3)) for i in range(3))
+            t = tuple(_pick(trans[i], ids) for i in range(3))
+            p = np.array([kernel_parameters(shapes[k]) for k in ids])
+            return r, t, tuple(jnp.asarray(p[:, c], dtype) for c in range(3))
+
         for kernel, members in groups.items():
-            ia = np.array([m[1] for m in members])
-            ib = np.array([m[2] for m in members])
-            pa = jnp.asarray([kernel_parameters(shapes[i]) for i in ia], dtype)
-            pb = jnp.asarray([kernel_parameters(shapes[i]) for i in ib], dtype)
-            ma = shapes_m[..., ia, :, :]
-            mb = shapes_m[..., ib, :, :]
-            values.append(
-                kernel(ma[..., :3, :3], ma[..., :3, 3], pa, mb[..., :3, :3], mb[..., :3, 3], pb)
-            )
+            ra, ta, pa = gather(np.array([m[1] for m in members]))
+            rb, tb, pb = gather(np.array([m[2] for m in members]))
+            ra, ta, rb, tb = lax.optimization_barrier((ra, ta, rb, tb))
+            values.append(kernel(ra, ta, pa, rb, tb, pb))
             order.extend(m[0] for m in members)
         stacked = jnp.concatenate(values, axis=-1)
         inverse = np.empty(len(order), np.intp)
         inverse[np.array(order)] = np.arange(len(order))
         return stacked[..., inverse]
+
+
+def _pick(x: Any, ids: np.ndarray) -> Any:
+    """``x[..., ids]`` for static ``ids``, as contiguous static slices (XLA's CPU gather is
+    element by element; slices and a concatenation fuse into the consumer)."""
+    runs: list[tuple[int, int]] = []
+    for i in (int(v) for v in ids):
+        if runs and runs[-1][1] == i:
+            runs[-1] = (runs[-1][0], i + 1)
+        else:
+            runs.append((i, i + 1))
+    parts = [x[..., a:b] for a, b in runs]
+    return parts[0] if len(parts) == 1 else jnp.concatenate(parts, axis=-1)

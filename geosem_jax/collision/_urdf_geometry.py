@@ -219,3 +219,15 @@ def read_collisions(
                 raise ValueError(f"{what}: unknown collision geometry <{tag}>")
             found.append(UrdfCollision(link, shape, origin @ local))
     return [item for link in links for item in by_link.get(link, [])]
+
+
+def read_disabled_pairs(source: str | os.PathLike[str]) -> list[tuple[str, str]]:
+    """The ``<disable_collisions link1 link2>`` pairs of an SRDF (path or XML text)."""
+    root = _read_xml(source)
+    pairs = []
+    for element in root.iter("disable_collisions"):
+        a, b = element.get("link1"), element.get("link2")
+        if not a or not b:
+            raise ValueError("SRDF <disable_collisions> needs both 'link1' and 'link2'")
+        pairs.append((a, b))
+    return pairs
