@@ -31,6 +31,10 @@ plugins:
             show_root_full_path: false
             show_source: false
             members_order: source
+            inherited_members: true
+            force_inspection: true
+            relative_crossrefs: true
+            scoped_crossrefs: true
             filters: ["!^_"]
             heading_level: 3
             separate_signature: true
@@ -38,12 +42,18 @@ plugins:
 nav:
   - Home: index.md
   - Quick start: quickstart.md
+  - Which call for which job: which_call.md
   - The paper's four use cases: use_cases.md
   - Conventions: conventions.md
+  - Conventions and decisions in full: design_notes.md
   - Kinematics: kinematics.md
+  - Full-tree kinematics: trees.md
+  - MJCF and configuration spaces: mjcf.md
   - Frame graph: frame_graph.md
+  - Velocities and forces: velocities.md
   - Solvers: solvers.md
   - Collision: collision.md
   - Interop: interop.md
   - Scale: scale.md
+  - Testing: testing.md
   - API reference: reference/geosem_jax.md  # replaced by docs/hooks/reference.py

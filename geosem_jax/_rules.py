@@ -4,10 +4,10 @@ Each rule accepts coordinate-free semantics (``XSemantics``) or coordinate seman
 (``XCoordinatesSemantics``), never a mix. At the coordinate level a rule first runs the
 coordinate-free rule on ``.semantics`` (verdict level ``"Semantic"``) and then its own
 coordinate-frame rule (verdict level ``"CoordSemantic"``), as the paper's C++ library does.
-Each verdict goes through :func:`geosem_jax._errors.report`; in ``"warn"`` / ``"off"`` check
+Each verdict goes through `geosem_jax._errors.report`; in ``"warn"`` / ``"off"`` check
 mode a rule still returns a result, so computation goes on.
 
-The composition ``order`` returned by :func:`compose_semantics` is ``"xy"`` when the
+The composition ``order`` returned by [`compose_semantics`][] is ``"xy"`` when the
 coordinates combine in matrix order ``x @ y`` (the point part of ``x`` is the reference part
 of ``y``; the result is ``y``'s point part w.r.t. ``x``'s reference part) and ``"yx"`` when
 they combine as ``y @ x``.
@@ -33,18 +33,20 @@ __all__ = [
     "REPRESENTATIONS",
     "change_coordinate_frame_semantics",
     "change_point_semantics",
+    "classical_semantics",
     "compose_semantics",
     "expect_semantics",
     "integrate_semantics",
     "inverse_semantics",
     "matmul_semantics",
+    "momentum_semantics",
     "pose_from_position_orientation_semantics",
     "power_semantics",
     "representation_semantics_check",
 ]
 
 Semantics = Any
-"""A semantics object of :mod:`geosem_jax._semantics` (this module sits below it and reads
+"""A semantics object of `geosem_jax._semantics` (this module sits below it and reads
 only its labels, ``kind``, ``is_coordinate``, ``semantics`` and ``coordinate_frame``)."""
 
 SEMANTIC = "Semantic"
@@ -295,6 +297,8 @@ def compose_semantics(x: Semantics, y: Semantics) -> tuple[Semantics, str]:
     result is built as if ``x @ y`` chained.
     """
     _require_pair(x, y, "Composition", COMPOSABLE_KINDS)
+    if x.kind == "SpatialInertia":
+        return _inertia_sum(x, y), "xy"
     if not x.is_coordinate:
         return _compose_free(x, y)
     result, order = _compose_free(x.semantics, y.semantics)
@@ -332,6 +336,8 @@ def inverse_semantics(x: Semantics) -> Semantics:
     """
     _require_semantics(x, "inverse")
     kind = KINDS[x.kind]
+    if kind.no_inverse is not None:
+        raise TypeError(f"inverse is not defined for {type(x).__name__}: {kind.no_inverse}")
     result = _swapped(_free(x), kind)
     report(_subject("{}.inverse()", _free(x)), (), SEMANTIC)
     if not x.is_coordinate:
@@ -362,8 +368,32 @@ def change_coordinate_frame_semantics(x: Semantics, orientation: Semantics) -> S
             f"be equal to the coordinate frame [{x.coordinate_frame}] of {x}"
         )
     reasons.extend(_expressed_reasons(orientation, KINDS["Orientation"]))
-    report(_subject("{}.change_coordinate_frame({})", x, orientation), reasons, COORD_SEMANTIC)
+    hint = None
+    if reasons:
+        hint = _change_coordinate_frame_hint(x, orientation)
+    report(
+        _subject("{}.change_coordinate_frame({})", x, orientation), reasons, COORD_SEMANTIC, hint
+    )
     return x._with_frame(orientation.ref_orientation_frame)
+
+
+def _change_coordinate_frame_hint(x: Semantics, orientation: Semantics) -> Callable[[], str]:
+    """What to pass to ``change_coordinate_frame`` instead (issue 27.3)."""
+    current = x.coordinate_frame
+    needed = (
+        f"change_coordinate_frame takes the Orientation of the current coordinate frame "
+        f"[{current}] w.r.t. the new one"
+    )
+    if orientation.ref_orientation_frame == current and orientation.orientation_frame != current:
+        return _subject(
+            "{} is the orientation of [{}] w.r.t. [{}], the wrong way round; {}: pass its "
+            "inverse, x.change_coordinate_frame(gs.inverse(orientation))",
+            orientation,
+            orientation.orientation_frame,
+            current,
+            needed,
+        )
+    return _subject("{} (Orientation([{}] w.r.t. the new frame))", needed, current)
 
 
 def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
@@ -380,12 +410,31 @@ def _change_point_free(x: Semantics, p: Semantics) -> Semantics:
         reasons.append(
             f"The reference body {p.ref_body} of {p} has to be equal to the body {x.body} of {x}"
         )
-    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC)
+    hint = _change_point_hint(x, p) if reasons else None
+    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC, hint)
     return type(x)._new((p.point, x.body, x.ref_body))
 
 
+def _change_point_hint(x: Semantics, p: Semantics) -> Callable[[], str]:
+    """What to pass to ``change_point`` instead (issue 27.3)."""
+    needed = (
+        f"change_point takes the Position of the new point w.r.t. the point {x.point} of {x}, "
+        f"both points of the body {x.body} (Position(new|{x.body},{x.point}|{x.body}))"
+    )
+    if p.point == x.point and p.ref_point != x.point:
+        return _subject(
+            "{} is the position of {} w.r.t. {}, the wrong way round; {}: pass its inverse, "
+            "x.change_point(gs.inverse(position))",
+            p,
+            p.point,
+            p.ref_point,
+            needed,
+        )
+    return _subject("{}", needed)
+
+
 def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
-    """Return the Twist/Wrench ``x`` at the point of ``position``.
+    """Return the Twist/Wrench/SpatialAcceleration ``x`` at the point of ``position``.
 
     ``position`` is the Position of the new point w.r.t. the point of ``x``, both points
     fixed to the body of ``x``; at the coordinate level it has to be expressed in the
@@ -395,13 +444,90 @@ def change_point_semantics(x: Semantics, position: Semantics) -> Semantics:
     _require_semantics(x, operation)
     _require_kind(x, operation, kinds_with(operation))
     _require_class(position, "Position", operation, "the position", x.is_coordinate)
-    result = _change_point_free(_free(x), _free(position))
+    if x.kind == "SpatialInertia":
+        result = _inertia_change_point_free(_free(x), _free(position))
+    else:
+        result = _change_point_free(_free(x), _free(position))
     if not x.is_coordinate:
         return result
     ok = position.coordinate_frame == x.coordinate_frame
     reasons = [] if ok else [_frames_differ(x, position)]
     report(_subject("{}.change_point({})", x, position), reasons, COORD_SEMANTIC)
     return _with_frame(result, x.coordinate_frame)
+
+
+# --------------------------------------------------------------------------- inertias
+
+
+def _inertia_change_point_free(x: Semantics, p: Semantics) -> Semantics:
+    """The coordinate-free change-point rule of a spatial inertia (a point of its body)."""
+    reasons = []
+    if p.ref_point != x.point:
+        reasons.append(
+            f"The reference point {p.ref_point} of {p} has to be equal to the point {x.point} "
+            f"of {x}"
+        )
+    for role in ("body", "ref_body"):
+        if getattr(p, role) != x.body:
+            reasons.append(
+                f"The {phrase((role,))} {getattr(p, role)} of {p} has to be equal to the body "
+                f"{x.body} of {x}"
+            )
+    report(_subject("{}.change_point({})", x, p), reasons, SEMANTIC)
+    return type(x)._new((x.body, p.point))
+
+
+def _inertia_sum(x: Semantics, y: Semantics) -> Semantics:
+    """Two bodies' inertias about one point (in one frame) add: the body of the result is
+    named by both, ``"A+B"``."""
+    a, b = _free(x), _free(y)
+    reasons = []
+    if a.point != b.point:
+        reasons.append(f"The point of {a} and {b} have to be equal.")
+    if a.body == b.body:
+        reasons.append(
+            f"The bodies of {a} and {b} have to differ (the inertia of body {a.body} would be "
+            "counted twice)."
+        )
+    report(_subject("Sum of {} and {}", a, b), reasons, SEMANTIC)
+    result = type(a)._new((f"{a.body}+{b.body}", a.point))
+    if not x.is_coordinate:
+        return result
+    reasons = [] if x.coordinate_frame == y.coordinate_frame else [_frames_differ(x, y)]
+    report(_subject("Sum of {} and {}", x, y), reasons, COORD_SEMANTIC)
+    return _with_frame(result, x.coordinate_frame)
+
+
+def momentum_semantics(inertia: Semantics, twist: Semantics) -> Semantics:
+    """Return ``Momentum(e|C,D[,r])`` of ``SpatialInertia(e|C[,r]) @ Twist(e|C,D[,r])``.
+
+    The twist has to be of the inertia's body, at the inertia's point and, at the coordinate
+    level, in the inertia's coordinate frame.
+    """
+    operation = "inertia @ twist"
+    _require_semantics(inertia, operation)
+    _require_semantics(twist, operation)
+    _require_kind(inertia, operation + " (inertia argument)", ("SpatialInertia",))
+    if twist.kind != "Twist":
+        raise TypeError(
+            f"{operation}: a SpatialInertia multiplies a Twist (giving a Momentum), got "
+            f"{type(twist).__name__}"
+        )
+    _require_same_level(inertia, twist, operation)
+    a, b = _free(inertia), _free(twist)
+    reasons = [
+        f"The {role} of {a} and {b} have to be equal."
+        for role in ("point", "body")
+        if getattr(a, role) != getattr(b, role)
+    ]
+    report(_subject("Product of {} and {}", a, b), reasons, SEMANTIC)
+    result = class_of("Momentum", False)._new((b.point, b.body, b.ref_body))
+    if not inertia.is_coordinate:
+        return result
+    ok = inertia.coordinate_frame == twist.coordinate_frame
+    reasons = [] if ok else [_frames_differ(inertia, twist)]
+    report(_subject("Product of {} and {}", inertia, twist), reasons, COORD_SEMANTIC)
+    return _with_frame(result, inertia.coordinate_frame)
 
 
 # --------------------------------------------------------------------------- integrate, power
@@ -436,7 +562,7 @@ def _power_free(wrench: Semantics, twist: Semantics, has_point: bool) -> None:
 def power_semantics(wrench: Semantics, twist: Semantics) -> None:
     """Check that ``wrench`` and ``twist`` may be paired into a power.
 
-    Pairs (:data:`POWER_PAIRS`): (Wrench, Twist), (Force, LinearVelocity), (Torque,
+    Pairs ([`POWER_PAIRS`][]): (Wrench, Twist), (Force, LinearVelocity), (Torque,
     AngularVelocity). Same point, same body and, at the coordinate level, same coordinate
     frame.
     """
@@ -457,6 +583,48 @@ def power_semantics(wrench: Semantics, twist: Semantics) -> None:
     ok = wrench.coordinate_frame == twist.coordinate_frame
     reasons = [] if ok else [_frames_differ(wrench, twist)]
     report(_subject("Power of {} and {}", wrench, twist), reasons, COORD_SEMANTIC)
+
+
+# --------------------------------------------------------------------------- accelerations
+
+
+def _classical_free(acceleration: Semantics, twist: Semantics) -> Semantics:
+    """The coordinate-free rule of the classical acceleration."""
+    reasons = [
+        f"The {phrase((role,))} of {acceleration} and {twist} have to be equal."
+        for role in ("point", "body", "ref_body")
+        if getattr(acceleration, role) != getattr(twist, role)
+    ]
+    report(_subject("Classical acceleration of {} and {}", acceleration, twist), reasons, SEMANTIC)
+    return class_of("LinearAcceleration", False)._new(
+        (acceleration.point, acceleration.body, acceleration.ref_body)
+    )
+
+
+def classical_semantics(acceleration: Semantics, twist: Semantics) -> Semantics:
+    """Return ``LinearAcceleration(e|C,D[,r])``, the classical acceleration of point ``e`` of
+    ``C`` w.r.t. ``D``, from ``SpatialAcceleration(e|C,D[,r])`` and ``Twist(e|C,D[,r])``.
+
+    The spatial acceleration and the twist need the same point, body and reference body and,
+    at the coordinate level, the same coordinate frame (``a + ω × v`` adds their coordinates).
+    """
+    operation = "Classical acceleration"
+    _require_semantics(acceleration, operation)
+    _require_semantics(twist, operation)
+    _require_kind(acceleration, operation + " (acceleration argument)", ("SpatialAcceleration",))
+    _require_kind(twist, operation + " (twist argument)", ("Twist",))
+    _require_same_level(acceleration, twist, operation)
+    result = _classical_free(_free(acceleration), _free(twist))
+    if not acceleration.is_coordinate:
+        return result
+    ok = acceleration.coordinate_frame == twist.coordinate_frame
+    reasons = [] if ok else [_frames_differ(acceleration, twist)]
+    report(
+        _subject("Classical acceleration of {} and {}", acceleration, twist),
+        reasons,
+        COORD_SEMANTIC,
+    )
+    return _with_frame(result, acceleration.coordinate_frame)
 
 
 # --------------------------------------------------------------------------- pose from parts

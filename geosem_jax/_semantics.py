@@ -2,14 +2,14 @@
 
 Each class is declared by one statement naming its kind, ``class PoseSemantics(Semantics,
 kind="Pose")``; its fields (in positional-argument order), label attributes, printed
-notation and operation methods come from the kind's entry in :data:`geosem_jax._kinds.KINDS`.
+notation and operation methods come from the kind's entry in `geosem_jax._kinds.KINDS`.
 
 Objects hold label names only (no arrays). They are frozen, compare by value (the class
 included), are hashable with the hash computed once, and print in the paper's notation, e.g.
 ``Pose((a,[a])|C,(b,[b])|D)`` or ``Pose((a,[a])|C,(b,[b])|D,[b])``. Every class is a JAX
 pytree node without children whose aux data is the object itself, so semantics pass through
 ``jax.jit`` / ``jax.eval_shape`` unchanged and take part in the jit cache key. The operation
-methods delegate to the rules of :mod:`geosem_jax._rules`, written once for both levels.
+methods delegate to the rules of `geosem_jax._rules`, written once for both levels.
 """
 
 import inspect
@@ -23,12 +23,18 @@ from geosem_jax._kinds import KINDS, Kind
 from geosem_jax._labels import validate_label, validate_labels
 
 __all__ = [
+    "AngularAccelerationCoordinatesSemantics",
+    "AngularAccelerationSemantics",
     "AngularVelocityCoordinatesSemantics",
     "AngularVelocitySemantics",
     "CoordinatesSemantics",
     "ForceCoordinatesSemantics",
     "ForceSemantics",
+    "LinearAccelerationCoordinatesSemantics",
+    "LinearAccelerationSemantics",
     "LinearVelocityCoordinatesSemantics",
+    "MomentumCoordinatesSemantics",
+    "MomentumSemantics",
     "LinearVelocitySemantics",
     "OrientationCoordinatesSemantics",
     "OrientationSemantics",
@@ -38,6 +44,10 @@ __all__ = [
     "PositionSemantics",
     "SEMANTICS_CLASSES",
     "Semantics",
+    "SpatialAccelerationCoordinatesSemantics",
+    "SpatialAccelerationSemantics",
+    "SpatialInertiaCoordinatesSemantics",
+    "SpatialInertiaSemantics",
     "TorqueCoordinatesSemantics",
     "TorqueSemantics",
     "TwistCoordinatesSemantics",
@@ -115,7 +125,7 @@ class Semantics(metaclass=Slotted):
 
     Class attributes:
         kind: the relation type, e.g. ``"Pose"``.
-        spec: its :class:`~geosem_jax._kinds.Kind` entry.
+        spec: its `Kind` entry.
         is_coordinate: whether the class carries a coordinate frame.
         fields: the label roles in positional-argument order.
     """
@@ -224,6 +234,8 @@ class Semantics(metaclass=Slotted):
         """The strict matrix-order composition ``x @ y`` of the kinds with the ``matmul``
         operation: the point part of ``x`` is the reference part of ``y``; the result is
         ``y``'s point part w.r.t. ``x``'s reference part."""
+        if self.kind == "SpatialInertia" and _kinds.is_semantics(other):
+            return _rules.momentum_semantics(self, other)
         if not self.spec.has("matmul") or not _kinds.is_semantics(other):
             return NotImplemented
         return _rules.matmul_semantics(self, other)
@@ -366,7 +378,7 @@ def _at(
     return cls(point, body, ref_body, point if coordinate_frame is None else coordinate_frame)
 
 
-# --------------------------------------------------------------------------- the 18 classes
+# --------------------------------------------------------------------------- the 24 classes
 
 
 class PositionSemantics(Semantics, kind="Position"):
@@ -405,6 +417,19 @@ class WrenchSemantics(Semantics, kind="Wrench"):
     """Wrench exerted by ``ref_body`` on ``body``: force plus moment about point ``point``."""
 
 
+class SpatialAccelerationSemantics(Semantics, kind="SpatialAcceleration"):
+    """Spatial acceleration of ``body`` w.r.t. ``ref_body`` (the derivative of their twist),
+    linear part taken at point ``point``."""
+
+
+class LinearAccelerationSemantics(Semantics, kind="LinearAcceleration"):
+    """Classical (linear) acceleration of point ``point`` of ``body`` w.r.t. ``ref_body``."""
+
+
+class AngularAccelerationSemantics(Semantics, kind="AngularAcceleration"):
+    """Angular acceleration of ``body`` w.r.t. ``ref_body``."""
+
+
 class PositionCoordinatesSemantics(CoordinatesSemantics, kind="Position"):
     """Position semantics plus the coordinate frame of the position vector."""
 
@@ -439,6 +464,34 @@ class TorqueCoordinatesSemantics(CoordinatesSemantics, kind="Torque"):
 
 class WrenchCoordinatesSemantics(CoordinatesSemantics, kind="Wrench"):
     """Wrench semantics plus the coordinate frame of the 6-vector ``(f, τ)``."""
+
+
+class SpatialAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="SpatialAcceleration"):
+    """Spatial acceleration semantics plus the coordinate frame of the 6-vector ``(a, α)``."""
+
+
+class LinearAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="LinearAcceleration"):
+    """Linear acceleration semantics plus the coordinate frame of the acceleration vector."""
+
+
+class AngularAccelerationCoordinatesSemantics(CoordinatesSemantics, kind="AngularAcceleration"):
+    """Angular acceleration semantics plus the coordinate frame of the acceleration vector."""
+
+
+class SpatialInertiaSemantics(Semantics, kind="SpatialInertia"):
+    """Spatial inertia of ``body`` about its point ``point``."""
+
+
+class SpatialInertiaCoordinatesSemantics(CoordinatesSemantics, kind="SpatialInertia"):
+    """Spatial inertia semantics plus the coordinate frame of its 10 coordinates."""
+
+
+class MomentumSemantics(Semantics, kind="Momentum"):
+    """Momentum of ``body`` moving w.r.t. ``ref_body``, angular part about point ``point``."""
+
+
+class MomentumCoordinatesSemantics(CoordinatesSemantics, kind="Momentum"):
+    """Momentum semantics plus the coordinate frame of the 6-vector ``(p, L)``."""
 
 
 SEMANTICS_CLASSES: tuple[type[Semantics], ...] = tuple(

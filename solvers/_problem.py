@@ -12,6 +12,7 @@ import numpy as np
 import geosem_jax as gs
 from geosem_jax import batching
 from solvers import _targets
+from solvers._configuration import check_vector_space
 from solvers._options import IKOptions, _float_array
 from solvers._targets import TargetSpec
 
@@ -102,6 +103,7 @@ def make_problem(model: Any, targets: Any) -> Problem:
                 f"model must be a gs.KinematicChain or gs.KinematicTree (it has no {name!r}), "
                 f"got {type(model).__name__}"
             )
+    check_vector_space(model)
     specs, values = _targets.resolve_targets(model, targets)
     if len(values) == 1 and isinstance(values[0], np.ndarray):  # nothing to broadcast
         batch = values[0].shape[:-1]
@@ -213,6 +215,13 @@ class IKSolution:
     ``target_rotation_errors <= rotation_tolerance`` for every target), never from a solver's
     status. Every field is defined whatever happened: a failed solve is ``converged=False``
     with the (finite) joints it ended at. Pickles and copies.
+
+    Joints that move none of the targets (not on the path from the base to any target's link)
+    are left out of [`solvers.solve_ik`][]'s LM systems: in ``q`` they keep their start
+    values (``rest`` when given, else ``q0``), as locked joints keep their locked values.
+    ``solve_ik``'s fields are differentiable w.r.t. the targets by JAX (the implicit
+    derivative ``dq = -J⁺ (∂r/∂p) dp``: minimum-norm for redundant arms; see the solvers
+    documentation for unconverged solutions).
     """
 
     q: Any
@@ -295,7 +304,7 @@ def build_solution(
 
     ``q`` ``(*batch, dof)`` and ``iterations`` ``batch`` may be NumPy (CasADi) or JAX (also
     traced); the verification is the model's JAX forward kinematics with the targets' own
-    error measures (:func:`solvers._targets.errors`). ``link_poses``: the coordinates of
+    error measures (`solvers._targets.errors`). ``link_poses``: the coordinates of
     each target link's pose at ``q`` when the solver has them from that same forward
     kinematics (``solve_ik``: the evaluation that accepted ``q``), else computed here.
     """
@@ -328,3 +337,12 @@ def build_solution(
         target_rotation_errors=rotation_errors,
         poses=tuple(poses),
     )
+
+
+def empty_solution(problem: Problem, tolerances: tuple[Any, Any]) -> IKSolution:
+    """The result of a batch with no targets (a zero in ``problem.batch``): every field
+    empty, shaped ``(*batch, ...)`` as for any other batch (as forward kinematics of an empty
+    batch is)."""
+    dof = len(problem.model.joint_names)
+    q = np.zeros((*problem.batch, dof), problem.dtype)
+    return build_solution(problem, q, np.zeros(problem.batch, np.int32), tolerances)
