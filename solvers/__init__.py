@@ -1,5 +1,6 @@
 """Inverse kinematics on geosem_jax models: batched LM in JAX, and IPOPT through CasADi."""
 
+from solvers._collision import CollisionAvoidance as CollisionAvoidance
 from solvers._ik_casadi import solve_ik_casadi as solve_ik_casadi
 from solvers._ik_jax import solve_ik as solve_ik
 from solvers._options import IKOptions as IKOptions

@@ -80,6 +80,13 @@ def solve_ik_casadi(
         overrides = {**overrides, "nlpsol_options": options}
         options = None
     options = resolve(options, overrides)
+    from solvers._collision import split_collision
+
+    if split_collision(targets)[1] is not None:
+        raise ValueError(
+            "solve_ik_casadi does not take CollisionAvoidance yet: the distance kernels are "
+            "JAX-only (no CasADi expressions); use solvers.solve_ik"
+        )
     problem = make_problem(model, targets)
     _refuse_tracers(problem, q0)
     check_target_values(problem)

@@ -99,6 +99,11 @@ def solve_ik(
     nothing.
     """
     options = resolve(options, overrides)
+    from solvers._collision import solve_with_collision, split_collision
+
+    targets, avoid = split_collision(targets)
+    if avoid is not None:  # CollisionAvoidance: the two-stage solve of solvers/_collision.py
+        return solve_with_collision(model, targets, avoid, q0, options, solve_ik)
     problem = make_problem(model, targets)
     check_target_values(problem)
     q0 = check_start(model, q0, problem.batch)
