@@ -52,6 +52,7 @@ nav:
   - Frame graph: frame_graph.md
   - Velocities and forces: velocities.md
   - Solvers: solvers.md
+  - Collision: collision.md
   - Interop: interop.md
   - Scale: scale.md
   - Inputs, precision and errors: inputs_and_precision.md

@@ -27,6 +27,7 @@ MODULES: list[str] = [
     "benchmarks.tree",
     "benchmarks.velocity",
     "benchmarks.mjcf",
+    "benchmarks.collision",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))
