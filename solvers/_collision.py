@@ -1,13 +1,13 @@
 """``CollisionAvoidance``: a ``solve_ik`` target that keeps every checked distance >= margin.
 
 ``solve_ik(tree, [targets..., CollisionAvoidance(model, world, margin)])`` solves in two
-stages on one shared least-squares core (:func:`solvers._least_squares.levenberg_marquardt`):
+stages on one shared least-squares core (`solvers._least_squares.levenberg_marquardt`):
 
 1. the other targets alone, by the ordinary ``solve_ik`` (fast, with its restarts);
 2. for the problems whose solution is closer than ``margin`` to a collision (checked on the
    host after stage 1; the others keep their stage-1 joints), projected Levenberg–Marquardt on
    the targets' residuals plus the one-sided penalty ``sqrt(w) * max(0, margin + buffer - d)``
-   for every pair (``buffer`` = :data:`BUFFER`, so the solution ends strictly outside the
+   for every pair (``buffer`` = [`BUFFER`][], so the solution ends strictly outside the
    margin), Jacobians by forward-mode autodiff over the joints; problems still colliding or
    missing a target restart from random joints (``options.restart_seeds`` passes).
 
@@ -41,11 +41,11 @@ PENALTY_WEIGHT = 10.0
 @dataclasses.dataclass(frozen=True)
 class CollisionAvoidance:
     """No distance of ``model.pairs(world)`` below ``margin`` (metres): a target for
-    :func:`solvers.solve_ik` (a one-sided penalty) and :func:`solvers.solve_ik_casadi`
-    (IPOPT constraints), and a per-step cost of :func:`solvers.solve_trajectory`.
+    [`solvers.solve_ik`][] (a one-sided penalty) and [`solvers.solve_ik_casadi`][]
+    (IPOPT constraints), and a per-step cost of [`solvers.solve_trajectory`][].
 
-    ``model`` is a :class:`geosem_jax.collision.CollisionModel` on the tree being solved;
-    ``world`` an optional :class:`geosem_jax.collision.CollisionWorld` whose poses are w.r.t.
+    ``model`` is a [`geosem_jax.collision.CollisionModel`][] on the tree being solved;
+    ``world`` an optional [`geosem_jax.collision.CollisionWorld`][] whose poses are w.r.t.
     the tree's base (``SemanticError`` otherwise).
     """
 
@@ -77,7 +77,7 @@ class CollisionAvoidance:
         return self.model.pairs(self.world)
 
     def distances(self, q: Any) -> jax.Array:
-        """The signed distances of :attr:`pairs` at ``q``."""
+        """The signed distances of [`pairs`][] at ``q``."""
         return self.model.distances(q, self.world)
 
 
