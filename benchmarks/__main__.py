@@ -24,6 +24,10 @@ MODULES: list[str] = [
     "benchmarks.frame_graph",
     "benchmarks.interop",
     "benchmarks.scale",
+    "benchmarks.tree",
+    "benchmarks.velocity",
+    "benchmarks.mjcf",
+    "benchmarks.collision",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))

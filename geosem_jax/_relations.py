@@ -1,14 +1,14 @@
 """Full geometric relations: coordinate semantics (static) joined with coordinates (leaves).
 
-A relation is a pytree whose only child is its coordinates (an :class:`SE3`, an
-:class:`SO3`, or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
+A relation is a pytree whose only child is its coordinates (an [`SE3`][], an
+[`SO3`][], or a ``(*batch, 3)`` / ``(*batch, 6)`` array, JAX or a CasADi ``n x 1``
 expression) and whose aux data is its
-:class:`~geosem_jax._semantics.CoordinatesSemantics`. Each relation class is declared by one
+`CoordinatesSemantics`. Each relation class is declared by one
 statement naming its kind (``class Pose(Relation, kind="Pose")``); its semantics class,
 coordinate type and size, and which operation methods apply come from the kind's entry in
-:data:`geosem_jax._kinds.KINDS` (the methods are written once on :class:`Relation`, visible
+`geosem_jax._kinds.KINDS` (the methods are written once on [`Relation`][], visible
 to type checkers, and refuse kinds whose entry does not list them). Every operation first
-runs the semantic rule of :mod:`geosem_jax._rules` on the semantics — at trace time, since
+runs the semantic rule of `geosem_jax._rules` on the semantics — at trace time, since
 they are static — and then computes the coordinates; the compiled program is therefore the
 program on bare coordinates.
 """
@@ -37,7 +37,7 @@ from geosem_jax._quaternion import quat_to_matrix_rows
 from geosem_jax._se3 import SE3
 from geosem_jax._semantics import CoordinatesSemantics, Semantics, Slotted, semantics_class
 from geosem_jax._so3 import SO3, cross, quat_rotate
-from geosem_jax._validation import check_finite, check_trailing_shape
+from geosem_jax._validation import check_finite, check_trailing_shape, real_array
 
 _GROUPS: dict[str, Any] = {"SE3": SE3, "SO3": SO3}
 
@@ -53,7 +53,7 @@ def _rebuild(cls: type["Relation"], semantics: Semantics, group: Any, leaves: An
 
 
 class Relation(metaclass=Slotted):
-    """Base of the nine full relations: ``X(semantics, coordinates)``."""
+    """Base of the full relations: ``X(semantics, coordinates)``."""
 
     __slots__ = ("_semantics", "_coordinates")
     kind: ClassVar[str]
@@ -142,12 +142,9 @@ class Relation(metaclass=Slotted):
             return coordinates
         if isinstance(coordinates, LieGroup):
             raise TypeError(f"{cls.__name__} coordinates must be a ({size},) array, not an SE3/SO3")
-        array = jnp.asarray(coordinates)
-        if not jnp.issubdtype(array.dtype, jnp.floating):
-            array = array.astype(jnp.result_type(float))
-        check_trailing_shape(f"{cls.__name__} coordinates", array, (size,))
-        check_finite(f"{cls.__name__} coordinates", array)
-        return array
+        # One validation for every entry point: real float32/float64 (complex and half
+        # precision refused, integers converted exactly), trailing shape, finite values.
+        return real_array(f"{cls.__name__} coordinates", coordinates, (size,))
 
     @classmethod
     def _make(cls, semantics: Semantics, coordinates: Any) -> Self:
@@ -253,6 +250,7 @@ class Relation(metaclass=Slotted):
                 f"change_coordinate_frame needs an Orientation, got {type(orientation).__name__}"
             )
         semantics = _rules.change_coordinate_frame_semantics(self._semantics, orientation.semantics)
+        _batch_shape("Change of coordinate frame", self, orientation)
         rotation, size = orientation.coordinates, self.spec.size
         if self.kind == "SpatialInertia":
             # h' = R h, I' = R I Rᵀ
@@ -267,12 +265,14 @@ class Relation(metaclass=Slotted):
         return self._make(semantics, _rotate(rotation, self._coordinates, size))
 
     def change_point(self, position: "Position") -> Self:
-        """Refer a twist or wrench to a new point; ``position`` is Position(new point w.r.t.
-        the old one), both fixed to the body, in the relation's coordinate frame."""
+        """Refer a twist, wrench or spatial acceleration to a new point; ``position`` is
+        Position(new point w.r.t. the old one), both fixed to the body, in the relation's
+        coordinate frame."""
         self._require("change_point")
         if not isinstance(position, Position):
             raise TypeError(f"change_point needs a Position, got {type(position).__name__}")
         semantics = _rules.change_point_semantics(self._semantics, position.semantics)
+        _batch_shape("Change of point", self, position)
         ops = backend_for(self._coordinates, position.coordinates)
         c = ops.unstack(self._coordinates, self.spec.size)
         p = ops.unstack(position.coordinates, 3)
@@ -282,7 +282,14 @@ class Relation(metaclass=Slotted):
         """``Pose((e,[e])|C,(e,[e])|D,[e])`` with coordinates ``SE3.exp(dt * xi)`` (Twist)."""
         self._require("integrate")
         semantics = _rules.integrate_semantics(self._semantics)
-        return Pose._make(semantics, SE3.exp(self._coordinates * dt))
+        c = self._coordinates
+        if is_casadi(c) or is_casadi(dt):
+            return Pose._make(semantics, SE3.exp(c * dt))
+        # dt has shape (*dt,) broadcasting against the twists' batch axes: one step per twist
+        # (issue 28.4: dt of shape (6,) scaled the six coordinates of each twist instead).
+        dt = real_array("integrate dt", dt)
+        _batch_shapes("Integration", self, "dt", tuple(np.shape(dt)))
+        return Pose._make(semantics, SE3.exp(jnp.asarray(dt, c.dtype)[..., None] * c))
 
     def __matmul__(self, other: Any) -> Any:
         """The strict matrix-order composition ``x @ y`` (``T_b_a @ T_a_c == T_b_c``) of the
@@ -305,7 +312,7 @@ class Relation(metaclass=Slotted):
         return semantics_relation(semantics)._make(semantics, coordinates)
 
     def inverse(self) -> Self:
-        """The inverse relation (rule of :func:`geosem_jax._rules.inverse_semantics`)."""
+        """The inverse relation (rule of `geosem_jax._rules.inverse_semantics`)."""
         semantics = _rules.inverse_semantics(self._semantics)
         c = self._coordinates
         if self.spec.coordinates != "vector":
@@ -336,12 +343,18 @@ def semantics_relation(semantics: Semantics) -> type[Relation]:
 
 def _batch_shape(operation: str, x: Relation, y: Relation) -> None:
     """Raise ``ValueError`` naming ``operation`` unless the batch shapes broadcast."""
+    _batch_shapes(operation, x, str(y.semantics), y.batch_axes)
+
+
+def _batch_shapes(operation: str, x: Relation, other: str, other_axes: tuple[int, ...]) -> None:
+    """Raise ``ValueError`` naming ``operation``, both operands and both shapes unless the
+    batch axes of ``x`` broadcast with ``other_axes`` (those of the operand ``other``)."""
     try:
-        np.broadcast_shapes(x.batch_axes, y.batch_axes)
+        np.broadcast_shapes(x.batch_axes, other_axes)
     except ValueError:
         raise ValueError(
-            f"{operation} of {x.semantics} and {y.semantics}: batch shapes {x.batch_axes} and "
-            f"{y.batch_axes} do not broadcast"
+            f"{operation} of {x.semantics} and {other}: batch shapes {x.batch_axes} and "
+            f"{other_axes} do not broadcast"
         ) from None
 
 
@@ -376,6 +389,7 @@ def _wrench_at(c: tuple[Any, ...], p: tuple[Any, ...]) -> tuple[Any, ...]:
 _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any, ...]]] = {
     "Twist": _twist_at,
     "Wrench": _wrench_at,
+    "SpatialAcceleration": _twist_at,
     "Momentum": _wrench_at,
     "SpatialInertia": inertia_at,
 }
@@ -385,7 +399,7 @@ _AT_NEW_POINT: dict[str, Callable[[tuple[Any, ...], tuple[Any, ...]], tuple[Any,
 _RELATION_OF: dict[type, type[Relation]] = {}
 
 
-# --------------------------------------------------------------------------- the nine relations
+# --------------------------------------------------------------------------- the relations
 
 
 class Position(Relation, kind="Position"):
@@ -457,13 +471,28 @@ class Wrench(Relation, kind="Wrench"):
     """``Wrench(semantics, (*batch, 6))`` with coordinates ``(f, tau)``, tau about the point."""
 
 
+class SpatialAcceleration(Relation, kind="SpatialAcceleration"):
+    """``SpatialAcceleration(semantics, (*batch, 6))`` with coordinates ``(a, α)``: the time
+    derivative of the twist, referred to points and frames as a twist is
+    (``a_f = a_e + α × p_(e->f)``); pinocchio's spatial acceleration."""
+
+
+class LinearAcceleration(Relation, kind="LinearAcceleration"):
+    """``LinearAcceleration(semantics, (*batch, 3))``: the classical acceleration of the point
+    (``d²p/dt²`` in the reference body); it changes coordinate frame, never point."""
+
+
+class AngularAcceleration(Relation, kind="AngularAcceleration"):
+    """``AngularAcceleration(semantics, (*batch, 3))``: ``dω/dt``."""
+
+
 class SpatialInertia(Relation, kind="SpatialInertia"):
     """``SpatialInertia(semantics, (*batch, 10))``: the inertia of a body about a point, with
     coordinates ``(m, m c, Ixx, Ixy, Iyy, Ixz, Iyz, Izz)`` (mass, first moment of the centre of
     mass ``c`` w.r.t. the point, rotational inertia about the point; pinocchio's
     dynamic-parameter order). ``change_point`` is the parallel-axis theorem,
     ``change_coordinate_frame`` rotates ``h`` and ``I``, ``gs.compose`` adds two bodies'
-    inertias about one point, and ``inertia @ twist`` is a :class:`Momentum`."""
+    inertias about one point, and ``inertia @ twist`` is a [`Momentum`][]."""
 
 
 class Momentum(Relation, kind="Momentum"):

@@ -155,6 +155,7 @@ def test_vectorised_evaluation_matches_pinocchio(
     ``a cos(v/2) + b sin(v/2)`` and ``t0 + v d``, needs the unused constants of each type to
     be exact zeros."""
     monkeypatch.setattr(_model, "UNROLL_MAX_JOINTS", -1)
+    monkeypatch.setattr(_model, "FULL_TREE_KERNEL", "vectorized")
     name = "prismatic_fixed_chain"
     chain = _chain(name)
     q = _configurations(chain, rng, 2)
@@ -195,7 +196,7 @@ def test_joint_type_columns_written_by_hand() -> None:
         "prismatic": (*axis, 0.0, 0.0, 0.0),
         "fixed": (0.0,) * 6,
     }
-    assert set(expected) == set(JOINT_TYPES)
+    assert set(expected) == {name for name, kind in JOINT_TYPES.items() if kind.nv <= 1}
     for name, column in expected.items():
         np.testing.assert_allclose(
             JOINT_TYPES[name].column(axis, origin, point), column, atol=1e-15

@@ -995,7 +995,8 @@ REFUSALS = [
         (
             "change_coordinate_frame is not defined for PoseCoordinatesSemantics (defined "
             "for: Position, LinearVelocity, AngularVelocity, Twist, Force, Torque, Wrench, "
-            "SpatialInertia, Momentum)"
+            "SpatialAcceleration, LinearAcceleration, AngularAcceleration, SpatialInertia, "
+            "Momentum)"
         ),
     ),
     (
@@ -1013,7 +1014,7 @@ REFUSALS = [
         ("lin", "pos"),
         (
             "change_point is not defined for LinearVelocitySemantics (defined for: Twist, "
-            "Wrench, SpatialInertia, Momentum)"
+            "Wrench, SpatialAcceleration, SpatialInertia, Momentum)"
         ),
     ),
     (
@@ -1504,14 +1505,14 @@ def test_classes_follow_their_kind_entry(kind: str) -> None:
     assert free(**dict(zip(spec.fields, labels, strict=True))) == sem  # keywords work too
     for role, label in zip(spec.fields, labels, strict=True):
         assert getattr(sem, role) == label
-    # An inverse swaps exactly the point part and the reference part (where there is one).
+    # An inverse swaps exactly the point part and the reference part (where one is defined).
     if spec.no_inverse is not None:
-        with pytest.raises(TypeError, match="inverse is not defined"):
+        with pytest.raises(TypeError, match=f"^inverse is not defined for {kind}Semantics: "):
             sem.inverse()
-    else:
-        inverse = sem.inverse().as_dict()
-        for a, b in zip(spec.point_part, spec.ref_part, strict=True):
-            assert (inverse[a], inverse[b]) == (getattr(sem, b), getattr(sem, a))
+        return
+    inverse = sem.inverse().as_dict()
+    for a, b in zip(spec.point_part, spec.ref_part, strict=True):
+        assert (inverse[a], inverse[b]) == (getattr(sem, b), getattr(sem, a))
     # The operation methods exist exactly where the table says.
     assert (
         hasattr(coord, "change_point")
@@ -1536,7 +1537,12 @@ def test_the_tables_of_the_rules_come_from_the_kinds() -> None:
         "Twist",
         "SpatialInertia",
     )
-    assert rules.REPRESENTATIONS["vector6"] == ("Twist", "Wrench", "Momentum")
+    assert rules.REPRESENTATIONS["vector6"] == (
+        "Twist",
+        "Wrench",
+        "SpatialAcceleration",
+        "Momentum",
+    )
     assert rules.REPRESENTATIONS["SE3"] == ("Pose",)
     assert list(rules.POWER_PAIRS) == [
         ("Wrench", "Twist"),

@@ -1,11 +1,11 @@
-"""What every converter of :mod:`geosem_jax.interop` shares: coordinates or a relation.
+"""What every converter of [`geosem_jax.interop`][] shares: coordinates or a relation.
 
 Every ``from_<library>(obj, semantics=None)`` converts the foreign object to this library's
-coordinates (:class:`~geosem_jax.SO3`, :class:`~geosem_jax.SE3` or a ``(*batch, 6)`` array)
+coordinates ([`SO3`][geosem_jax.SO3], [`SE3`][geosem_jax.SE3] or a ``(*batch, 6)`` array)
 and, when ``semantics`` is given, wraps them in the relation those semantics name — with the
 construction checks of that relation. Every ``to_<library>(x)`` takes coordinates or a
 relation and reads the coordinates (the semantics cannot travel where the foreign type has no
-place for them; ROS messages are the exception, see :mod:`geosem_jax.interop._ros`).
+place for them; ROS messages are the exception, see `geosem_jax.interop._ros`).
 """
 
 from typing import Any
@@ -15,7 +15,7 @@ import numpy as np
 from geosem_jax._coordinate_adapters import KINDS, coordinate_ops
 from geosem_jax._relations import Relation
 from geosem_jax._semantics import CoordinatesSemantics
-from geosem_jax._validation import check_finite, check_trailing_shape
+from geosem_jax._validation import check_dtype, check_finite, check_trailing_shape
 
 
 def relation_or_coordinates(
@@ -55,7 +55,7 @@ def native_coordinates(x: Any) -> Any:
 
 
 def coordinates_of(x: Any, accepted: tuple[type, ...], target: str) -> Any:
-    """The coordinates of a relation (see :func:`native_coordinates`), or ``x`` itself;
+    """The coordinates of a relation (see [`native_coordinates`][]), or ``x`` itself;
     ``TypeError`` unless of an ``accepted`` type."""
     coordinates = native_coordinates(x)
     if not isinstance(coordinates, accepted):
@@ -71,9 +71,26 @@ def float_array(value: Any, name: str, trailing: tuple[int, ...]) -> np.ndarray:
     """``value`` as a float64 NumPy array of shape ``(*batch, *trailing)``; ``ValueError``
     naming ``name`` for another shape or non-finite values, ``TypeError`` for non-numbers."""
     try:
-        array = np.asarray(value, dtype=np.float64)
+        given = np.asarray(value)
+        if not (np.issubdtype(given.dtype, np.integer) or given.dtype == np.bool_):
+            check_dtype(name, given.dtype)  # complex, half precision: TypeError (issue 28.8)
+        array = given.astype(np.float64)
     except (TypeError, ValueError) as error:
+        if isinstance(error, TypeError) and str(error).startswith(name):
+            raise
         raise TypeError(f"{name} must be numbers, got {type(value).__name__}: {error}") from None
     check_trailing_shape(name, array, trailing)
     check_finite(name, array)
     return array
+
+
+NORMALIZE_HINT = "pass normalize=True to accept any non-zero quaternion and normalise it"
+
+
+def conversion_error(error: ValueError, source: str) -> ValueError:
+    """``error`` of a group constructor, reworded for a converter that has no ``normalize``
+    argument (issue 28.19: "pass normalize=True" named an argument the converter lacks)."""
+    text = str(error).replace(
+        NORMALIZE_HINT, f"normalise the quaternion of the {source} first (q / |q|)"
+    )
+    return ValueError(text)

@@ -24,7 +24,7 @@ only through its motion subspace ``S`` (constant in its child frame) and its loc
 Mimic joints are bodies whose joint value is ``multiplier * q[master] + offset``: their rate
 is ``multiplier * qdot[master]`` and their torque adds, times the multiplier, into the
 master's (the mass matrix as ``Gᵀ M G``). ABA has no recursion for such coupled joints:
-with mimic joints :meth:`forward_dynamics` solves ``M qddot = tau - b`` by Cholesky.
+with mimic joints [`forward_dynamics`][] solves ``M qddot = tau - b`` by Cholesky.
 """
 
 from collections.abc import Mapping, Sequence
@@ -293,7 +293,7 @@ class _Level:
 
 
 class DynamicsModel:
-    """The bodies of a :class:`~._model.Model`, by depth, with their joint and inertia
+    """The bodies of a `Model`, by depth, with their joint and inertia
     constants; built once per tree or chain."""
 
     def __init__(self, model: Model) -> None:
@@ -301,6 +301,13 @@ class DynamicsModel:
         steps = model.steps
         urdf = model.urdf
         moving = [i for i, step in enumerate(steps) if step.kind.moves]
+        for i in moving:
+            if not steps[i].kind.scalar:
+                raise ValueError(
+                    f"joint {steps[i].joint!r} is a {steps[i].kind.name!r} joint: the dynamics "
+                    "algorithms take 1-dof joints only so far (kinematics, Jacobians, "
+                    "velocities and the configuration space take every joint type)"
+                )
         body_of_step = {step_index: k for k, step_index in enumerate(moving)}
         self.nb = nb = len(moving)
         self.dof = model.dof
@@ -1189,7 +1196,7 @@ class Dynamics:
         semantics = PositionCoordinatesSemantics(
             "com", self._robot_label(), base_frame, base_body, base_frame
         )
-        return Position._make(semantics, self._vector(ops, com, batch))
+        return Position._make(semantics, self._stacked_vector(ops, com, batch))
 
     def centroidal_momentum(self, q: Any, qdot: Any) -> Momentum:
         """``Momentum(com|robot, base, [base])``: the linear momentum and the angular
@@ -1204,11 +1211,11 @@ class Dynamics:
         at_com = h[:3] + _add(h[3:], _cross(h[:3], com))
         base_frame, base_body = self._labels[self.base]
         semantics = MomentumCoordinatesSemantics("com", self._robot_label(), base_body, base_frame)
-        return Momentum._make(semantics, self._vector(ops, at_com, batch))
+        return Momentum._make(semantics, self._stacked_vector(ops, at_com, batch))
 
     def centroidal_momentum_matrix(self, q: Any) -> Any:
         """``A(q)``, ``(*batch, 6, dof)``, with ``A(q) qdot`` the coordinates of
-        :meth:`centroidal_momentum` (pinocchio's ``ccrba``)."""
+        [`centroidal_momentum`][] (pinocchio's ``ccrba``)."""
         dyn = self._dynamics()
         if dyn.total_mass <= 0.0:
             raise ValueError(f"the {self._what_name()} has no moving mass: no centroidal momentum")
@@ -1233,7 +1240,7 @@ class Dynamics:
         matrix = jnp.stack([jnp.broadcast_to(c, (self.dof, width)) for c in at_com])  # (6, dof, N)
         return jnp.moveaxis(matrix, -1, 0).reshape(*batch, 6, self.dof)
 
-    def _vector(self, ops: _Ops, comps: Comps, batch: tuple[int, ...]) -> Any:
+    def _stacked_vector(self, ops: _Ops, comps: Comps, batch: tuple[int, ...]) -> Any:
         if ops.casadi:
             import casadi
 

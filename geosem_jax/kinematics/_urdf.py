@@ -2,11 +2,11 @@
 
 Only what kinematics and dynamics need is read: links and their ``<inertial>`` (mass, centre
 of mass and rotational inertia; a link without one is massless), and joints of the types of
-:data:`~geosem_jax.kinematics._joints.JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
+`JOINT_TYPES` (revolute, continuous, prismatic, fixed) with
 their origin, axis, position limits and ``<mimic>``. Everything else in a URDF (visuals,
 collisions, transmissions, ``<gazebo>``/sensor blocks, ``<dynamics>``, ``<calibration>``,
 ``<safety_controller>``, unknown elements) is ignored. Anything malformed or unsupported raises
-:class:`UrdfError` (a ``ValueError``) naming the element and attribute: the parser never drops
+[`UrdfError`][] (a ``ValueError``) naming the element and attribute: the parser never drops
 or guesses.
 
 Conventions (those of the URDF specification):
@@ -23,7 +23,7 @@ Conventions (those of the URDF specification):
   non-mimic joint of the same robot.
 
 Two ``<mimic>`` elements that urdfdom and pinocchio ignore are ignored here too, each with a
-:class:`UrdfWarning` naming the joint: one on a ``fixed`` joint (it does not move, so there is
+[`UrdfWarning`][] naming the joint: one on a ``fixed`` joint (it does not move, so there is
 nothing to couple), and one naming a joint the robot does not have (the joint is then an
 independent degree of freedom, as in pinocchio's default loader).
 """
@@ -32,6 +32,7 @@ import dataclasses
 import math
 import os
 import sys
+import unicodedata
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Iterator
@@ -39,7 +40,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geosem_jax.kinematics._joints import JOINT_TYPES, REFUSED_JOINT_TYPES, JointType
+from geosem_jax.kinematics._joints import (
+    JOINT_TYPES,
+    REFUSED_JOINT_TYPES,
+    URDF_JOINT_TYPES,
+    JointType,
+)
 
 __all__ = [
     "SUPPORTED_JOINT_TYPES",
@@ -53,8 +59,8 @@ __all__ = [
     "parse_urdf",
 ]
 
-SUPPORTED_JOINT_TYPES: tuple[str, ...] = tuple(JOINT_TYPES)
-"""Joint types this loader accepts (the keys of the joint-type table)."""
+SUPPORTED_JOINT_TYPES: tuple[str, ...] = URDF_JOINT_TYPES
+"""Joint types this loader accepts (those of the joint-type table that URDF has)."""
 
 _ZERO_AXIS_NORM = 1e-12
 
@@ -111,10 +117,19 @@ class UrdfJoint:
     lower: float
     upper: float
     mimic: Mimic | None = None
+    origin_quat: tuple[float, float, float, float] | None = None
+    """The origin's rotation as a unit quaternion ``wxyz``, used instead of ``origin_rpy``
+    when given (models converted from MJCF keep MuJoCo's quaternions exactly)."""
+    neutral: tuple[float, ...] | None = None
+    """The configuration numbers of this joint in ``neutral()`` (default: ``ref`` for a 1-dof
+    joint, the identity for the others; MJCF models give MuJoCo's ``qpos0``)."""
+    ref: float = 0.0
+    """The joint value at which the child's pose is ``T(origin)`` (MJCF's ``ref``, a 1-dof
+    joint's ``qpos0``; ``0`` for URDF): the motion is by ``q - ref``."""
 
     @property
     def kind(self) -> JointType:
-        """The entry of the joint-type table for :attr:`type`."""
+        """The entry of the joint-type table for `type`."""
         return JOINT_TYPES[self.type]
 
     @property
@@ -128,7 +143,7 @@ class UrdfModel:
     """A URDF robot: its links and joints, in document order, forming one tree.
 
     Construction checks the tree structure (declared links, unique names, one parent joint per
-    link, no cycle, exactly one root) and raises :class:`UrdfError` otherwise. ``inertials``
+    link, no cycle, exactly one root) and raises [`UrdfError`][] otherwise. ``inertials``
     pairs each link that has an ``<inertial>`` with it (the others are massless).
     """
 
@@ -140,6 +155,8 @@ class UrdfModel:
     def __post_init__(self) -> None:
         """Check that links and joints form a single tree."""
         _check_tree(self.links, self.joints)
+        _check_normalised_names("link", self.links)
+        _check_normalised_names("joint", tuple(joint.name for joint in self.joints))
         _check_mimic(self.joints)
 
     @property
@@ -214,10 +231,10 @@ class UrdfModel:
 
 
 def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
-    """Parse a URDF file or XML string into a checked :class:`UrdfModel`.
+    """Parse a URDF file or XML string into a checked [`UrdfModel`][].
 
     ``source`` is a path (``str`` or ``os.PathLike``) or the XML text itself (a ``str`` whose
-    stripped text starts with ``<``). Raises :class:`UrdfError` (a ``ValueError``) naming the
+    stripped text starts with ``<``). Raises [`UrdfError`][] (a ``ValueError``) naming the
     offending element for anything malformed or unsupported.
     """
     root = _read_xml(source)
@@ -235,6 +252,34 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfModel:
     )
     joints = _without_unknown_masters(tuple(_parse_joint(e) for e in root.findall("joint")))
     return UrdfModel(name=robot_name, links=links, joints=joints, inertials=inertials)
+
+
+FLOATING_BASE_LINK = "world"
+"""The base link that ``from_urdf(..., floating_base=True)`` adds above the robot."""
+
+FLOATING_BASE_JOINT = "root_joint"
+"""The floating joint it adds (pinocchio's name for the free-flyer of ``buildModel``)."""
+
+
+def with_floating_base(model: UrdfModel, base: str) -> UrdfModel:
+    """``model`` below ``base`` with a ``floating`` joint ``FLOATING_BASE_JOINT`` from a new
+    link ``FLOATING_BASE_LINK`` to ``base``."""
+    model._check_link(base, "base link")
+    for taken, what in ((FLOATING_BASE_LINK, "link"), (FLOATING_BASE_JOINT, "joint")):
+        names = model.links if what == "link" else model.joint_names
+        if taken in names:
+            raise UrdfError(
+                f"floating_base=True adds a {what} named {taken!r}, but robot {model.name!r} "
+                f"already has one; load it without floating_base and pass base_pose=..."
+            )
+    keep = {base, *model.descendants(base)}
+    joints = tuple(joint for joint in model.joints if joint.child in keep and joint.parent in keep)
+    free = UrdfJoint(
+        FLOATING_BASE_JOINT, "floating", FLOATING_BASE_LINK, base, (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), -math.inf, math.inf,
+    )  # fmt: skip
+    links = (FLOATING_BASE_LINK, *(link for link in model.links if link in keep))
+    return UrdfModel(name=model.name, links=links, joints=(free, *joints))
 
 
 def chain_joints(
@@ -375,8 +420,8 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
 
 
 def _check_joint_type(what: str, joint_type: str) -> None:
-    """Raise ``UrdfError`` unless ``joint_type`` is one of :data:`SUPPORTED_JOINT_TYPES`."""
-    if joint_type in JOINT_TYPES:
+    """Raise ``UrdfError`` unless ``joint_type`` is one of [`SUPPORTED_JOINT_TYPES`][]."""
+    if joint_type in URDF_JOINT_TYPES:
         return
     if joint_type in REFUSED_JOINT_TYPES:
         raise UrdfError(
@@ -401,6 +446,22 @@ def _link_reference(element: ET.Element, what: str, tag: str) -> str:
 def _parse_axis(element: ET.Element, what: str, joint_type: str) -> Vec3:
     """The unit-normalised joint axis (``(1, 0, 0)`` when absent, and for fixed joints)."""
     axis = _vec3(_single_child(element, what, "axis"), what, "axis", "xyz", (1.0, 0.0, 0.0))
+    if joint_type == "floating":
+        return (0.0, 0.0, 1.0)  # a floating joint has no axis
+    if joint_type == "planar":
+        # The plane is the xy-plane of the joint frame, as in pinocchio (which ignores
+        # <axis>): a missing axis means z; another explicit normal is refused, not ignored.
+        if _single_child(element, what, "axis") is not None and not np.allclose(
+            np.asarray(axis) / max(math.sqrt(sum(a * a for a in axis)), 1e-300),
+            (0.0, 0.0, 1.0),
+            atol=1e-12,
+        ):
+            raise UrdfError(
+                f"{what} of type 'planar' has <axis xyz> {axis}: only the normal 0 0 1 is "
+                "supported (the plane is the joint frame's xy-plane); rotate the joint's "
+                "<origin> so that the plane normal is its z axis"
+            )
+        return (0.0, 0.0, 1.0)
     norm = math.sqrt(sum(component * component for component in axis))
     if norm <= _ZERO_AXIS_NORM:
         if not JOINT_TYPES[joint_type].moves:
@@ -418,6 +479,8 @@ def _parse_limits(element: ET.Element, what: str, joint_type: str) -> tuple[floa
         if limit is not None and limit.get(attribute) is not None:
             _number(limit, what, "limit", attribute)
     kind = JOINT_TYPES[joint_type]
+    if not kind.scalar:  # fixed, or a multi-dof joint (positions unbounded)
+        return (-math.inf, math.inf) if kind.moves else (0.0, 0.0)
     if not kind.limited:
         return kind.limits(0.0, 0.0)
     if limit is None:
@@ -442,6 +505,11 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
             "pinocchio do)"
         )
         return None
+    if not JOINT_TYPES[joint_type].scalar:
+        raise UrdfError(
+            f"{what} of type {joint_type!r} has a <mimic>: only 1-dof joints (revolute, "
+            "continuous, prismatic) can mimic another joint"
+        )
     master = mimic.get("joint")
     if not master:
         raise UrdfError(f"{what}: <mimic> has no 'joint' attribute (the joint it mimics)")
@@ -453,7 +521,7 @@ def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | Non
 
 
 def _warn(message: str) -> None:
-    """A :class:`UrdfWarning` attributed to the first caller outside ``geosem_jax``."""
+    """A [`UrdfWarning`][] attributed to the first caller outside ``geosem_jax``."""
     level, frame = 2, sys._getframe(1)
     while frame.f_back is not None and frame.f_globals.get("__name__", "").startswith("geosem_jax"):
         frame, level = frame.f_back, level + 1
@@ -462,7 +530,7 @@ def _warn(message: str) -> None:
 
 def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, ...]:
     """``joints`` with each ``<mimic>`` that names no joint of the robot dropped (with a
-    :class:`UrdfWarning`): that joint is then independent, as in pinocchio's default loader."""
+    [`UrdfWarning`][]): that joint is then independent, as in pinocchio's default loader."""
     names = {joint.name for joint in joints}
     kept = []
     for joint in joints:
@@ -477,22 +545,58 @@ def _without_unknown_masters(joints: tuple[UrdfJoint, ...]) -> tuple[UrdfJoint, 
     return tuple(kept)
 
 
+def _code_points(name: str) -> str:
+    return " ".join(f"U+{ord(c):04X}" for c in name)
+
+
+def _check_normalised_names(what: str, names: tuple[str, ...]) -> None:
+    """Raise ``UrdfError`` where two distinct names are one label after Unicode NFC
+    normalisation (issue 28.10: labels are compared in NFC, so ``"é"`` and ``"e\u0301"``
+    would be one frame, and a target on the second would solve the first)."""
+    seen: dict[str, str] = {}
+    for name in names:
+        key = unicodedata.normalize("NFC", name)
+        other = seen.setdefault(key, name)
+        if other != name:
+            raise UrdfError(
+                f"{what}s {other!r} ({_code_points(other)}) and {name!r} ({_code_points(name)}) "
+                f"differ in the URDF but are the same label after Unicode NFC normalisation "
+                f"(the library compares labels in NFC); rename one of them"
+            )
+
+
+def _mimic_range(joint: UrdfJoint) -> None:
+    """Raise ``UrdfError`` for a mimic multiplier or offset beyond float32's range (issue
+    28.11: ``multiplier="1e300"`` made float32 forward kinematics NaN even at ``q = 0``)."""
+    assert joint.mimic is not None
+    limit = float(np.finfo(np.float32).max) / 4
+    for attribute in ("multiplier", "offset"):
+        value = getattr(joint.mimic, attribute)
+        if abs(value) > limit:
+            raise UrdfError(
+                f"joint {joint.name!r}: <mimic {attribute}={value!r}> is beyond the float32 "
+                f"range of the kinematics (|{attribute}| <= {limit:.3g}); a joint value "
+                "multiplier * q + offset that large has no meaningful angle or position"
+            )
+
+
 def _check_mimic(joints: tuple[UrdfJoint, ...]) -> None:
     """Raise ``UrdfError`` unless every mimic joint's master is a moving, non-mimic joint."""
     by_name = {joint.name: joint for joint in joints}
     for joint in joints:
         if joint.mimic is None:
             continue
+        _mimic_range(joint)
         master = by_name.get(joint.mimic.joint)
         what = f"joint {joint.name!r}: <mimic joint={joint.mimic.joint!r}>"
         if master is None:
             raise UrdfError(f"{what} names an unknown joint; joints: {_listing(by_name)}")
         if master is joint:
             raise UrdfError(f"{what}: a joint cannot mimic itself")
-        if master.is_fixed:
+        if not master.kind.scalar:
             raise UrdfError(
-                f"{what}: the master is a {master.type!r} joint; it must be a moving joint "
-                f"({_listing(t for t, k in JOINT_TYPES.items() if k.moves)})"
+                f"{what}: the master is a {master.type!r} joint; it must be a 1-dof moving "
+                f"joint ({_listing(t for t, k in JOINT_TYPES.items() if k.scalar)})"
             )
         if master.mimic is not None:
             cycle = " (a cycle)" if master.mimic.joint == joint.name else ""
