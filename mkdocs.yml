@@ -51,6 +51,7 @@ nav:
   - MJCF and configuration spaces: mjcf.md
   - Frame graph: frame_graph.md
   - Velocities and forces: velocities.md
+  - Dynamics: dynamics.md
   - Solvers: solvers.md
   - Collision: collision.md
   - Interop: interop.md
