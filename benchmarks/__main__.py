@@ -28,6 +28,7 @@ MODULES: list[str] = [
     "benchmarks.velocity",
     "benchmarks.mjcf",
     "benchmarks.collision",
+    "benchmarks.dynamics",
 ]
 
 HERE = os.path.dirname(os.path.abspath(__file__))
