@@ -16,7 +16,7 @@ Ops (group ``dynamics``), side by side in one process on the same configurations
     frax ``jax.vmap`` of ``Robot.rnea(q, v, a, g, None)``.
 ``crba``
     ``tree.mass_matrix(q)``; ``pin.crba`` loop; MJX ``vmap`` of ``kinematics`` +
-    ``com_pos`` + ``crb`` (``qM``, MuJoCo's sparse mass matrix); frax ``vmap`` of
+    ``com_pos`` + ``crb`` (MuJoCo's sparse mass matrix ``qM``); frax ``vmap`` of
     ``Robot.crba``.
 ``aba``
     ``tree.forward_dynamics(q, qdot, tau)``; ``pin.aba`` loop; frax ``vmap`` of
@@ -130,7 +130,7 @@ def _mjx(xml: str, tree: Any) -> tuple[Any, dict[str, Any]]:
         def one(q: jax.Array) -> jax.Array:
             d = mjx.kinematics(mx, dx.replace(qpos=q))
             d = mjx.com_pos(mx, d)
-            return mjx.crb(mx, d).qM
+            return mjx.crb(mx, d)._impl.M  # qM, sparse (MJX keeps it private)
 
         return jax.vmap(one)(q)
 

@@ -164,3 +164,22 @@ def test_velocities_example_prints_the_twists_and_catches_the_mistake() -> None:
     assert "joint torques balancing it:" in out
     assert "Caught: Joint torques of Wrench(tcp|tcp,environment,[world_link])" in out
     assert "change_coordinate_frame" in out
+
+
+def test_dynamics_example_controls_the_arm_maps_the_contact_and_catches_the_mistake() -> None:
+    out = _run("dynamics.py")
+    lines = out.splitlines()
+    drift = {
+        line.split(":")[0].strip(): float(line.split()[-2]) for line in lines if "drift" in line
+    }
+    assert drift["gravity compensation"] < 1e-9 < 1e-1 < drift["no torque"]
+    error = {
+        line.split(":")[0].strip(): float(line.split()[-2])
+        for line in lines
+        if "tracking error" in line
+    }
+    assert error["computed torque"] < 1e-2 < error["PD + gravity"]
+    assert "contact Wrench(left_leg_sole|left_leg_sole,ground,[pelvis])" in out
+    assert "equal to Jᵀ f: True" in out
+    assert "Caught: External wrench Wrench(right_leg_sole|right_leg_sole,ground,[pelvis])" in out
+    assert "a wrench on another body acts on another link" in out
