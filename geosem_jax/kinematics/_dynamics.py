@@ -45,6 +45,9 @@ from geosem_jax._semantics import (
     PositionCoordinatesSemantics,
     SpatialInertiaCoordinatesSemantics,
 )
+from geosem_jax._spatial import components_ad as motion_cross
+from geosem_jax._spatial import components_ad_star as force_cross
+from geosem_jax._vector import cross as _cross
 from geosem_jax.kinematics._kernels import cos_sin
 from geosem_jax.kinematics._model import Model
 
@@ -58,14 +61,6 @@ Comps = tuple[Any, ...]
 
 # --------------------------------------------------------------------------- small algebra
 # Components are arrays of one shape, CasADi columns or Python floats (folded by ``_sp``).
-
-
-def _cross(a: Comps, b: Comps) -> Comps:
-    return (
-        _sp((a[1], b[2]), (-1.0, a[2], b[1])),
-        _sp((a[2], b[0]), (-1.0, a[0], b[2])),
-        _sp((a[0], b[1]), (-1.0, a[1], b[0])),
-    )
 
 
 def _dot(a: Comps, b: Comps) -> Any:
@@ -95,18 +90,6 @@ def _matmul(a: Comps, b: Comps) -> Comps:
     return tuple(
         _sp(*((a[3 * i + k], b[3 * k + j]) for k in range(3))) for i in range(3) for j in range(3)
     )
-
-
-def motion_cross(a: Comps, b: Comps) -> Comps:
-    """``a ×ₘ b = (ω × v' + v × ω', ω × ω')`` for ``a = (v, ω)``, ``b = (v', ω')``."""
-    v, w = a[:3], a[3:]
-    return _add(_cross(w, b[:3]), _cross(v, b[3:])) + _cross(w, b[3:])
-
-
-def force_cross(a: Comps, f: Comps) -> Comps:
-    """``a ×* f = (ω × f, ω × τ + v × f)`` for ``a = (v, ω)``, ``f = (f, τ)``."""
-    v, w = a[:3], a[3:]
-    return _cross(w, f[:3]) + _add(_cross(w, f[3:]), _cross(v, f[:3]))
 
 
 def _inertia_rows(c: Comps) -> tuple[Comps, Comps, Comps]:
