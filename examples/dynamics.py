@@ -2,14 +2,12 @@
 control of a 7-dof arm, a contact wrench on a humanoid's foot mapped to joint torques, and a
 wrench given for the wrong body caught as a SemanticError.
 
-Run: ``python examples/dynamics.py``. The robots are the test suite's dynamics fixtures
-(``tests/dynamics_robots.py``): a serial 7-dof arm and a 44-dof humanoid, both with random
-but physical inertials on their links.
+Run: ``python examples/dynamics.py``. The robots are shipped example robots
+(``gs.examples_data.example_robot_urdf_path``): a serial 7-dof arm (``"arm7"``) and a 44-dof
+humanoid (``"humanoid44"``), both with random but physical inertials on their links.
 """
 
-import sys
 import time
-from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -17,8 +15,6 @@ import numpy as np
 
 import geosem_jax as gs
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import dynamics_robots  # noqa: E402  (the test suite's robots with inertias)
 
 jax.config.update("jax_enable_x64", True)
 
@@ -28,7 +24,7 @@ KP, KD = 400.0, 40.0  # critically damped error dynamics: e'' + 40 e' + 400 e = 
 
 
 def arm_control() -> None:
-    tree = gs.KinematicTree.from_urdf(dynamics_robots.ROBOTS["arm7"])
+    tree = gs.KinematicTree.from_urdf(gs.examples_data.example_robot_urdf_path("arm7"))
     q0 = np.linspace(-0.8, 0.8, tree.dof)
     print(f"arm: {tree.dof} dof, {float(tree.total_mass):.2f} kg")
     amplitude, omega = 0.3, 2 * np.pi
@@ -82,7 +78,7 @@ def arm_control() -> None:
 
 
 def foot_contact() -> None:
-    tree = gs.KinematicTree.from_urdf(dynamics_robots.ROBOTS["humanoid44"])
+    tree = gs.KinematicTree.from_urdf(gs.examples_data.example_robot_urdf_path("humanoid44"))
     q = np.zeros(tree.dof)
     weight = float(tree.total_mass) * 9.81
     print(f"humanoid: {tree.dof} dof, {float(tree.total_mass):.2f} kg, pelvis fixed")

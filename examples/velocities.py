@@ -1,26 +1,21 @@
 """Velocities and forces with checked semantics: a tool point's twist, J̇q̇, a contact wrench
 mapped to joint torques, and a common mistake caught as a SemanticError.
 
-Run: ``python examples/velocities.py``. The robot is the test suite's 7-dof arm with a
-gripper (its second finger mimics the first).
+Run: ``python examples/velocities.py``. The robot is the shipped example arm with a gripper
+(``gs.examples_data.example_robot_urdf_path("arm_gripper")``: 7 dof, the second finger
+mimics the first).
 """
-
-import sys
-from pathlib import Path
 
 import jax
 import numpy as np
 
 import geosem_jax as gs
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import robots  # noqa: E402  (the test suite's fixture robots)
-
 jax.config.update("jax_enable_x64", True)
 
 
 def main() -> None:
-    tree = gs.KinematicTree.from_urdf(robots.ROBOTS["arm_gripper"])
+    tree = gs.KinematicTree.from_urdf(gs.examples_data.example_robot_urdf_path("arm_gripper"))
     q = np.linspace(-0.6, 0.6, tree.dof)
     qdot = np.linspace(0.3, -0.2, tree.dof)
 

@@ -3,9 +3,14 @@
 import os
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import dynamics_robots
 import pytest
+import robots
+
+import geosem_jax as gs
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -183,3 +188,29 @@ def test_dynamics_example_controls_the_arm_maps_the_contact_and_catches_the_mist
     assert "equal to Jᵀ f: True" in out
     assert "Caught: External wrench Wrench(right_leg_sole|right_leg_sole,ground,[pelvis])" in out
     assert "a wrench on another body acts on another link" in out
+
+
+def _canonical(text: str) -> bytes:
+    """The URDF's elements and attributes, whitespace and comments aside."""
+    root = ET.fromstring(text)
+    for element in root.iter():
+        element.tail = None
+        if element.text is not None and not element.text.strip():
+            element.text = None
+    return ET.tostring(root)
+
+
+@pytest.mark.parametrize("name", sorted(gs.examples_data.EXAMPLE_ROBOTS))
+def test_shipped_example_robots_are_the_test_fixtures(name: str) -> None:
+    generated = {
+        "arm_gripper": robots.ROBOTS["arm_gripper"],
+        "arm7": dynamics_robots.ROBOTS["arm7"],
+        "humanoid44": dynamics_robots.ROBOTS["humanoid44"],
+    }[name]
+    shipped = gs.examples_data.example_robot_urdf_path(name).read_text()
+    assert _canonical(shipped) == _canonical(generated)
+
+
+def test_an_unknown_example_robot_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match=r"no example robot named 'arm9'.*'arm7'"):
+        gs.examples_data.example_robot_urdf_path("arm9")
