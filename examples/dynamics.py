@@ -15,7 +15,6 @@ import numpy as np
 
 import geosem_jax as gs
 
-
 jax.config.update("jax_enable_x64", True)
 
 DT = 1e-3
