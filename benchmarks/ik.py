@@ -76,6 +76,16 @@ Three comparisons, side by side in one process (CPU):
     target and are left out of the LM systems. Bar (issue 27.4): >= 99.5 % in <= 1 s,
     compile <= 8 s.
 
+``task_g1_floating_4pose`` (N = 1000 problems)
+    The same four pose targets on the G1 with a floating base (``from_urdf(...,
+    floating_base=True)``: ``nq = 50``, ``nv = 49``; the targets w.r.t. ``world``), from
+    pinocchio's FK (``JointModelFreeFlyer`` root) of random valid configurations: the base at a
+    uniform position in ``[-1, 1]³`` with a uniform orientation, the joints uniform within
+    their limits. ``solve_ik`` defaults from ``q0 = tree.neutral()`` on the float32 batch (LM
+    steps in the tangent space); success by pinocchio's FK; ``valid_rate``: returned ``q``
+    with a unit base quaternion and the joints within their limits. Bar (issue 25): >= 99 % in
+    <= 1.5 s, compile <= 8 s.
+
 ``compile_tree50``
     The compile of ``solve_ik`` (first call minus a steady call) on a generated 50-joint tree
     (``random_tree``) with pose targets on its four deepest leaves, beside the ahead-of-time
@@ -715,7 +725,13 @@ ROBOTS = {
 TASKS = (("spray6", "pose"), ("panda7", "pose"), ("spray6", "position"), ("spray6", "axis"))
 """``(robot, kind)`` rows of ``task_targets``."""
 TASK_BARS = {"pose": 0.995, "position": 0.999, "axis": 0.995, "pose x4": 0.99}
-TASK_TIME_BARS = {"spray6": 0.1, "panda7": 0.25, "humanoid": 1.0, "g1_with_hands": 1.0}
+TASK_TIME_BARS = {
+    "spray6": 0.1,
+    "panda7": 0.25,
+    "humanoid": 1.0,
+    "g1_with_hands": 1.0,
+    "g1_floating": 1.5,
+}
 AXIS = (0.0, 0.0, 1.0)
 
 
@@ -1206,6 +1222,109 @@ def _g1_rows(config: Config) -> list[Row]:
     ]
 
 
+G1_FLOATING_SUCCESS_BAR = 0.99
+G1_FLOATING_TIME_BAR_S = 1.5
+G1_FLOATING_COMPILE_BAR_S = 8.0
+
+
+@functools.cache
+def _g1_floating() -> tuple[Any, Any, Any, tuple[int, ...]]:
+    """``(tree, pinocchio model, data, target frame ids)`` of the G1 with a floating base:
+    ``from_urdf(..., floating_base=True)`` and pinocchio's ``JointModelFreeFlyer`` root (the
+    same joint order: the free flyer, then the URDF's joints)."""
+    path = _g1_urdf()
+    assert path is not None
+    tree = gs.KinematicTree.from_urdf(path, floating_base=True)
+    model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+    assert model.nq == tree.nq and tree.joint_types[0] == "floating"
+    frames = tuple(model.getFrameId(link, pin.BODY) for link in G1_LINKS)
+    return tree, model, model.createData(), frames
+
+
+def _g1_floating_fk(q: np.ndarray) -> np.ndarray:
+    """``T_world_link`` of the four target links by pinocchio for our configurations (base
+    ``x y z qw qx qy qz``; pinocchio's free flyer is ``x y z qx qy qz qw``)."""
+    _, model, data, frames = _g1_floating()
+    out = np.empty((len(q), len(G1_LINKS), 4, 4))
+    for i, sample in enumerate(q):
+        q_pin = np.concatenate([sample[:3], sample[4:7], sample[3:4], sample[7:]])
+        pin.framesForwardKinematics(model, data, q_pin)
+        for k, frame in enumerate(frames):
+            out[i, k] = data.oMf[frame].homogeneous
+    return out
+
+
+def _g1_floating_configurations(tree: Any, n: int, seed: int) -> np.ndarray:
+    """Random valid configurations (float64): the base at a uniform position in ``[-1, 1]³``
+    with a Haar-uniform orientation, the joints uniform within their limits."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(np.maximum(tree.lower, -1.0), np.minimum(tree.upper, 1.0), (n, tree.nq))
+    q[:, 7:] = rng.uniform(tree.lower[7:], tree.upper[7:], (n, tree.nq - 7))
+    quaternion = rng.standard_normal((n, 4))
+    q[:, 3:7] = quaternion / np.linalg.norm(quaternion, axis=-1, keepdims=True)
+    return q
+
+
+def _g1_floating_rows(config: Config) -> list[Row]:
+    """``task_g1_floating_4pose``: solve_ik defaults from ``neutral()`` on 1000 four-target
+    problems of the floating-base G1 (float32); success by pinocchio's FK."""
+    if _g1_urdf() is None:
+        config.log("  ik.task_g1_floating_4pose: example_robot_data not installed, skipped")
+        return []
+    tree = _g1_floating()[0]
+    q_true = _g1_floating_configurations(tree, N_TARGETS, config.seed)
+    targets = _g1_floating_fk(q_true)
+    op = "task_g1_floating_4pose"
+    with jax.enable_x64(False):
+        poses = [
+            gs.Pose(
+                tree.pose_semantics(link),
+                gs.SE3.from_matrix(jnp.asarray(targets[:, k], jnp.float32)),
+            )
+            for k, link in enumerate(G1_LINKS)
+        ]
+        poses = jax.block_until_ready(poses)
+        q0 = tree.neutral().astype(np.float32)
+        solve = functools.partial(solvers.solve_ik, tree, poses, q0)
+        case = Case("solve_ik", solve, (), jit=False)
+        config.log(f"  {GROUP}.{op}: solve_ik defaults from neutral(), N={N_TARGETS}")
+        timing = time_cases([case], config, N_TARGETS, keep_outputs=True)["solve_ik"]
+    solution = timing.output
+    timing = _first_call_compile(timing)
+    q = np.asarray(solution.q, np.float64)
+    achieved = _g1_floating_fk(q)
+    position = np.linalg.norm(achieved[..., :3, 3] - targets[..., :3, 3], axis=-1)
+    relative = np.swapaxes(targets[..., :3, :3], -1, -2) @ achieved[..., :3, :3]
+    rotation = np.array([[np.linalg.norm(pin.log3(r)) for r in row] for row in relative])
+    success = np.all((position < SUCCESS_POSITION) & (rotation < SUCCESS_ROTATION), axis=-1)
+    converged = np.asarray(solution.converged, bool)
+    its = np.asarray(solution.iterations)
+    unit = np.abs(np.linalg.norm(q[:, 3:7], axis=-1) - 1.0) <= 1e-6
+    within = np.all((q[:, 7:] >= tree.lower[7:]) & (q[:, 7:] <= tree.upper[7:]), axis=-1)
+    return [
+        make_row(
+            GROUP,
+            op,
+            "solve_ik",
+            N_TARGETS,
+            "float32",
+            timing,
+            solver="solve_ik defaults, q0 = neutral()",
+            target_kind="pose x4",
+            success_rate=float(np.mean(success)),
+            converged_rate=float(np.mean(converged)),
+            false_converged=int(np.sum(converged & ~success)),
+            valid_rate=float(np.mean(unit & within)),
+            iterations_mean=float(np.mean(its)),
+            iterations_max=int(np.max(its)),
+            robot="g1_floating",
+            dof=tree.dof,
+            nq=tree.nq,
+            links=list(G1_LINKS),
+        )
+    ]
+
+
 def _tree_compile_rows(config: Config) -> list[Row]:
     """``compile_tree50``: the first ``solve_ik`` call on a generated 50-joint tree (four pose
     targets on its deepest leaves, float32) minus a steady call, beside the compile of the
@@ -1278,6 +1397,8 @@ def ik(config: Config) -> list[Row]:
         rows += _tree_rows(config)
     if config.wants(GROUP, "task_g1_4pose"):
         rows += _g1_rows(config)
+    if config.wants(GROUP, "task_g1_floating_4pose"):
+        rows += _g1_floating_rows(config)
     if config.wants(GROUP, "compile_tree50"):
         rows += _tree_compile_rows(config)
     for row in rows:
@@ -1437,6 +1558,22 @@ def summarize(rows: list[Row], config: Config) -> str:
             f"bar G1 4-target solve_ik (issue 27.4): {_verdict(ok)} (>= {G1_SUCCESS_BAR:.1%}: "
             f"{r['success_rate']:.1%}; <= 1 s: {r['seconds_median']:.2f} s; compile <= "
             f"{G1_COMPILE_BAR_S:g} s: {r['compile_s']:.1f} s)"
+        )
+    floating = [r for r in mine if r["op"] == "task_g1_floating_4pose" and r["impl"] == "solve_ik"]
+    if floating:
+        r = floating[0]
+        ok = (
+            r["success_rate"] >= G1_FLOATING_SUCCESS_BAR
+            and r["seconds_median"] <= G1_FLOATING_TIME_BAR_S
+            and r["compile_s"] <= G1_FLOATING_COMPILE_BAR_S
+            and r["valid_rate"] == 1.0
+        )
+        lines.append(
+            f"bar floating-base G1 4-target solve_ik (issue 25): {_verdict(ok)} "
+            f"(>= {G1_FLOATING_SUCCESS_BAR:.0%}: {r['success_rate']:.1%}; "
+            f"<= {G1_FLOATING_TIME_BAR_S:g} s: {r['seconds_median']:.2f} s; compile <= "
+            f"{G1_FLOATING_COMPILE_BAR_S:g} s: {r['compile_s']:.1f} s; valid q: "
+            f"{r['valid_rate']:.1%})"
         )
     compile_tree = {r["impl"]: r for r in mine if r["op"] == "compile_tree50"}
     if "solve_ik" in compile_tree:

@@ -28,6 +28,7 @@ from geosem_jax import collision
 from solvers import _targets
 from solvers._least_squares import levenberg_marquardt
 from solvers._options import IKOptions
+from solvers._configuration import check_vector_space
 from solvers._problem import IKSolution, JointLimits, locked_values, make_problem
 
 __all__ = ["CollisionAvoidance", "solve_with_collision", "split_collision"]
@@ -216,6 +217,7 @@ def solve_with_collision(
     solve_ik: Any,
 ) -> IKSolution:
     """``solve_ik`` of ``targets`` with ``avoid`` (see the module)."""
+    check_vector_space(model, "solve_ik with CollisionAvoidance")
     check_model(model, avoid)
     problem = make_problem(model, targets)
     if isinstance(problem.parameters, jax.core.Tracer) or isinstance(q0, jax.core.Tracer):

@@ -34,6 +34,7 @@ import geosem_jax as gs
 from geosem_jax import batching
 from solvers import _implicit, _lm, _residuals
 from solvers import _restarts as _restarts_module
+from solvers._configuration import TangentSteps, space_of
 from solvers._lm import take_rows
 from solvers._options import IKOptions, resolve
 from solvers._problem import (
@@ -130,7 +131,7 @@ def solve_ik(
         np.array([*tolerances, options.damping, options.rest_weight], np.float64),
         np.int32(iterations),
         locked,
-        rest if rest is not None else _zeros(len(model.joint_names)),
+        rest if rest is not None else _zeros(space_of(model).nq),
     )
     if problem.batch and batching.is_batch_sharded(problem.parameters):
         # Every device solves its own rows (restarts, buckets and all): no communication.
@@ -195,7 +196,7 @@ def _solve_flat(
     size = padded_size(n) if chunk is None else chunk * padded_size(-(-n // chunk))
     traced = any(isinstance(x, jax.core.Tracer) for x in (parameters, q0, key))
     xp: Any = jnp if traced else np
-    dof = len(static.model.joint_names)
+    dof = space_of(static.model).nq
     parameters = xp.reshape(xp.asarray(parameters), (n, len(static.specs), 7))
     starts = xp.reshape(xp.broadcast_to(xp.asarray(q0, dtype), (*batch, dof)), (n, dof))
     if size > n:  # pad with copies of the last target (never solved: see ``valid``)
@@ -256,7 +257,7 @@ def _solution_layout(static: "_Static", dtype: np.dtype) -> tuple[Any, tuple[Any
     """Where [`pack_solution`][] puts each leaf of a single target's [`IKSolution`][]:
     its pytree structure and, per leaf, ``(packed in the int32 array, start, stop, shape,
     dtype)``."""
-    dof, n_targets = len(static.model.joint_names), len(static.specs)
+    dof, n_targets = space_of(static.model).nq, len(static.specs)
     floats = jax.ShapeDtypeStruct((n_targets * 7 + 4 + 3 * dof,), dtype)
     iterations = jax.ShapeDtypeStruct((), np.int32)
     key = jax.ShapeDtypeStruct(DEFAULT_KEY.shape, DEFAULT_KEY.dtype)
@@ -369,7 +370,7 @@ def solve_packed_inputs(
     """`_solver` of one target (``static.single``) on the packed float input of
     `_solve_on_host`: the target parameters ``(n_targets * 7)``, ``q0``, the four
     scalars, the locked and the rest values, in that order."""
-    dof, n_targets = len(static.model.joint_names), len(static.specs)
+    dof, n_targets = space_of(static.model).nq, len(static.specs)
     parameters, q0, scalars, locked, rest = jnp.split(
         floats, np.cumsum([n_targets * 7, dof, 4, dof])
     )
@@ -394,8 +395,7 @@ def _solver(static: _Static) -> Any:
     model = static.model
     limits = JointLimits.of(model)
     locked_mask = np.array(static.locked, bool)
-    unsolved = np.ones(len(locked_mask), bool)
-    unsolved[list(solved_columns(static))] = False
+    unsolved = ~solved_coordinates(static)
     idle = unsolved & ~locked_mask  # moves no target: rest when given, else q0
 
     def solve_batch(
@@ -498,12 +498,28 @@ def solved_columns(static: _Static) -> tuple[int, ...]:
 
 
 @functools.lru_cache(maxsize=64)
+def solved_coordinates(static: _Static) -> np.ndarray:
+    """bool ``(nq,)``: the numbers of ``q`` of the joints the LM systems solve for."""
+    return _residuals.solved_coordinates(static.model, static.specs, static.locked)
+
+
+def tangent_steps(static: _Static, limits: JointLimits, dtype: Any, rest: Any) -> Any:
+    """`solvers._configuration.TangentSteps` of ``static``'s LM systems where the model's
+    configuration space is not Rⁿ; ``None`` where it is (``q - dq``: nothing else traced)."""
+    if space_of(static.model).vector:
+        return None
+    return TangentSteps(
+        static.model, solved_columns(static), limits, dtype, rest if static.has_rest else None
+    )
+
+
+@functools.lru_cache(maxsize=64)
 def lm_system(static: _Static) -> _lm.LMSystem:
     """The static shape of ``static``'s LM problems."""
     return _lm.LMSystem(
         n_rows=_residuals.residual_size(static.specs),
         columns=solved_columns(static),
-        dof=len(static.model.joint_names),
+        dof=space_of(static.model).nq,
         has_rest=static.has_rest,
         n_flags=len(static.specs),
     )
@@ -555,6 +571,7 @@ def _ik_lm(
             rest,
             segments,
             aux0,
+            space=tangent_steps(static, limits, start.dtype, rest),
         )
 
     return lm
@@ -577,9 +594,12 @@ def _restarts(
     size = q0.shape[0]
     schedule = (static.num_seeds, *static.restart_seeds)
     lm = _ik_lm(static, limits, parameters, scalars, max_iterations, rest)
-    support = _residuals.target_support(static.model, static.specs)
-    hold = np.ones(len(static.model.joint_names), bool)
-    hold[list(solved_columns(static))] = False
+    space = space_of(static.model)
+    # A restart redraws the joints that move a target it still misses, except a floating
+    # joint (it moves every target): it keeps its best placement so far.
+    support = _residuals.target_support(static.model, static.specs) & ~space.floating
+    # Random starts keep q0's locked joints, joints that move no target and floating positions.
+    hold = ~solved_coordinates(static) | space.free_positions
     slots = max(size * schedule[0], *schedule)
     seeds = None if slots == 1 else _restarts_module.problem_seeds(key, parameters)
     aux_init = tuple(gs.SE3.identity((size,), q0.dtype) for _ in static.specs)
@@ -606,7 +626,10 @@ def _implicit_solution(static: _Static, limits: JointLimits, dtype: Any) -> Any:
         return _residuals.pose_tangents(poses, links, dq)
 
     lower, upper = limits.inward(dtype)
-    return _implicit.implicit_solution(linearize, data_tangent, aux_tangent, columns, lower, upper)
+    space = tangent_steps(static, limits, dtype, None)
+    return _implicit.implicit_solution(
+        linearize, data_tangent, aux_tangent, columns, lower, upper, space=space
+    )
 
 
 __all__ = ["IKSolution", "solve_ik"]

@@ -50,12 +50,18 @@ def implicit_solution(
     columns: Sequence[int],
     lower: np.ndarray,
     upper: np.ndarray,
+    space: Any = None,
 ) -> Callable[[Any, jax.Array, Any], tuple[jax.Array, Any]]:
     """The identity ``(parameters, q, aux) -> (q, aux)`` whose JVP is the implicit derivative
     of ``q`` (and ``aux``) in ``parameters`` (see the module docstring; the tangents of ``q``
     and ``aux`` themselves are ignored: the solution does not depend on them to first
     order). ``lower``/``upper``: the limits ``q`` was clipped to (variables at one are
-    held)."""
+    held).
+
+    ``space`` (`solvers._configuration.TangentSteps`, a configuration space that is not Rⁿ):
+    ``columns`` are velocities; the step ``dv`` is solved in the tangent space (held where
+    ``space.variables`` is at ``space.lower``/``upper``), ``aux_tangent`` gets ``dv`` and
+    ``q``'s tangent is ``d/dt integrate(q, t dv)`` (``space.q_tangent``)."""
     index = np.asarray(columns, np.int64)
 
     @jax.custom_jvp
@@ -71,15 +77,21 @@ def implicit_solution(
             extra = None
         else:
             jacobian, extra = linearize(parameters, q, aux)
-            x = q[:, index]
-            held = (x <= jnp.asarray(lower[index], q.dtype)) | (
-                x >= jnp.asarray(upper[index], q.dtype)
-            )
+            if space is None:
+                x, low, high = q[:, index], lower[index], upper[index]
+            else:
+                x, low, high = space.variables(q), space.lower, space.upper
+            held = (x <= jnp.asarray(low, q.dtype)) | (x >= jnp.asarray(high, q.dtype))
             jacobian = jnp.where(held[:, None, :], 0.0, jacobian)
             b = data_tangent(parameters, q, aux, extra, dp)
             step = -jnp.einsum("bnm,bm->bn", jnp.linalg.pinv(jacobian), b)
-            dq = jnp.zeros_like(q).at[:, index].set(step, unique_indices=True)
+            if space is None:
+                dq = jnp.zeros_like(q).at[:, index].set(step, unique_indices=True)
+            else:
+                dq = space.velocity(q, step)
         daux = aux_tangent(parameters, q, aux, extra, dq)
+        if space is not None:  # the velocity as the tangent of q's nq numbers
+            dq = jnp.zeros_like(q) if len(index) == 0 else space.q_tangent(q, dq)
         return (q, aux), (dq, daux)
 
     return identity

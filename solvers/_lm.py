@@ -133,12 +133,18 @@ def levenberg_marquardt(
     rest: jax.Array,
     segments: int,
     aux0: Any,
+    space: Any = None,
 ) -> tuple[jax.Array, jax.Array, jax.Array, jax.Array, Any]:
     """LM on ``(M, dof)`` starts (see the module docstring); returns the best iterates, their
     done flags ``(n_flags, M)``, costs, iterations and ``aux`` at the best iterates.
 
     The first evaluation (of the start itself) is always kept, so every best iterate is an
     evaluated one, also where the cost is NaN.
+
+    ``space``: for a configuration space that is not Rⁿ, the unknowns ``columns`` are
+    velocities and ``space`` (`solvers._configuration.TangentSteps`) gives their positions
+    against the limits (``variables(q)``, ``lower``, ``upper``, ``rest``) and the step
+    (``retract(q, dq)``: ``q ⊕ -dq``, projected); ``None``: ``q - dq`` on ``q[columns]``.
     """
     dtype = q_start.dtype
     m_slots, dof = q_start.shape
@@ -150,8 +156,12 @@ def levenberg_marquardt(
     lower, upper = lower_all[columns], upper_all[columns]
     rest_columns = rest if every else rest[columns]
     all_free = np.ones(n, bool)
+    if space is not None:  # steps in the tangent space (solvers._configuration)
+        every, lower, upper, rest_columns = False, space.lower, space.upper, space.rest
 
     def variables(q: jax.Array) -> jax.Array:
+        if space is not None:
+            return space.variables(q)
         return q if every else q[:, columns]
 
     def evaluate_packed(q: jax.Array) -> tuple[Any, ...]:
@@ -201,6 +211,8 @@ def levenberg_marquardt(
         return jnp.stack(step, axis=-1)
 
     def moved(q: jax.Array, step: jax.Array) -> jax.Array:
+        if space is not None:
+            return space.retract(q, step)
         if every:
             return limits.apply(q - step)
         return limits.apply(q.at[:, columns].add(-step))

@@ -12,7 +12,7 @@ import numpy as np
 import geosem_jax as gs
 from geosem_jax import batching
 from solvers import _targets
-from solvers._configuration import check_vector_space
+from solvers._configuration import space_of
 from solvers._options import IKOptions, _float_array
 from solvers._targets import TargetSpec
 
@@ -23,13 +23,17 @@ class JointLimits:
 
     Revolute and continuous joints are *wrapped* by multiples of 2π towards the middle of
     their range before clipping — clipping an angle that left a wide range by a full turn
-    would throw away a good iterate.
+    would throw away a good iterate. On a model whose configuration is not Rⁿ the arrays are
+    per number of ``q`` (``(nq,)``: a quaternion's components within ``[-1, 1]``, a floating
+    joint's position unbounded) and `apply` also scales each quaternion to unit norm.
     """
 
     lower: np.ndarray
     upper: np.ndarray
     angular: np.ndarray
     """Whether each joint is an angle (revolute/continuous) and may be wrapped."""
+    quaternions: tuple[int, ...] = ()
+    """The index of each quaternion's ``qw`` in ``q`` (spherical and floating joints)."""
 
     @classmethod
     def of(cls, model: Any) -> "JointLimits":
@@ -47,7 +51,15 @@ class JointLimits:
         turns = jnp.round((q - center) / (2 * np.pi))
         q = jnp.where(self.angular, q - 2 * np.pi * turns, q)
         lower, upper = self.inward(q.dtype)
-        return jnp.clip(q, lower, upper)
+        q = jnp.clip(q, lower, upper)
+        if self.quaternions:  # the nearest unit quaternion (a zero one stays the identity)
+            for start in self.quaternions:
+                part = q[..., start : start + 4]
+                norm = jnp.linalg.norm(part, axis=-1, keepdims=True)
+                identity = jnp.asarray([1.0, 0.0, 0.0, 0.0], q.dtype)
+                part = jnp.where(norm > 0, part / jnp.where(norm > 0, norm, 1.0), identity)
+                q = q.at[..., start : start + 4].set(part)
+        return q
 
     def inward(self, dtype: Any) -> tuple[np.ndarray, np.ndarray]:
         """The limits in ``dtype``, rounded towards the inside of the range (a float32 result
@@ -58,10 +70,17 @@ class JointLimits:
         return lower, upper
 
     def sample(self, key: jax.Array | np.ndarray, shape: tuple[int, ...], dtype: Any) -> jax.Array:
-        """Uniform joint vectors within the limits (angles within ±π where unbounded)."""
+        """Uniform joint vectors within the limits (angles within ±π where unbounded);
+        quaternions uniform on the unit sphere."""
         low = np.where(np.isfinite(self.lower), self.lower, -np.pi)
         high = np.where(np.isfinite(self.upper), self.upper, np.pi)
-        return jax.random.uniform(key, (*shape, len(low)), dtype=dtype, minval=low, maxval=high)
+        q = jax.random.uniform(key, (*shape, len(low)), dtype=dtype, minval=low, maxval=high)
+        if self.quaternions:
+            g = jax.random.normal(jax.random.fold_in(key, 1), (*shape, len(low)), dtype)
+            for start in self.quaternions:
+                part = g[..., start : start + 4]
+                q = q.at[..., start : start + 4].set(part / jnp.linalg.norm(part, axis=-1)[..., None])
+        return q
 
 
 DEFAULT_KEY = np.zeros(2, np.uint32)
@@ -74,13 +93,21 @@ def _limits_of(model: Any) -> JointLimits:
     if angular is None:  # a model without joint kinds: wrap only the unbounded joints
         angular = ~np.isfinite(np.asarray(model.lower)) & ~np.isfinite(np.asarray(model.upper))
     angular = np.asarray(angular, bool)
-    return JointLimits(np.asarray(model.lower, float), np.asarray(model.upper, float), angular)
+    quaternions = space_of(model).quaternions
+    return JointLimits(
+        np.asarray(model.lower, float), np.asarray(model.upper, float), angular, quaternions
+    )
 
 
 @functools.lru_cache(maxsize=64)
 def default_start(model: Any) -> np.ndarray:
-    """The middle of the joint limits (0 for unbounded joints)."""
-    return np.asarray(JointLimits.of(model).center, np.float32)
+    """The middle of the joint limits (0 for unbounded joints); the joints that are not one
+    number at their neutral value (identity quaternions, a floating joint at the origin)."""
+    space = space_of(model)
+    center = JointLimits.of(model).center
+    if not space.vector:
+        center = np.where(space.q_mask(~np.asarray(space.scalar)), space.neutral, center)
+    return np.asarray(center, np.float32)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,7 +130,7 @@ def make_problem(model: Any, targets: Any) -> Problem:
                 f"model must be a gs.KinematicChain or gs.KinematicTree (it has no {name!r}), "
                 f"got {type(model).__name__}"
             )
-    check_vector_space(model)
+    space_of(model)  # the layout of q and v (ValueError for a model the solvers cannot read)
     specs, values = _targets.resolve_targets(model, targets)
     if len(values) == 1 and isinstance(values[0], np.ndarray):  # nothing to broadcast
         batch = values[0].shape[:-1]
@@ -127,8 +154,12 @@ def make_problem(model: Any, targets: Any) -> Problem:
 
 
 def check_start(model: Any, q0: Any, batch: tuple[int, ...], name: str = "q0") -> Any:
-    """``q0`` (default: the middle of the limits) after checking shape, type and values."""
-    dof = len(model.joint_names)
+    """``q0`` (default: the middle of the limits) after checking shape, type and values.
+
+    ``q0`` has ``nq`` numbers per configuration (``model.q_names``); a quaternion in it is
+    scaled to unit norm by the solvers, one of zero norm is refused here."""
+    space = space_of(model)
+    dof = space.nq
     if q0 is None:
         return default_start(model)
     if isinstance(q0, jax.core.Tracer):
@@ -137,11 +168,31 @@ def check_start(model: Any, q0: Any, batch: tuple[int, ...], name: str = "q0") -
         q0 = _float_array(name, q0)
         shape = q0.shape
     if shape[-1:] != (dof,) or shape[:-1] not in ((), batch):
+        names = list(getattr(model, "q_names", model.joint_names))
         raise ValueError(
             f"{name} must have shape ({dof},) or (*batch, {dof}) with batch {batch} "
-            f"(joints {list(model.joint_names)}), got {shape}"
+            f"(numbers {names}), got {shape}"
         )
+    if not isinstance(q0, jax.core.Tracer):
+        _check_quaternions(model, q0, name)
     return q0
+
+
+def _check_quaternions(model: Any, q: np.ndarray, name: str) -> None:
+    """``ValueError`` naming the joint whose quaternion in ``q`` has (nearly) zero norm."""
+    space = space_of(model)
+    for joint, (start, _), kind in zip(
+        model.joint_names, space.q_slices, getattr(model, "joint_types", ()), strict=False
+    ):
+        if kind not in ("spherical", "floating"):
+            continue
+        qw = start + (3 if kind == "floating" else 0)
+        norm = np.linalg.norm(q[..., qw : qw + 4], axis=-1)
+        if np.any(norm < 1e-9):
+            raise ValueError(
+                f"{name} holds a zero quaternion for the {kind} joint {joint!r} (numbers "
+                f"{qw}..{qw + 3}, qw qx qy qz); give a unit quaternion, e.g. (1, 0, 0, 0)"
+            )
 
 
 def check_target_values(problem: Problem) -> None:
@@ -166,7 +217,8 @@ def check_target_values(problem: Problem) -> None:
 
 
 def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.ndarray]:
-    """``(mask, values)`` of ``options.locked_joints`` in the model's joint order."""
+    """``(mask, values)`` of ``options.locked_joints`` over the numbers of ``q`` (``(nq,)``;
+    the model's joint order where every joint is one number)."""
     if not options.locked_joints:
         return _nothing_locked(model)
     names = tuple(model.joint_names)
@@ -175,13 +227,31 @@ def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.
         raise ValueError(
             f"locked_joints names {unknown}, not joints of the model; joints: {list(names)}"
         )
-    mask = tuple(name in options.locked_joints for name in names)
-    values = np.array([options.locked_joints.get(name, 0.0) for name in names])
+    space = space_of(model)
+    types = tuple(getattr(model, "joint_types", ()))
+    several = [
+        f"{name!r} ({kind})"
+        for name, kind, scalar in zip(names, types, space.scalar, strict=False)
+        if name in options.locked_joints and not scalar
+    ]
+    if several:
+        raise ValueError(
+            f"locked_joints {', '.join(several)}: a joint whose configuration is not one number "
+            "cannot be locked to a value; load the tree without it (e.g. floating_base=False) "
+            "and express the targets in its child's frame"
+        )
+    joints = tuple(name in options.locked_joints for name in names)
+    mask = tuple(bool(m) for m in space.q_mask(joints))
+    values = np.zeros(space.nq)
+    for name, (start, _) in zip(names, space.q_slices, strict=True):
+        if name in options.locked_joints:
+            values[start] = options.locked_joints[name]
     limits = JointLimits.of(model)
     outside = [
         name
-        for name, value, low, high in zip(names, values, limits.lower, limits.upper, strict=True)
-        if name in options.locked_joints and not low <= value <= high
+        for name, (start, _) in zip(names, space.q_slices, strict=True)
+        if name in options.locked_joints
+        and not limits.lower[start] <= values[start] <= limits.upper[start]
     ]
     if outside:
         raise ValueError(f"locked_joints values outside the joint limits for {outside}")
@@ -190,7 +260,7 @@ def locked_values(model: Any, options: IKOptions) -> tuple[tuple[bool, ...], np.
 
 @functools.lru_cache(maxsize=64)
 def _nothing_locked(model: Any) -> tuple[tuple[bool, ...], np.ndarray]:
-    dof = len(model.joint_names)
+    dof = space_of(model).nq
     values = np.zeros(dof)
     values.setflags(write=False)
     return (False,) * dof, values
@@ -199,10 +269,16 @@ def _nothing_locked(model: Any) -> tuple[tuple[bool, ...], np.ndarray]:
 def rest_values(model: Any, options: IKOptions) -> np.ndarray | None:
     if options.rest is None:
         return None
-    dof = len(model.joint_names)
+    space = space_of(model)
+    dof = space.nq
     if options.rest.shape != (dof,):
-        raise ValueError(f"rest must have shape ({dof},), got {options.rest.shape}")
-    return options.rest
+        raise ValueError(f"rest must have shape ({dof},) (nq numbers), got {options.rest.shape}")
+    if space.vector:
+        return options.rest
+    _check_quaternions(model, options.rest, "rest")
+    rest = space.normalized(options.rest)
+    rest.setflags(write=False)
+    return rest
 
 
 @jax.tree_util.register_dataclass
@@ -225,7 +301,9 @@ class IKSolution:
     """
 
     q: Any
-    """Joint values, shape ``(*batch, dof)``, within the joint limits."""
+    """Joint values, shape ``(*batch, nq)`` (``model.q_names``; ``nq == dof`` unless the
+    model has spherical, floating or planar joints), within the joint limits, quaternions of
+    unit norm."""
     pose: gs.Pose
     """The achieved pose ``FK(q)`` of the first target's link (its link-pose semantics)."""
     converged: Any
@@ -343,6 +421,6 @@ def empty_solution(problem: Problem, tolerances: tuple[Any, Any]) -> IKSolution:
     """The result of a batch with no targets (a zero in ``problem.batch``): every field
     empty, shaped ``(*batch, ...)`` as for any other batch (as forward kinematics of an empty
     batch is)."""
-    dof = len(problem.model.joint_names)
-    q = np.zeros((*problem.batch, dof), problem.dtype)
+    q = np.broadcast_to(default_start(problem.model), (*problem.batch, space_of(problem.model).nq))
+    q = np.asarray(q, problem.dtype)
     return build_solution(problem, q, np.zeros(problem.batch, np.int32), tolerances)

@@ -28,38 +28,60 @@ import numpy as np
 
 import geosem_jax as gs
 from solvers import _linalg, _targets
+from solvers._configuration import space_of
 from solvers._targets import TargetSpec
 
 
 def target_support(model: Any, specs: Sequence[TargetSpec]) -> np.ndarray:
-    """Which joints move each target's link, ``(n_targets, dof)`` bool: the joints of the
-    link's path for a tree (``model.chain(link)``, i.e. the link's ancestors, mimic masters
-    included); every joint of a chain."""
-    return _support(model, tuple(specs))
+    """Which numbers of ``q`` move each target's link, ``(n_targets, nq)`` bool: those of the
+    joints of the link's path for a tree (``model.chain(link)``, i.e. the link's ancestors,
+    mimic masters included); every joint of a chain. (``nq == dof`` where every joint is one
+    number.)"""
+    return _support(model, tuple(specs))[0]
 
 
 @functools.lru_cache(maxsize=256)
-def _support(model: Any, specs: tuple[TargetSpec, ...]) -> np.ndarray:
+def _support(model: Any, specs: tuple[TargetSpec, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``(support over q (n_targets, nq), support over joints (n_targets, n_joints))``."""
     names = tuple(model.joint_names)
     if not hasattr(model, "chain"):
-        support = np.ones((len(specs), len(names)), bool)
+        joints = np.ones((len(specs), len(names)), bool)
     else:
         rows = []
         for spec in specs:
             on_path = set(model.chain(spec.link).joint_names)
             rows.append([name in on_path for name in names])
-        support = np.array(rows, bool).reshape(len(specs), len(names))
+        joints = np.array(rows, bool).reshape(len(specs), len(names))
+    space = space_of(model)
+    support = joints if space.vector else np.array([space.q_mask(row) for row in joints], bool)
+    support = support.reshape(len(specs), space.nq)
     support.setflags(write=False)
-    return support
+    joints.setflags(write=False)
+    return support, joints
 
 
 def solved_columns(
     model: Any, specs: Sequence[TargetSpec], locked: Sequence[bool]
 ) -> tuple[int, ...]:
-    """The joints an IK system solves for, in joint order: those that move at least one
-    target (`target_support`) and are not locked. The others stay where they start."""
-    moves = np.any(target_support(model, specs), axis=0)
-    return tuple(int(i) for i in np.flatnonzero(moves & ~np.asarray(locked, bool)))
+    """The velocities (Jacobian columns, indices into ``v``) an IK system solves for, in
+    joint order: those of the joints that move at least one target (`target_support`) and
+    are not locked (``locked``: over the numbers of ``q``). The others stay where they start.
+    Where every joint is one number, ``v`` and ``q`` are the same numbers."""
+    space = space_of(model)
+    moves = np.any(_support(model, tuple(specs))[1], axis=0)
+    solved = moves & ~space.joints_of_q(locked)
+    if space.vector:
+        return tuple(int(i) for i in np.flatnonzero(solved))
+    return tuple(int(i) for i in np.flatnonzero(space.v_mask(solved)))
+
+
+def solved_coordinates(
+    model: Any, specs: Sequence[TargetSpec], locked: Sequence[bool]
+) -> np.ndarray:
+    """bool ``(nq,)``: the numbers of ``q`` of the joints `solved_columns` solves for."""
+    space = space_of(model)
+    moves = np.any(_support(model, tuple(specs))[1], axis=0)
+    return space.q_mask(moves & ~space.joints_of_q(locked))
 
 
 def pose_and_jacobian(model: Any, q: jax.Array, link: str) -> tuple[gs.Pose, Any]:
@@ -149,8 +171,8 @@ def task_linearization(
     parameters: jax.Array,
     q: jax.Array,
 ) -> tuple[jax.Array, tuple[Any, ...]]:
-    """``dr/dq`` by the joints ``columns`` at ``q`` ``(M, dof)``, as one array ``(M, m,
-    len(columns))``, and each target link's geometric Jacobian ``(M, 6, dof)`` (all joints)."""
+    """``dr/dq`` by the joints ``columns`` at ``q`` ``(M, nq)``, as one array ``(M, m,
+    len(columns))``, and each target link's geometric Jacobian ``(M, 6, nv)`` (all joints)."""
     _, jacobian, _, _, links = _rows(model, specs, columns, parameters, q, False)
     return jnp.stack(jacobian).transpose(2, 0, 1), links
 
@@ -169,9 +191,10 @@ def _rows(
     poses = []
     links = []
     index = np.asarray(columns, np.int64)
-    every = len(index) == q.shape[-1] and np.array_equal(index, np.arange(q.shape[-1]))
     for k, spec in enumerate(specs):
         pose, link_jacobian = pose_and_jacobian(model, q, spec.link)
+        nv = link_jacobian.matrix.shape[-1]  # == q.shape[-1] unless q is not Rⁿ
+        every = len(index) == nv and np.array_equal(index, np.arange(nv))
         achieved = pose.coordinates
         target = gs.SE3.from_parameters(parameters[:, k])
         r = _targets.residual(spec, achieved, target)

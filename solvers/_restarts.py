@@ -58,13 +58,22 @@ def random_starts(
     limits: JointLimits, seeds: jax.Array, counter: jax.Array, dtype: Any
 ) -> jax.Array:
     """Joint vectors uniform within the limits (±π where unbounded), ``(M, dof)``, a
-    deterministic function of each slot's problem seed and ``counter``."""
+    deterministic function of each slot's problem seed and ``counter``; quaternions
+    (``limits.quaternions``) uniform on the unit sphere (Haar-uniform rotations, Shoemake's
+    construction from three of the uniform numbers)."""
     low = np.where(np.isfinite(limits.lower), limits.lower, -np.pi)
     high = np.where(np.isfinite(limits.upper), limits.upper, np.pi)
     joint = jnp.arange(len(low), dtype=jnp.uint32)
     bits = _hash32(_hash32(seeds ^ _hash32(counter.astype(jnp.uint32)))[:, None] ^ joint)
     unit = (bits >> 8).astype(dtype) * (1.0 / (1 << 24))
-    return jnp.asarray(low, dtype) + jnp.asarray(high - low, dtype) * unit
+    q = jnp.asarray(low, dtype) + jnp.asarray(high - low, dtype) * unit
+    for start in limits.quaternions:
+        u1, u2, u3 = unit[:, start], unit[:, start + 1], unit[:, start + 2]
+        a, b = jnp.sqrt(1.0 - u1), jnp.sqrt(u1)
+        turn2, turn3 = 2 * np.pi * u2, 2 * np.pi * u3
+        quaternion = [b * jnp.cos(turn3), a * jnp.sin(turn2), a * jnp.cos(turn2), b * jnp.sin(turn3)]
+        q = q.at[:, start : start + 4].set(jnp.stack(quaternion, axis=-1))
+    return q
 
 
 LM = Callable[..., tuple[jax.Array, jax.Array, jax.Array, jax.Array, Any]]
