@@ -26,9 +26,9 @@ import numpy as np
 import geosem_jax as gs
 from geosem_jax import collision
 from solvers import _targets
+from solvers._configuration import check_vector_space
 from solvers._least_squares import levenberg_marquardt
 from solvers._options import IKOptions
-from solvers._configuration import check_vector_space
 from solvers._problem import IKSolution, JointLimits, locked_values, make_problem
 
 __all__ = ["CollisionAvoidance", "solve_with_collision", "split_collision"]

@@ -7,6 +7,12 @@ parameters a parameter of the NLP. ``r_k`` is the residual of each target's kind
 link poses built by the model's semantic kinematics, so the semantics are checked while the
 graph is built and cost nothing per solve. The graph is built once per model, targets' kinds
 and links, and solver options.
+
+On a tree with spherical or floating joints the unknowns are the ``nq`` numbers of ``q``
+(quaternions ``qw, qx, qy, qz`` among them) and the NLP has one equality constraint ``qw² +
+qx² + qy² + qz² = 1`` per quaternion (its components also within ``[-1, 1]``); the result's
+quaternions are scaled to unit norm before the FK check. A planar joint's ``x, y, θ`` are
+plain numbers with their limits.
 """
 
 import dataclasses
@@ -19,6 +25,7 @@ import numpy as np
 
 import geosem_jax as gs
 from solvers import _targets
+from solvers._configuration import space_of
 from solvers._ik_jax import padded_size, unpad
 from solvers._options import IKOptions, resolve
 from solvers._problem import (
@@ -69,6 +76,12 @@ def solve_ik_casadi(
     ``rest``, each solve is followed by one from its result without the rest term, so the
     targets are met exactly.
 
+    On a tree whose configuration is not Rⁿ (spherical, floating, planar joints) IPOPT
+    optimises over the ``nq`` numbers of ``q`` with one equality constraint ``|quaternion|² =
+    1`` per spherical or floating joint; random starts draw uniform quaternions and keep a
+    floating joint's position from ``q0``; the ``rest`` term is ``|q - rest|²`` on those
+    numbers. The returned quaternions have unit norm.
+
     ``converged`` is decided by the same forward-kinematics check as [`solve_ik`][] (one
     path builds both results). A solve that fails (an exception or non-finite numbers from the
     solver) keeps the start it was given and counts ``iterations = -1``: every field is finite
@@ -109,7 +122,8 @@ def solve_ik_casadi(
     upper = np.where(mask, locked, limits.upper)
     solve = _build_solve(model, nlp_key)
     n = math.prod(problem.batch)
-    dof = len(model.joint_names)
+    space = space_of(model)
+    dof = space.nq
     starts = np.broadcast_to(np.asarray(q0, np.float64), (*problem.batch, dof)).reshape(n, dof)
     parameters = np.asarray(problem.parameters, np.float64).reshape(n, -1)
     extra = [] if rest is None else [rest, np.array([options.rest_weight])]
@@ -130,6 +144,10 @@ def solve_ik_casadi(
         best = np.inf
         for attempt in range(random_count + 1):
             start = starts[i] if attempt == 0 else random_start(i, attempt)
+            # A floating joint's position (no limits to draw from) starts where q0 has it.
+            start = np.where(space.free_positions, starts[i], start)
+            if not space.vector:
+                start = space.normalized(start)
             start = np.clip(np.where(mask, locked, start), lower, upper)
             p = np.concatenate([parameters[i], *extra])
             result, count = _run(solve, start, p, lower, upper, n_errors)
@@ -227,7 +245,7 @@ def ik_nlp_expressions(
     import casadi
 
     specs = default_specs(model) if specs is None else specs
-    dof = len(model.joint_names)
+    dof = space_of(model).nq
     q = casadi.SX.sym("q", dof)
     p = casadi.SX.sym("p", 7 * len(specs) + (dof + 1 if has_rest else 0))
     cost: Any = 0
@@ -281,12 +299,24 @@ def _build_solve(model: Any, key: _NLPKey) -> Any:
     verify = casadi.Function("ik_verify", [q, p], [casadi.vertcat(*errors)])
     options = nlpsol_options(key.solver, key.max_iterations, key.tolerance)
     options.update(dict(key.extra))
-    nlp = casadi.nlpsol("ik", key.solver, {"x": q, "p": p, "f": cost}, options)
-    dof = len(model.joint_names)
+    space = space_of(model)
+    problem = {"x": q, "p": p, "f": cost}
+    if space.quaternions:  # unit quaternions: one equality constraint each
+        norms = [casadi.sumsqr(q[i : i + 4]) - 1.0 for i in space.quaternions]
+        problem["g"] = casadi.vertcat(*norms)
+    nlp = casadi.nlpsol("ik", key.solver, problem, options)
+    dof = space.nq
     start, parameters = casadi.MX.sym("q0", dof), casadi.MX.sym("p", p.shape[0])
     lower, upper = casadi.MX.sym("lower", dof), casadi.MX.sym("upper", dof)
-    solution = nlp(x0=start, p=parameters, lbx=lower, ubx=upper)["x"]
+    bounds: dict[str, Any] = {"lbg": 0.0, "ubg": 0.0} if space.quaternions else {}
+    solution = nlp(x0=start, p=parameters, lbx=lower, ubx=upper, **bounds)["x"]
     solution = casadi.fmin(casadi.fmax(solution, lower), upper)
+    if space.quaternions:  # scaled to unit norm (IPOPT meets the constraint to its tolerance)
+        parts = casadi.vertsplit(solution)
+        for i in space.quaternions:
+            norm = casadi.sqrt(casadi.sumsqr(solution[i : i + 4]))
+            parts[i : i + 4] = casadi.vertsplit(solution[i : i + 4] / norm)
+        solution = casadi.vertcat(*parts)
     checked = verify(solution, parameters)
     return casadi.Function(
         "ik_solve", [start, parameters, lower, upper], [casadi.vertcat(solution, checked)]

@@ -79,7 +79,9 @@ class JointLimits:
             g = jax.random.normal(jax.random.fold_in(key, 1), (*shape, len(low)), dtype)
             for start in self.quaternions:
                 part = g[..., start : start + 4]
-                q = q.at[..., start : start + 4].set(part / jnp.linalg.norm(part, axis=-1)[..., None])
+                q = q.at[..., start : start + 4].set(
+                    part / jnp.linalg.norm(part, axis=-1)[..., None]
+                )
         return q
 
 
@@ -168,10 +170,13 @@ def check_start(model: Any, q0: Any, batch: tuple[int, ...], name: str = "q0") -
         q0 = _float_array(name, q0)
         shape = q0.shape
     if shape[-1:] != (dof,) or shape[:-1] not in ((), batch):
-        names = list(getattr(model, "q_names", model.joint_names))
+        if space.vector:
+            described = f"joints {list(model.joint_names)}"
+        else:
+            described = f"nq = {dof} numbers {list(model.q_names)}"
         raise ValueError(
             f"{name} must have shape ({dof},) or (*batch, {dof}) with batch {batch} "
-            f"(numbers {names}), got {shape}"
+            f"({described}), got {shape}"
         )
     if not isinstance(q0, jax.core.Tracer):
         _check_quaternions(model, q0, name)
@@ -181,17 +186,14 @@ def check_start(model: Any, q0: Any, batch: tuple[int, ...], name: str = "q0") -
 def _check_quaternions(model: Any, q: np.ndarray, name: str) -> None:
     """``ValueError`` naming the joint whose quaternion in ``q`` has (nearly) zero norm."""
     space = space_of(model)
-    for joint, (start, _), kind in zip(
-        model.joint_names, space.q_slices, getattr(model, "joint_types", ()), strict=False
-    ):
-        if kind not in ("spherical", "floating"):
-            continue
-        qw = start + (3 if kind == "floating" else 0)
-        norm = np.linalg.norm(q[..., qw : qw + 4], axis=-1)
-        if np.any(norm < 1e-9):
+    for qw in space.quaternions:
+        if np.any(np.linalg.norm(q[..., qw : qw + 4], axis=-1) < 1e-9):
+            joint = next(j for j, (a, b) in enumerate(space.q_slices) if a <= qw < b)
+            kind = model.joint_types[joint]
             raise ValueError(
-                f"{name} holds a zero quaternion for the {kind} joint {joint!r} (numbers "
-                f"{qw}..{qw + 3}, qw qx qy qz); give a unit quaternion, e.g. (1, 0, 0, 0)"
+                f"{name} holds a zero quaternion for the {kind} joint "
+                f"{model.joint_names[joint]!r} (numbers {qw}..{qw + 3}, qw qx qy qz); give a "
+                "unit quaternion, e.g. (1, 0, 0, 0)"
             )
 
 

@@ -71,7 +71,12 @@ def random_starts(
         u1, u2, u3 = unit[:, start], unit[:, start + 1], unit[:, start + 2]
         a, b = jnp.sqrt(1.0 - u1), jnp.sqrt(u1)
         turn2, turn3 = 2 * np.pi * u2, 2 * np.pi * u3
-        quaternion = [b * jnp.cos(turn3), a * jnp.sin(turn2), a * jnp.cos(turn2), b * jnp.sin(turn3)]
+        quaternion = [
+            b * jnp.cos(turn3),
+            a * jnp.sin(turn2),
+            a * jnp.cos(turn2),
+            b * jnp.sin(turn3),
+        ]
         q = q.at[:, start : start + 4].set(jnp.stack(quaternion, axis=-1))
     return q
 

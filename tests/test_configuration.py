@@ -260,15 +260,3 @@ def test_twists_and_accelerations_of_floating_and_planar_joints_equal_pinocchio(
         acc = pin.getFrameAcceleration(model, data, frame, pin.LOCAL).vector
         got = tree.acceleration(q, v, a, link, representation="local").coordinates
         np.testing.assert_allclose(np.asarray(got), acc, atol=1e-12, err_msg=link)
-
-
-def test_ik_refuses_joints_whose_configuration_is_not_a_number(mobile) -> None:
-    """Both solvers step ``q - dq`` in Rⁿ: a floating or planar joint is refused by name
-    before any numeric work, not solved on the wrong manifold."""
-    import solvers
-
-    tree, _ = mobile
-    target = tree.pose(tree.neutral(), "tool")
-    for solve in (solvers.solve_ik, solvers.solve_ik_casadi):
-        with pytest.raises(ValueError, match=r"'plane' \(planar\), 'float' \(floating\)"):
-            solve(tree, {"tool": target})
