@@ -57,6 +57,13 @@ DEFAULT_MAX_ITERATIONS = 30
 DONE_FRACTION = 0.5
 """A start stops once its errors are within this fraction of the tolerances (the final
 ``converged`` verdict is the FK check against the tolerances themselves)."""
+COUPLED_MISS = 0.5
+"""With a floating joint (which moves every target) and several targets, a restart redraws
+the joints of the targets whose error (in units of its tolerance) is at least this fraction of
+the worst target's; the others' misses are the floating joint sharing the worst one's error
+among all targets, and their joints keep their best values. (The G1 with a floating base,
+four pose targets: the restarts' CPU time 4.0 s -> 3.0 s, 100 % converged; a start that
+meets every target is done either way.)"""
 
 
 def solve_ik(
@@ -537,6 +544,7 @@ def _ik_lm(
     ``(B, n_targets, 7)``: LM on the slots' starts, done when every target is within
     `DONE_FRACTION` of its tolerances, keeping the target links' poses."""
     system = lm_system(static)
+    coupled = len(static.specs) > 1 and bool(space_of(static.model).floating.any())
     position_stop = DONE_FRACTION * scalars[0]
     rotation_stop = DONE_FRACTION * scalars[1]
 
@@ -554,6 +562,9 @@ def _ik_lm(
                 static.model, static.specs, system.columns, targets, q
             )
             flags = (errors[:, 0] <= position_stop) & (errors[:, 1] <= rotation_stop)
+            if coupled:  # a target missed by far less than the worst one is not redrawn
+                scaled = jnp.maximum(errors[:, 0] / position_stop, errors[:, 1] / rotation_stop)
+                flags = flags | (scaled < COUPLED_MISS * jnp.max(scaled, axis=0))
             return residual, jacobian, flags, poses
 
         slots = start.shape[0]

@@ -274,7 +274,8 @@ def rest_values(model: Any, options: IKOptions) -> np.ndarray | None:
     space = space_of(model)
     dof = space.nq
     if options.rest.shape != (dof,):
-        raise ValueError(f"rest must have shape ({dof},) (nq numbers), got {options.rest.shape}")
+        described = "" if space.vector else " (nq numbers)"
+        raise ValueError(f"rest must have shape ({dof},){described}, got {options.rest.shape}")
     if space.vector:
         return options.rest
     _check_quaternions(model, options.rest, "rest")

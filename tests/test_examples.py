@@ -183,3 +183,15 @@ def test_dynamics_example_controls_the_arm_maps_the_contact_and_catches_the_mist
     assert "equal to Jᵀ f: True" in out
     assert "Caught: External wrench Wrench(right_leg_sole|right_leg_sole,ground,[pelvis])" in out
     assert "a wrench on another body acts on another link" in out
+
+
+def test_floating_base_ik_example_reaches_feet_and_hands_with_valid_configurations() -> None:
+    pytest.importorskip("mujoco")
+    out = _run("floating_base_ik.py", "--mjcf", "--n", "24")
+    assert "joints floating + 21 more, nq = 28, nv = 27" in out
+    line = next(x for x in out.splitlines() if x.startswith("solve_ik from neutral()"))
+    assert float(line.split("%")[0].split()[-1]) >= 90.0
+    check = next(x for x in out.splitlines() if x.startswith("FK check"))
+    assert float(check.split("problems ")[1].split(" m")[0]) < 1e-4
+    assert "joints within their limits: True" in check
+    assert "refused: Interface check of Pose((foot_left" in out
