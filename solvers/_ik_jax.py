@@ -13,6 +13,10 @@ numerics live in the least-squares core it shares with trajectory optimisation:
 - `solvers._implicit`: the derivative of the solution in the targets (implicit function
   theorem), for ``jax.jacfwd``/``jacrev``/``grad``.
 
+On a model whose configuration space is not Rⁿ (spherical, floating, planar joints) the LM
+unknowns are velocities and the steps go through ``model.integrate``
+(`solvers._configuration.TangentSteps`); on an all-Rⁿ model nothing of it is traced.
+
 The LM systems leave out the joints that move no target (a joint moves a target iff it is on
 the path from the base to the target's link) and the locked joints: those keep their start
 values (locked: their values; the others: ``rest`` when given, else ``q0``). A single target
@@ -544,7 +548,8 @@ def _ik_lm(
     ``(B, n_targets, 7)``: LM on the slots' starts, done when every target is within
     `DONE_FRACTION` of its tolerances, keeping the target links' poses."""
     system = lm_system(static)
-    coupled = len(static.specs) > 1 and bool(space_of(static.model).floating.any())
+    floating = space_of(static.model).floating & solved_coordinates(static)
+    coupled = len(static.specs) > 1 and bool(floating.any())  # see COUPLED_MISS
     position_stop = DONE_FRACTION * scalars[0]
     rotation_stop = DONE_FRACTION * scalars[1]
 

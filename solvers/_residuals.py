@@ -14,8 +14,11 @@ Internal API (all batched over ``M`` slots, one row of ``q`` ``(M, dof)`` per sl
 - `task_linearization`, `target_tangent`, `pose_tangents`: the pieces of
   the implicit derivative (`solvers._implicit`): ``dr/dq`` as one array with the link
   Jacobians, ``(∂r/∂p) dp`` at fixed link poses, and the link poses' tangents for ``dq``.
-- `target_support` ``(model, specs)``: which joints move each target ``(n_targets,
-  dof)``; `solved_columns` the joints an LM system keeps (moving a target, not locked).
+- `target_support` ``(model, specs)``: which numbers of ``q`` move each target
+  ``(n_targets, nq)``; `solved_columns` the velocities (Jacobian columns) an LM system keeps
+  (of the joints moving a target, not locked), `solved_coordinates` their joints' numbers of
+  ``q``. (``q``, ``v`` and the joints are the same numbers unless the model has spherical,
+  floating or planar joints: `solvers._configuration`.)
 """
 
 import functools
