@@ -89,8 +89,11 @@ def solve_ik(
             its base (``model.pose_semantics(link)``); batched over the leading axes of their
             coordinates (broadcast against each other). Anything else raises
             ``SemanticError``/``TypeError`` here, before any numeric work.
-        q0: initial joint values ``(dof,)`` or ``(*batch, dof)``; default: the middle of the
-            joint limits. Among converged starts, the solution nearest ``q0`` is returned.
+        q0: initial joint values ``(nq,)`` or ``(*batch, nq)`` (``model.q_names``; ``nq ==
+            dof`` unless the model has spherical, floating or planar joints, whose steps are
+            taken in the tangent space: ``q ⊕ -dq`` through ``model.integrate``); default:
+            the middle of the joint limits (``neutral()`` values for the joints that are not
+            one number). Among converged starts, the solution nearest ``q0`` is returned.
         options: [`solvers.IKOptions`][]; ``overrides`` change single fields
             (``solve_ik(chain, target, num_seeds=4)``); ``initial_damping`` is ``damping``.
 
