@@ -214,3 +214,15 @@ def test_shipped_example_robots_are_the_test_fixtures(name: str) -> None:
 def test_an_unknown_example_robot_is_refused_by_name() -> None:
     with pytest.raises(ValueError, match=r"no example robot named 'arm9'.*'arm7'"):
         gs.examples_data.example_robot_urdf_path("arm9")
+
+
+def test_floating_base_ik_example_reaches_feet_and_hands_with_valid_configurations() -> None:
+    pytest.importorskip("mujoco")
+    out = _run("floating_base_ik.py", "--mjcf", "--n", "24")
+    assert "joints floating + 21 more, nq = 28, nv = 27" in out
+    line = next(x for x in out.splitlines() if x.startswith("solve_ik from neutral()"))
+    assert float(line.split("%")[0].split()[-1]) >= 90.0
+    check = next(x for x in out.splitlines() if x.startswith("FK check"))
+    assert float(check.split("problems ")[1].split(" m")[0]) < 1e-4
+    assert "joints within their limits: True" in check
+    assert "refused: Interface check of Pose((foot_left" in out
