@@ -116,7 +116,7 @@ def _space(model: Any) -> Space:
     names = tuple(model.joint_names)
     types = tuple(getattr(model, "joint_types", ("revolute",) * len(names)))
     q_slices, v_slices, scalar, quaternions = [], [], [], []
-    free = []
+    free: list[int] = []
     qo = vo = 0
     for kind in types:
         nq, nv = SIZES.get(kind, (1, 1))
