@@ -345,6 +345,61 @@ def test_jacobian_change_point_and_frame_compile_to_the_bare_formula(arm: gs.Kin
     assert _normalised_hlo(checked) == _normalised_hlo(bare)
 
 
+def test_joint_torques_compile_to_the_bare_transpose_product(arm: gs.KinematicTree) -> None:
+    q = jnp.asarray(np.random.default_rng(2).normal(size=(64, arm.dof)))
+    jacobian = arm.jacobian(q, "tcp", "local")
+    w = jnp.asarray(np.random.default_rng(3).normal(size=(64, 6)))
+    wrench = gs.Wrench(gs.WrenchCoordinatesSemantics("tcp", "tcp", "env", "tcp"), w)
+
+    def program(j, w):  # type: ignore[no-untyped-def]
+        return j.joint_torques(w)
+
+    checked = jax.jit(program).lower(jacobian, wrench)
+
+    def program(m, w):  # type: ignore[no-untyped-def]  # noqa: F811
+        return jnp.einsum("...ij,...i->...j", m, w)
+
+    bare = jax.jit(program).lower(jacobian.matrix, w)
+    assert _normalised_hlo(checked) == _normalised_hlo(bare)
+
+
+def test_change_coordinate_frame_compiles_to_the_bare_rotation_of_the_columns(
+    arm: gs.KinematicTree,
+) -> None:
+    q = jnp.asarray(np.random.default_rng(4).normal(size=(64, arm.dof)))
+    jacobian = arm.jacobian(q, "tcp")
+    s = jacobian.semantics
+    rotation = gs.SO3.sample_uniform(jax.random.PRNGKey(5), (64,))
+    orientation = gs.Orientation(
+        gs.OrientationCoordinatesSemantics(s.coordinate_frame, "B", "f", "F", "f"), rotation
+    )
+
+    def program(j, o):  # type: ignore[no-untyped-def]
+        return j.change_coordinate_frame(o).matrix
+
+    checked = jax.jit(program).lower(jacobian, orientation)
+
+    def program(m, r):  # type: ignore[no-untyped-def]  # noqa: F811
+        w, x, y, z = (c[..., None] for c in jnp.unstack(r.parameters(), axis=-1))
+
+        def rotate(v):  # type: ignore[no-untyped-def]  # v + w t + u x t, t = 2 u x v
+            vx, vy, vz = v
+            cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+            tx, ty, tz = cx + cx, cy + cy, cz + cz
+            return (
+                vx + w * tx + y * tz - z * ty,
+                vy + w * ty + z * tx - x * tz,
+                vz + w * tz + x * ty - y * tx,
+            )
+
+        rows = [m[..., i, :] for i in range(6)]
+        return jnp.stack(jnp.broadcast_arrays(*rotate(rows[:3]), *rotate(rows[3:])), axis=-2)
+
+    bare = jax.jit(program).lower(jacobian.matrix, rotation)
+    checked_text, bare_text = _normalised_hlo(checked), _normalised_hlo(bare)
+    assert checked_text == bare_text
+
+
 # ------------------------------------------------------------------------- frame graph
 
 
