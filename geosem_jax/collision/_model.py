@@ -50,6 +50,7 @@ class CollisionModel:
         "_transforms",
         "_self_pairs",
         "_jitted",
+        "_jitted_jacobian",
         "_fixed",
         "_base_world_pairs",
         "_disabled",
@@ -60,6 +61,7 @@ class CollisionModel:
     _transforms: np.ndarray
     _self_pairs: tuple[tuple[int, int], ...]
     _jitted: Any
+    _jitted_jacobian: Any
     _fixed: tuple[bool, ...]
     _base_world_pairs: bool
     _disabled: frozenset[frozenset[str]]
@@ -103,6 +105,7 @@ class CollisionModel:
         set_(self, "_geometry", tuple(zip(links, shapes, poses, strict=True)))
         set_(self, "_transforms", np.stack(transforms) if transforms else np.zeros((0, 4, 4)))
         set_(self, "_jitted", jax.jit(self._evaluate, static_argnums=3))
+        set_(self, "_jitted_jacobian", jax.jit(self._evaluate_jacobian, static_argnums=2))
         set_(self, "_fixed", tuple(self._fixed_to_base(link) for link in links))
         set_(self, "_base_world_pairs", bool(base_world_pairs))
         set_(self, "_disabled", frozenset(frozenset(pair) for pair in disabled))
@@ -231,6 +234,86 @@ class CollisionModel:
         """The signed distances of ``pairs`` from link poses already computed
         (``tree.forward_kinematics(q, base_pose)``): for solvers that use the same poses
         for their other costs. ``pairs`` as [`pairs`][] lists them."""
+        rot, trans, shapes = self._placements(poses, world)
+        return self._pair_distances(rot, trans, shapes, pairs, False)[0]
+
+    def distances_and_jacobian(
+        self, q: Any, world: CollisionWorld | None = None
+    ) -> tuple[jax.Array, jax.Array]:
+        """The signed distances of [`pairs`][] at ``q (*batch, dof)`` and their Jacobian by
+        the joints, ``(*batch, P)`` and ``(*batch, P, dof)`` (``P = len(model.pairs(world))``).
+
+        The Jacobian is analytic: one reverse pass through each pair's distance gives its
+        gradient by the two shapes' placements (the closest points' normal, by the envelope
+        theorem), a wrench on each shape that the links' geometric Jacobians carry to the
+        joints. It equals ``jax.jacfwd`` of [`distances`][] (to rounding) at a fraction of
+        its cost, for solvers that need every pair's gradient at many configurations.
+        ``jit``/``vmap``-able; poses w.r.t. the tree's base (no ``base_pose``)."""
+        pairs = self.pairs(world)
+        return self._jitted_jacobian(q, world, pairs)
+
+    def _evaluate_jacobian(
+        self, q: Any, world: Any, pairs: Sequence[Pair]
+    ) -> tuple[jax.Array, jax.Array]:
+        tree = self._tree
+        poses = tree.forward_kinematics(q)
+        dtype = poses.coordinates.dtype
+        rot, trans, shapes = self._placements(poses, world)
+        batch = trans[0].shape[:-1]
+        dof = tree.dof
+        if not pairs:
+            return jnp.zeros((*batch, 0), dtype), jnp.zeros((*batch, 0, dof), dtype)
+        distances, sides = self._pair_distances(rot, trans, shapes, pairs, True)
+        # sides: per pair side, the shape indices and the gradient by their placements as
+        # (force on the origin, torque about it), three components (*batch, P) each
+        n_robot = len(self._geometry)
+        link_translation = poses.coordinates.xyz_components
+        link_index = np.array([poses.links.index(link) for link in self._links], np.intp)
+        matrices = {}  # each geometry link's Jacobian rows (*batch, dof), computed once
+        rows: list[Any] = []  # per side: its gradient rows of every pair, (*batch, dof, P)
+        for shape_ids, force, torque in sides:
+            side_rows: list[Any] = []
+            where: list[np.ndarray] = []
+            for link in sorted({self._links[i] for i in shape_ids if i < n_robot}):
+                members = np.flatnonzero(
+                    [i < n_robot and self._links[i] == link for i in shape_ids]
+                )
+                if link not in matrices:
+                    matrix = tree.jacobian(q, link).matrix
+                    matrices[link] = [jnp.broadcast_to(matrix[..., k, :], (*batch, dof)) for k in range(6)]
+                ids = shape_ids[members]
+                # r = shape origin - link origin (the Jacobian's v is the link origin's velocity)
+                k_link = link_index[ids[0]]
+                r = [
+                    _pick(trans[i], ids) - link_translation[i][..., k_link, None] for i in range(3)
+                ]
+                f = [_pick(force[i], members) for i in range(3)]
+                t = [_pick(torque[i], members) for i in range(3)]
+                moment = [
+                    r[1] * f[2] - r[2] * f[1] + t[0],
+                    r[2] * f[0] - r[0] * f[2] + t[1],
+                    r[0] * f[1] - r[1] * f[0] + t[2],
+                ]
+                wrench = f + moment
+                side_rows.append(
+                    sum(w[..., None, :] * m[..., :, None] for w, m in zip(wrench, matrices[link], strict=True))
+                )  # (*batch, dof, members)
+                where.append(members)
+            # the side's rows of every pair (zero for an obstacle), by a static permutation
+            world_side = np.flatnonzero(shape_ids >= n_robot)
+            if len(world_side):
+                side_rows.append(jnp.zeros((*batch, dof, len(world_side)), dtype))
+                where.append(world_side)
+            order = np.concatenate(where)
+            inverse = np.empty(len(order), np.intp)
+            inverse[order] = np.arange(len(order))
+            rows.append(_pick(jnp.concatenate(side_rows, axis=-1), inverse))
+        jacobian = jnp.swapaxes(rows[0] + rows[1], -1, -2)
+        return distances, jacobian
+
+    def _placements(self, poses: LinkPoses, world: CollisionWorld | None) -> tuple[Any, Any, list[Shape]]:
+        """Every shape's rotation rows and translation in the base frame (robot shapes, then
+        the obstacles), ``(*batch, S)`` components, and the shapes."""
         if world is not None:
             first = poses[self._tree.base]
             check_same_reference(
@@ -282,9 +365,19 @@ class CollisionModel:
         # Materialise the placements once: otherwise XLA fuses (recomputes) them into every
         # consumer, e.g. once per box edge of every capsule-box pair.
         rot, trans = lax.optimization_barrier((rot, trans))
+        return rot, trans, shapes
+
+    def _pair_distances(
+        self, rot: Any, trans: Any, shapes: list[Shape], pairs: Sequence[Pair], gradient: bool
+    ) -> tuple[jax.Array, list[tuple[np.ndarray, Any, Any]]]:
+        """The distances of ``pairs`` ``(*batch, P)`` and, with ``gradient``, for each side
+        of the pairs (first, second): the shape indices ``(P,)`` and the gradient of each
+        distance by that shape's placement, as a force on its origin and a torque about it
+        (base frame), ``(*batch, P, 3)`` each."""
+        dtype = trans[0].dtype
         n_robot = len(self._geometry)
         if not pairs:
-            return jnp.zeros((*trans[0].shape[:-1], 0), dtype)
+            return jnp.zeros((*trans[0].shape[:-1], 0), dtype), []
         slots = [(i, n_robot + j[1] if isinstance(j, tuple) else j) for i, j in pairs]
         groups: dict[Any, list[tuple[int, int, int]]] = {}
         for position, (i, j) in enumerate(slots):
@@ -293,6 +386,8 @@ class CollisionModel:
             groups.setdefault(kernel, []).append((position, a, b))
         values: list[Any] = []
         order: list[int] = []
+        # per kernel side: shape ids and (force, torque) components of the gradients
+        grads: list[tuple[np.ndarray, np.ndarray, Any, Any]] = []
 
         def gather(ids: np.ndarray) -> tuple[Any, Any, Any]:
             r = tuple(tuple(_pick(rot[i][j], ids) for j in range(3)) for i in range(3))
@@ -301,15 +396,63 @@ class CollisionModel:
             return r, t, tuple(jnp.asarray(p[:, c], dtype) for c in range(3))
 
         for kernel, members in groups.items():
-            ra, ta, pa = gather(np.array([m[1] for m in members]))
-            rb, tb, pb = gather(np.array([m[2] for m in members]))
+            ids_a = np.array([m[1] for m in members])
+            ids_b = np.array([m[2] for m in members])
+            ra, ta, pa = gather(ids_a)
+            rb, tb, pb = gather(ids_b)
             ra, ta, rb, tb = lax.optimization_barrier((ra, ta, rb, tb))
-            values.append(kernel(ra, ta, pa, rb, tb, pb))
+            if gradient:
+
+                def value(ra: Any, ta: Any, rb: Any, tb: Any, pa: Any = pa, pb: Any = pb) -> Any:
+                    return kernel(ra, ta, pa, rb, tb, pb)
+
+                out, pullback = jax.vjp(value, ra, ta, rb, tb)
+                g_ra, g_ta, g_rb, g_tb = pullback(jnp.ones_like(out))
+                for ids, r, g_r, g_t in ((ids_a, ra, g_ra, g_ta), (ids_b, rb, g_rb, g_tb)):
+                    grads.append(
+                        (np.array([m[0] for m in members]), ids, g_t, _rotation_gradient(r, g_r))
+                    )
+            else:
+                out = kernel(ra, ta, pa, rb, tb, pb)
+            values.append(out)
             order.extend(m[0] for m in members)
         stacked = jnp.concatenate(values, axis=-1)
         inverse = np.empty(len(order), np.intp)
         inverse[np.array(order)] = np.arange(len(order))
-        return stacked[..., inverse]
+        distances = stacked[..., inverse]
+        if not gradient:
+            return distances, []
+        # Each pair has two sides; collect them in pair order (the first side of a pair is
+        # the one a kernel lists first, whatever the pair's own order: the sum is the same).
+        sides: list[tuple[np.ndarray, Any, Any]] = []
+        for k in range(2):
+            positions = np.concatenate([grads[2 * g + k][0] for g in range(len(groups))])
+            ids = np.concatenate([grads[2 * g + k][1] for g in range(len(groups))])
+            back = np.empty(len(positions), np.intp)
+            back[positions] = np.arange(len(positions))
+            force, torque = (
+                tuple(
+                    _pick(
+                        jnp.concatenate([grads[2 * g + k][part][c] for g in range(len(groups))], -1),
+                        back,
+                    )
+                    for c in range(3)
+                )
+                for part in (2, 3)
+            )
+            sides.append((ids[back], force, torque))
+        return distances, sides
+
+
+def _rotation_gradient(r: Any, g: Any) -> tuple[Any, Any, Any]:
+    """The torque ``τ`` with ``δd = τ · ω`` when the rotation ``R`` (rows ``r``) turns by
+    ``δR = [ω]× R`` (base frame), from the gradient ``G = ∂d/∂R`` (rows ``g``): the axial
+    vector of ``M - Mᵀ``, ``M = G Rᵀ``."""
+
+    def m(i: int, k: int) -> Any:
+        return sum(g[i][j] * r[k][j] for j in range(3))
+
+    return (m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1))
 
 
 def _pick(x: Any, ids: np.ndarray) -> Any:
