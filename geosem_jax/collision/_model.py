@@ -280,7 +280,9 @@ class CollisionModel:
                 )
                 if link not in matrices:
                     matrix = tree.jacobian(q, link).matrix
-                    matrices[link] = [jnp.broadcast_to(matrix[..., k, :], (*batch, dof)) for k in range(6)]
+                    matrices[link] = [
+                        jnp.broadcast_to(matrix[..., k, :], (*batch, dof)) for k in range(6)
+                    ]
                 ids = shape_ids[members]
                 # r = shape origin - link origin (the Jacobian's v is the link origin's velocity)
                 k_link = link_index[ids[0]]
@@ -296,7 +298,10 @@ class CollisionModel:
                 ]
                 wrench = f + moment
                 side_rows.append(
-                    sum(w[..., None, :] * m[..., :, None] for w, m in zip(wrench, matrices[link], strict=True))
+                    sum(
+                        w[..., None, :] * m[..., :, None]
+                        for w, m in zip(wrench, matrices[link], strict=True)
+                    )
                 )  # (*batch, dof, members)
                 where.append(members)
             # the side's rows of every pair (zero for an obstacle), by a static permutation
@@ -311,7 +316,9 @@ class CollisionModel:
         jacobian = jnp.swapaxes(rows[0] + rows[1], -1, -2)
         return distances, jacobian
 
-    def _placements(self, poses: LinkPoses, world: CollisionWorld | None) -> tuple[Any, Any, list[Shape]]:
+    def _placements(
+        self, poses: LinkPoses, world: CollisionWorld | None
+    ) -> tuple[Any, Any, list[Shape]]:
         """Every shape's rotation rows and translation in the base frame (robot shapes, then
         the obstacles), ``(*batch, S)`` components, and the shapes."""
         if world is not None:
@@ -403,8 +410,10 @@ class CollisionModel:
             ra, ta, rb, tb = lax.optimization_barrier((ra, ta, rb, tb))
             if gradient:
 
-                def value(ra: Any, ta: Any, rb: Any, tb: Any, pa: Any = pa, pb: Any = pb) -> Any:
-                    return kernel(ra, ta, pa, rb, tb, pb)
+                def value(
+                    ra: Any, ta: Any, rb: Any, tb: Any, pa: Any = pa, pb: Any = pb, f: Any = kernel
+                ) -> Any:
+                    return f(ra, ta, pa, rb, tb, pb)
 
                 out, pullback = jax.vjp(value, ra, ta, rb, tb)
                 g_ra, g_ta, g_rb, g_tb = pullback(jnp.ones_like(out))
@@ -433,7 +442,9 @@ class CollisionModel:
             force, torque = (
                 tuple(
                     _pick(
-                        jnp.concatenate([grads[2 * g + k][part][c] for g in range(len(groups))], -1),
+                        jnp.concatenate(
+                            [grads[2 * g + k][part][c] for g in range(len(groups))], -1
+                        ),
                         back,
                     )
                     for c in range(3)

@@ -21,6 +21,7 @@ are computed in one kernel and the pose of every moving joint's child is materia
 ``_vectorized`` is used instead, whose compiled size does not grow with the number of joints.
 """
 
+import math
 from collections.abc import Iterable, Mapping
 from typing import Any, cast
 
@@ -218,6 +219,14 @@ class Model:
         limits = [joint.kind.q_limits(joint.lower, joint.upper) for joint in dof]
         self.lower = _frozen([v for low, _ in limits for v in low])
         self.upper = _frozen([v for _, high in limits for v in high])
+        # a 1-dof joint's <limit velocity>; none for the multi-dof joints' velocities
+        self.velocity_limit = _frozen(
+            [
+                joint.velocity if joint.kind.nv == 1 else math.inf
+                for joint in dof
+                for _ in range(joint.kind.nv)
+            ]
+        )
         self.q_angular = _frozen_bool([a for joint in dof for a in joint.kind.q_angular])
         self.q_wraps = _frozen_bool([w for joint in dof for w in joint.kind.q_wraps])
         self.neutral_q = _frozen([v for joint in dof for v in _neutral(joint)])

@@ -126,6 +126,9 @@ class UrdfJoint:
     ref: float = 0.0
     """The joint value at which the child's pose is ``T(origin)`` (MJCF's ``ref``, a 1-dof
     joint's ``qpos0``; ``0`` for URDF): the motion is by ``q - ref``."""
+    velocity: float = math.inf
+    """The ``<limit velocity>`` attribute (rad/s or m/s; ``inf`` when absent or not
+    positive): the largest joint speed, e.g. for trajectory optimisation."""
 
     @property
     def kind(self) -> JointType:
@@ -416,6 +419,7 @@ def _parse_joint(element: ET.Element) -> UrdfJoint:
         lower=lower,
         upper=upper,
         mimic=_parse_mimic(element, what, joint_type),
+        velocity=_parse_velocity(element, what),
     )
 
 
@@ -491,6 +495,16 @@ def _parse_limits(element: ET.Element, what: str, joint_type: str) -> tuple[floa
     if lower > upper:
         raise UrdfError(f"{what}: <limit lower> = {lower} is greater than <limit upper> = {upper}")
     return lower, upper
+
+
+def _parse_velocity(element: ET.Element, what: str) -> float:
+    """The ``<limit velocity>`` of a joint; ``inf`` when absent or not positive (exporters
+    write ``velocity="0"`` for "unknown")."""
+    limit = _single_child(element, what, "limit")
+    if limit is None or limit.get("velocity") is None:
+        return math.inf
+    velocity = _number(limit, what, "limit", "velocity")
+    return velocity if velocity > 0 else math.inf
 
 
 def _parse_mimic(element: ET.Element, what: str, joint_type: str) -> Mimic | None:

@@ -132,6 +132,13 @@ class ModelView(MotionMethods, Dynamics):
         return self._model.upper
 
     @property
+    def velocity_limit(self) -> np.ndarray:
+        """The largest speed of each velocity ``v`` (rad/s, m/s), float64 ``(nv,)``: a joint's
+        URDF ``<limit velocity>``, ``inf`` where none is given (and for the components of
+        multi-dof joints and MJCF models)."""
+        return self._model.velocity_limit
+
+    @property
     def angular(self) -> np.ndarray:
         """bool ``(nq,)``: the number is an angle (``q`` and ``q + 2 pi`` give the same
         pose), as for revolute and continuous joints and a planar joint's ``θ``."""
