@@ -1,15 +1,18 @@
 """``CollisionAvoidance``: a ``solve_ik`` target that keeps every checked distance >= margin.
 
 ``solve_ik(tree, [targets..., CollisionAvoidance(model, world, margin)])`` solves in two
-stages on one shared least-squares core (`solvers._least_squares.levenberg_marquardt`):
+stages on the least-squares core that ``solve_ik`` and ``solve_trajectory`` share
+(`solvers._residuals` rows, the `solvers._lm` loop):
 
 1. the other targets alone, by the ordinary ``solve_ik`` (fast, with its restarts);
 2. for the problems whose solution is closer than ``margin`` to a collision (checked on the
-   host after stage 1; the others keep their stage-1 joints), projected Levenberg–Marquardt on
-   the targets' residuals plus the one-sided penalty ``sqrt(w) * max(0, margin + buffer - d)``
-   for every pair (``buffer`` = [`BUFFER`][], so the solution ends strictly outside the
-   margin), Jacobians by forward-mode autodiff over the joints; problems still colliding or
-   missing a target restart from random joints (``options.restart_seeds`` passes).
+   host after stage 1; the others keep their stage-1 joints), projected Levenberg–Marquardt
+   (`solvers._lm.normal_equations_lm`) on the targets' residuals plus the one-sided penalty
+   ``sqrt(w) * max(0, margin + buffer - d)`` for every pair (``buffer`` = [`BUFFER`][], so
+   the solution ends strictly outside the margin), with analytic Jacobians (the targets':
+   `solvers._residuals.task_rows`; the distances':
+   ``CollisionModel.distances_and_jacobian``); problems still colliding or missing a target
+   restart from random joints (``options.restart_seeds`` passes).
 
 ``converged`` is decided from the returned joints: every target within its tolerance *and*
 every distance ``>= margin - position_tolerance``.
@@ -25,8 +28,8 @@ import numpy as np
 
 import geosem_jax as gs
 from geosem_jax import collision
-from solvers import _targets
-from solvers._least_squares import levenberg_marquardt
+from solvers import _residuals, _targets
+from solvers._lm import normal_equations_lm, projected_dense_step
 from solvers._options import IKOptions
 from solvers._problem import IKSolution, JointLimits, locked_values, make_problem
 
@@ -119,28 +122,6 @@ def check_model(model: Any, avoid: CollisionAvoidance) -> None:
         )
 
 
-def _residuals(
-    avoid: CollisionAvoidance,
-    specs: tuple[Any, ...],
-    pairs: tuple[Any, ...],
-    q: Any,
-    parameters: Any,
-    world: Any,
-    margin: Any,
-) -> tuple[Any, Any]:
-    """The stacked residual of one problem at ``q (dof,)`` and its distances."""
-    tree = avoid.model.tree
-    poses = tree.forward_kinematics(q)
-    parts = []
-    for k, spec in enumerate(specs):
-        achieved = poses[spec.link].coordinates
-        target = gs.SE3.from_parameters(parameters[k])
-        parts.append(spec.weight * _targets.residual(spec, achieved, target))
-    d = avoid.model.distances_from_poses(poses, world, pairs)
-    penalty = np.sqrt(PENALTY_WEIGHT) * jnp.maximum(margin + BUFFER - d, 0.0)
-    return jnp.concatenate([*parts, penalty]), d
-
-
 def _errors(specs: tuple[Any, ...], tree: Any, q: Any, parameters: Any) -> tuple[Any, Any]:
     poses = tree.forward_kinematics(q)
     pos, rot = [], []
@@ -155,6 +136,22 @@ def _errors(specs: tuple[Any, ...], tree: Any, q: Any, parameters: Any) -> tuple
 _KERNELS: dict[Any, Any] = {}
 
 
+DONE_FRACTION = 0.5
+"""A refinement stops once its targets are within this fraction of the tolerances and every
+distance is ``margin + BUFFER / 2`` clear (the verdict is the host's check)."""
+
+
+def penalty_rows(
+    d: jax.Array, jacobian: jax.Array, margin: Any, weight: float = PENALTY_WEIGHT
+) -> tuple[jax.Array, jax.Array]:
+    """The one-sided collision penalty ``sqrt(w) max(0, margin + BUFFER - d)`` of distances
+    ``d`` ``(..., P)`` and its Jacobian from the distances' ``(..., P, dof)``."""
+    gap = margin + BUFFER - d
+    scale = np.sqrt(weight)
+    residual = scale * jnp.maximum(gap, 0.0)
+    return residual, jnp.where((gap > 0)[..., None], -scale * jacobian, 0.0)
+
+
 def _refine_kernel(
     avoid: CollisionAvoidance, specs: tuple[Any, ...], locked: tuple[bool, ...]
 ) -> Any:
@@ -163,21 +160,52 @@ def _refine_kernel(
         return _KERNELS[key]
     tree = avoid.model.tree
     limits = JointLimits.of(tree)
-    pairs = avoid.pairs
     free = ~np.asarray(locked, bool)
+    columns = tuple(range(tree.dof))
 
     def refine(
-        q0: Any, parameters: Any, world: Any, margin: Any, iterations: Any, damping: Any
+        q0: Any,
+        parameters: Any,
+        world: Any,
+        margin: Any,
+        iterations: Any,
+        damping: Any,
+        tolerances: Any,
     ) -> Any:
-        def residual(q: Any, p: Any) -> Any:
-            return _residuals(avoid, specs, pairs, q, p, world, margin)[0]
+        lower, upper = limits.inward(q0.dtype)
 
-        q = levenberg_marquardt(residual, q0, parameters, limits.apply, free, iterations, damping)
-        _, d = jax.vmap(lambda qq, p: _residuals(avoid, specs, pairs, qq, p, world, margin))(
-            q, parameters
+        def evaluate(q: Any) -> Any:
+            residual, jacobian, errors, _ = _residuals.task_rows(
+                tree, specs, columns, parameters, q
+            )
+            r_task = jnp.stack(residual, -1)  # (M, m)
+            j_task = jnp.stack(jacobian).transpose(2, 0, 1)  # (M, m, dof)
+            d, d_jacobian = avoid.model.distances_and_jacobian(q, world)
+            r_pen, j_pen = penalty_rows(d, d_jacobian, margin)
+            normal = jnp.einsum("mic,mid->mcd", j_task, j_task) + jnp.einsum(
+                "mic,mid->mcd", j_pen, j_pen
+            )
+            gradient = jnp.einsum("mic,mi->mc", j_task, r_task) + jnp.einsum(
+                "mic,mi->mc", j_pen, r_pen
+            )
+            cost = jnp.sum(r_task**2, -1) + jnp.sum(r_pen**2, -1)
+            reached = jnp.all(errors[:, 0] <= DONE_FRACTION * tolerances[0], axis=0) & jnp.all(
+                errors[:, 1] <= DONE_FRACTION * tolerances[1], axis=0
+            )
+            clear = jnp.all(d >= margin + 0.5 * BUFFER, axis=-1)
+            return cost, (normal, gradient), reached & clear, (d, errors)
+
+        def solve(system: Any, q: Any, lam: Any) -> Any:
+            return projected_dense_step(system[0], system[1], q, lam, lower, upper, free)
+
+        def update(q: Any, dq: Any) -> Any:
+            return limits.apply(q - dq)
+
+        valid = jnp.ones(q0.shape[:1], bool)
+        q, _, _, _, (d, errors) = normal_equations_lm(
+            evaluate, solve, update, limits.apply(q0), valid, damping, iterations
         )
-        pos, rot = _errors(specs, tree, q, parameters)
-        return q, d, pos, rot
+        return q, d, errors[:, 0].T, errors[:, 1].T
 
     kernel = jax.jit(refine)
     _KERNELS[key] = kernel
@@ -267,7 +295,13 @@ def solve_with_collision(
             start = rng.uniform(low, high, (size, len(low)))
             start = np.where(np.asarray(mask), locked, start)
         qr, dr, pr, rr = refine(
-            jnp.asarray(start, dtype), parameters[index], world, margin, iterations, damping
+            jnp.asarray(start, dtype),
+            parameters[index],
+            world,
+            margin,
+            iterations,
+            damping,
+            jnp.asarray(tolerances, dtype),
         )
         good = status(dr, pr, rr)[: len(todo)]
         better = good | (attempt is None)

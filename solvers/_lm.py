@@ -21,6 +21,14 @@ Internal API:
   flags, costs, iteration counts and ``aux``.
 - `movable_joints`, `dense_step`, `spd_solve`: the projected step's pieces;
   `select_rows` / `take_rows`: per-slot selection on pytrees.
+- `normal_equations_lm` ``(evaluate, solve, update, x_start, slot_valid, initial_damping,
+  max_iterations)``: the same loop (acceptance, damping schedule, best iterate, done flags)
+  for problems that bring their own normal equations: ``evaluate(x)`` returns ``(cost,
+  system, done, aux)`` (``system`` any pytree, e.g. ``(JᵀJ, Jᵀr)`` or a banded one),
+  ``solve(system, x, λ)`` the damped step ``dx`` and ``update(x, dx)`` the next iterate
+  (projection or retraction). Collision-aware IK refinement (`solvers._collision`) and
+  trajectory optimisation (`solvers._trajectory`) run on it;
+  `projected_dense_step` is its dense ``solve`` (`movable_joints` + `spd_solve`).
 
 Each iteration solves ``(JᵀJ + λc I) dq = Jᵀr`` (or its dual ``(JJᵀ + λc I) y = r``, ``dq =
 Jᵀy``, when there are fewer rows than variables and no rest term) on the variables the
@@ -304,3 +312,98 @@ def select_rows(mask: jax.Array, new: Any, old: Any) -> Any:
 def take_rows(tree: Any, index: Any) -> Any:
     """The rows ``index`` of every leaf of ``tree``."""
     return jax.tree.map(lambda x: x[index], tree)
+
+
+ACCEPT_FACTOR = 0.3
+"""The damping's factor after an accepted step (`levenberg_marquardt` uses the same)."""
+REJECT_FACTOR = 4.0
+"""The damping's factor after a rejected step."""
+DAMPING_RANGE = (1e-9, 1e9)
+"""The damping's bounds."""
+
+
+def normal_equations_lm(
+    evaluate: Callable[[Any], tuple[jax.Array, Any, jax.Array, Any]],
+    solve: Callable[[Any, Any, jax.Array], Any],
+    update: Callable[[Any, Any], Any],
+    x_start: Any,
+    slot_valid: jax.Array,
+    initial_damping: Any,
+    max_iterations: Any,
+) -> tuple[Any, jax.Array, jax.Array, jax.Array, Any]:
+    """Levenberg–Marquardt on ``M`` slots whose problems give their normal equations.
+
+    ``x_start`` is any pytree of ``(M, ...)`` leaves (the variables of each slot);
+    ``evaluate(x)`` returns ``(cost (M,), system, done (M,), aux)``: the cost, the system the
+    step is solved from (any pytree of ``(M, ...)`` leaves), whether the slot is done, and
+    ``aux`` (kept for the best iterate); ``solve(system, x, lam)`` returns the step ``dx`` of
+    the damped system at the damping ``lam`` ``(M,)`` (absolute: ``damping * cost``), and
+    ``update(x, dx)`` the candidate (e.g. ``limits.apply(x - dx)``, or a retraction).
+
+    The iteration is `levenberg_marquardt`'s: the start is always evaluated and kept; a
+    candidate is accepted when its cost is lower (the damping shrinks by `ACCEPT_FACTOR`),
+    else rejected (it grows by `REJECT_FACTOR`); an iteration costs one evaluation (the
+    accepted candidate's system serves the next step); a slot stops when it is done or
+    invalid, the loop when every slot has stopped or after ``max_iterations`` steps. Returns
+    the best iterates, their done flags, costs, iteration counts and ``aux``.
+    """
+    cost0, system0, done0, aux0 = evaluate(x_start)
+    dtype = cost0.dtype
+    m_slots = cost0.shape[0]
+    low, high = DAMPING_RANGE
+
+    def cond(state: tuple[Any, ...]) -> jax.Array:
+        return (state[0] < max_iterations) & jnp.any(state[7])
+
+    def body(state: tuple[Any, ...]) -> tuple[Any, ...]:
+        it, x, cost, system, done, aux, damping, active, iterations = state
+        lam = damping * jnp.maximum(cost, 1e-12)
+        candidate = update(x, solve(system, x, lam))
+        cost_new, system_new, done_new, aux_new = evaluate(candidate)
+        accept = active & (cost_new < cost)
+        x = select_rows(accept, candidate, x)
+        system = select_rows(accept, system_new, system)
+        aux = select_rows(accept, aux_new, aux)
+        cost = jnp.where(accept, cost_new, cost)
+        done = jnp.where(accept, done_new, done)
+        grow = jnp.where(
+            accept,
+            jnp.maximum(damping * ACCEPT_FACTOR, low),
+            jnp.minimum(damping * REJECT_FACTOR, high),
+        )
+        damping = jnp.where(active, grow, damping)
+        iterations = iterations + active.astype(jnp.int32)
+        active = active & ~done
+        return (it + 1, x, cost, system, done, aux, damping, active, iterations)
+
+    state0 = (
+        jnp.int32(0),
+        x_start,
+        cost0,
+        system0,
+        done0,
+        aux0,
+        jnp.full((m_slots,), initial_damping, dtype),
+        slot_valid & ~done0,
+        jnp.zeros((m_slots,), jnp.int32),
+    )
+    state = jax.lax.while_loop(cond, body, state0)
+    return state[1], state[4], state[2], state[8], state[5]
+
+
+def projected_dense_step(
+    normal: jax.Array,
+    gradient: jax.Array,
+    x: jax.Array,
+    lam: jax.Array,
+    lower: Any,
+    upper: Any,
+    free: Any,
+) -> jax.Array:
+    """The projected LM step of dense normal equations ``JᵀJ`` ``(M, n, n)``, ``Jᵀr``
+    ``(M, n)`` at ``x`` ``(M, n)``: ``(JᵀJ + λ I) dx = Jᵀr`` on the variables
+    `movable_joints` leaves free (the others' rows and columns removed; their step is 0);
+    the next iterate is ``clip(x - dx)``."""
+    keep = movable_joints(gradient, x, lower, upper, free).astype(normal.dtype)
+    masked = normal * keep[:, :, None] * keep[:, None, :]
+    return spd_solve(masked, gradient * keep, lam) * keep
