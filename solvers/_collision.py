@@ -148,7 +148,7 @@ def penalty_rows(
     """The one-sided collision penalty ``sqrt(w) max(0, margin + BUFFER - d)`` of distances
     ``d`` ``(..., P)`` and its Jacobian from the distances' ``(..., P, dof)``."""
     gap = margin + BUFFER - d
-    scale = np.sqrt(weight)
+    scale = jnp.sqrt(jnp.asarray(weight, d.dtype))
     residual = scale * jnp.maximum(gap, 0.0)
     return residual, jnp.where((gap > 0)[..., None], -scale * jacobian, 0.0)
 
@@ -194,7 +194,7 @@ def _refine_kernel(
                 errors[:, 1] <= DONE_FRACTION * tolerances[1], axis=0
             )
             clear = jnp.all(d >= margin + 0.5 * BUFFER, axis=-1)
-            return cost, (normal, gradient), reached & clear, (d, errors)
+            return cost, (normal, gradient), reached & clear, (d, jnp.moveaxis(errors, -1, 0))
 
         def solve(system: Any, q: Any, lam: Any) -> Any:
             return projected_dense_step(system[0], system[1], q, lam, lower, upper, free)
@@ -206,7 +206,7 @@ def _refine_kernel(
         q, _, _, _, (d, errors) = normal_equations_lm(
             evaluate, solve, update, limits.apply(q0), valid, damping, iterations
         )
-        return q, d, errors[:, 0].T, errors[:, 1].T
+        return q, d, errors[:, :, 0], errors[:, :, 1]
 
     kernel = jax.jit(refine)
     _KERNELS[key] = kernel

@@ -164,8 +164,8 @@ def check_vector_space(model: Any, what: str) -> None:
     if found:
         raise ValueError(
             f"{what} is not supported yet on joints whose configuration is not a number: "
-            f"{', '.join(found)}; use solvers.solve_ik without it, or a tree loaded without "
-            "those joints"
+            f"{', '.join(found)}; load the tree without those joints (e.g. without "
+            "floating_base=True)"
         )
 
 

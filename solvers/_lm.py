@@ -342,6 +342,7 @@ def normal_equations_lm(
     slot_valid: jax.Array,
     initial_damping: Any,
     max_iterations: Any,
+    relative_decrease: float | None = None,
 ) -> tuple[Any, jax.Array, jax.Array, jax.Array, Any]:
     """Levenberg–Marquardt on ``M`` slots whose problems give their normal equations.
 
@@ -356,8 +357,10 @@ def normal_equations_lm(
     candidate is accepted when its cost is lower (the damping shrinks by `ACCEPT_FACTOR`),
     else rejected (it grows by `REJECT_FACTOR`); an iteration costs one evaluation (the
     accepted candidate's system serves the next step); a slot stops when it is done or
-    invalid, the loop when every slot has stopped or after ``max_iterations`` steps. Returns
-    the best iterates, their done flags, costs, iteration counts and ``aux``.
+    invalid, the loop when every slot has stopped or after ``max_iterations`` steps. With
+    ``relative_decrease``, a slot also stops (not done) once an accepted step lowers its cost
+    by less than that fraction (a stalled problem). Returns the best iterates, their done
+    flags, costs, iteration counts and ``aux``.
     """
     cost0, system0, done0, aux0 = evaluate(x_start)
     dtype = cost0.dtype
@@ -373,6 +376,9 @@ def normal_equations_lm(
         candidate = update(x, solve(system, x, lam))
         cost_new, system_new, done_new, aux_new = evaluate(candidate)
         accept = active & (cost_new < cost)
+        stalled = jnp.zeros_like(accept)
+        if relative_decrease is not None:
+            stalled = accept & (cost - cost_new <= relative_decrease * cost)
         x = select_rows(accept, candidate, x)
         system = select_rows(accept, system_new, system)
         aux = select_rows(accept, aux_new, aux)
@@ -385,7 +391,7 @@ def normal_equations_lm(
         )
         damping = jnp.where(active, grow, damping)
         iterations = iterations + active.astype(jnp.int32)
-        active = active & ~done
+        active = active & ~done & ~stalled
         return (it + 1, x, cost, system, done, aux, damping, active, iterations)
 
     state0 = (
