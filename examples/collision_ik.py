@@ -6,8 +6,11 @@ Loads the Panda of example-robot-data (its collision meshes become bounding caps
 SRDF says which neighbours never collide), places a shelf and a table w.r.t. the robot's
 base with semantic Poses, solves a grasp pose inside the shelf with and without
 ``solvers.CollisionAvoidance``, and checks both answers with coal, independently of our
-distances. ``--plot`` draws the robot's capsules, the obstacles and the hand's path from the
-start configuration to the solution.
+distances. Then plans the motion into the shelf with ``solvers.solve_trajectory``: 32 steps
+from a start configuration to the grasp, clear of the shelf at every step and halfway between
+steps, within the URDF's joint velocity limits, checked by coal again. ``--plot`` draws the
+robot's capsules at the grasp, the obstacles, and the hand's path along the planned
+trajectory and along the joint-space line (which runs through the shelf).
 """
 
 import argparse
@@ -110,7 +113,7 @@ def coal_min_distance(
     return float(least)
 
 
-def plot(tree, model, world, q_start, q_goal, path: str) -> None:
+def plot(tree, model, world, trajectory_q, path: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -118,6 +121,7 @@ def plot(tree, model, world, q_start, q_goal, path: str) -> None:
 
     fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
+    q_start, q_goal = trajectory_q[0], trajectory_q[-1]
     poses = tree.forward_kinematics(jnp.asarray(q_goal, jnp.float32))
     for link, shape, pose in model.geometry:
         m = np.asarray(poses[link].coordinates.as_matrix()) @ np.asarray(
@@ -145,14 +149,18 @@ def plot(tree, model, world, q_start, q_goal, path: str) -> None:
             for j in range(i + 1, 8):
                 if np.sum(np.abs(corners[i] - corners[j]) > 1e-9) == 1:
                     ax.plot(*corners[[i, j]].T, color="tab:blue", lw=0.8)
-    alphas = np.linspace(0.0, 1.0, 30)[:, None]
-    qs = (1 - alphas) * q_start + alphas * q_goal
-    hand = np.asarray(
-        tree.forward_kinematics(jnp.asarray(qs, jnp.float32))[
-            "panda_hand_tcp"
-        ].coordinates.translation()
-    )
-    ax.plot(*hand.T, color="k", lw=1.5, label="hand path (joint-space line)")
+    alphas = np.linspace(0.0, 1.0, len(trajectory_q))[:, None]
+    line = (1 - alphas) * q_start + alphas * q_goal
+    for qs, style, label in (
+        (trajectory_q, dict(color="k", lw=1.5), "hand path (solve_trajectory)"),
+        (line, dict(color="tab:red", lw=1.0, ls="--"), "hand path (joint-space line)"),
+    ):
+        hand = np.asarray(
+            tree.forward_kinematics(jnp.asarray(qs, jnp.float32))[
+                "panda_hand_tcp"
+            ].coordinates.translation()
+        )
+        ax.plot(*hand.T, label=label, **style)
     ax.set_xlim(-0.3, 0.9)
     ax.set_ylim(-0.6, 0.6)
     ax.set_zlim(0.0, 1.2)
@@ -191,9 +199,35 @@ def main(argv: list[str] | None = None) -> None:
             f"{coal_min_distance(model, world, q):+.4f} m"
         )
     print(f"collision-aware solve (first call, compile included): {seconds:.1f} s")
+    # the motion into the shelf: from a start beside it to the grasp
+    start = np.array([-1.2, 0.3, 0.0, -1.8, 0.0, 2.0, 0.8, 0.02], np.float32)
+    steps, duration = 32, 4.0
+    started = time.perf_counter()
+    trajectory = solvers.solve_trajectory(
+        tree,
+        [(-1, grasp), (None, avoid)],
+        start,
+        num_steps=steps,
+        duration=duration,
+        locked_joints=("panda_finger_joint1",),
+    )
+    seconds = time.perf_counter() - started
+    q = np.asarray(trajectory.q, float)
+    middle = 0.5 * (q[1:] + q[:-1])
+    least = min(coal_min_distance(model, world, c) for c in np.concatenate([q, middle]))
+    alphas = np.linspace(0.0, 1.0, 2 * steps - 1)[:, None]
+    line = (1 - alphas) * q[0] + alphas * q[-1]
+    line_least = min(coal_min_distance(model, world, c) for c in line)
+    print(
+        f"trajectory: {steps} steps over {duration:.0f} s, converged="
+        f"{bool(trajectory.converged)}, goal error {float(trajectory.target_position_errors[0]):.1e}"
+        f" m, fastest joint at {float(trajectory.max_velocity_ratio):.0%} of its velocity limit,"
+        f" least distance (coal, steps and midpoints) {least:+.4f} m"
+    )
+    print(f"the joint-space line from the start to the grasp: least distance {line_least:+.4f} m")
+    print(f"trajectory solve (first call, compile included): {seconds:.1f} s")
     if args.plot:
-        start = (tree.lower + tree.upper) / 2
-        plot(tree, model, world, start, np.asarray(solution.q, float), args.plot)
+        plot(tree, model, world, q, args.plot)
 
 
 if __name__ == "__main__":

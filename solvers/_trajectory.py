@@ -63,7 +63,7 @@ VELOCITY_BUFFER = 1e-3
 """The velocity penalty aims this fraction below the limit (float32 rounding stays within)."""
 VELOCITY_TOLERANCE = 1e-5
 """Relative excess over a velocity limit that ``converged`` still accepts (rounding)."""
-STALL = float(__import__("os").environ.get("TRAJ_STALL", 1e-4))  # DEBUG
+STALL = 1e-4
 """A phase stops for a problem whose accepted step lowers its cost by less than this
 fraction."""
 
@@ -890,20 +890,9 @@ def solve_trajectory(
         ]
     )
     world = None if avoid is None else avoid.world
-    import os
-    import time as _time  # DEBUG
-
-    _t = [_time.perf_counter()]
-
-    def _mark(name):  # DEBUG
-        if os.environ.get("TRAJ_TIMING"):
-            print(f"   [{name} {_time.perf_counter() - _t[0]:.3f}s]", flush=True)
-        _t[0] = _time.perf_counter()
-
     seed = _seed_trajectory(
         model, static, avoid_item, q0, step_parameters, every_parameters, options, dtype
     )
-    _mark("seed ik")
     kernel = _kernel(static)
     check = _check_kernel(static)
     rng = np.random.default_rng(
@@ -969,9 +958,7 @@ def solve_trajectory(
 
     all_rows = np.arange(n)
     picked = pick(all_rows, seed, True)
-    _mark("pick")
     x, iterations = run(all_rows, picked)
-    _mark("run")
     q = np.concatenate([q0[:, None], x], axis=1)
     ok, position, rotation, d, ratio = verdict(q, all_rows)
     for _ in range(options.restarts):
@@ -979,7 +966,6 @@ def solve_trajectory(
         if len(todo) == 0:
             break
         xr, ir = run(todo, pick(todo, seed[todo], False), restart=True)
-        _mark(f"restart {len(todo)}")
         qr = np.concatenate([q0[todo, None], xr], axis=1)
         okr, pr, rr, dr, vr = verdict(qr, todo)
         better = okr
