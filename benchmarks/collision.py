@@ -10,6 +10,8 @@ Rows:
   loop's cost is coal's alone). The loop runs ``COAL_CONFIGS`` configurations and is scaled
   to per-configuration throughput. Bar: ours / coal >= 50 at N = 1e4.
 - ``ik``: ``solvers.solve_ik`` with ``CollisionAvoidance`` (see ``_ik_rows``).
+- ``trajectory``: ``solvers.solve_trajectory`` of 100 batched problems around a wall (see
+  ``_trajectory_rows``).
 """
 
 import os
@@ -268,9 +270,107 @@ def _ik_rows(config: Config) -> list[Row]:
     ]
 
 
+def wall_world() -> collision.CollisionWorld:
+    """A wall in front of the Panda (between ``y < 0`` and ``y > 0``) and the table."""
+    return collision.CollisionWorld(
+        [
+            (collision.Box((0.15, 0.02, 0.25)), _pose("wall", _placed((0.5, 0.0, 0.25)))),
+            (collision.HalfSpace(), _pose("table", _placed((0.0, 0.0, -0.05)))),
+        ]
+    )
+
+
+def hand_down(tree: gs.KinematicTree, xyz: np.ndarray) -> gs.Pose:
+    """``panda_hand_tcp`` poses pointing down at the points ``xyz`` ``(n, 3)``, float32."""
+    m = np.tile(np.eye(4), (len(xyz), 1, 1))
+    m[:, :3, :3] = np.asarray(gs.SO3.from_rpy(np.pi, 0.0, 0.0).as_matrix(), float)
+    m[:, :3, 3] = xyz
+    return gs.Pose(
+        tree.pose_semantics("panda_hand_tcp"), gs.SE3.from_matrix(jnp.asarray(m, jnp.float32))
+    )
+
+
+TRAJECTORY_STEPS = 32
+TRAJECTORY_SECONDS = 3.0
+
+
+def _trajectory_rows(config: Config) -> list[Row]:
+    """100 problems: the hand from a random point on one side of a wall to a random point on
+    the other (pointing down, 10-35 cm above the table), the whole Panda model, 32 steps over
+    3 s, ``CollisionAvoidance`` at every step (margin 1 cm). Converged rate; the converged
+    plans checked by coal (float64 placements) at every step and halfway between steps, and
+    their speeds against the URDF velocity limits; time warm (a second call) and first call."""
+    if not config.wants(GROUP, "trajectory"):
+        return []
+    import solvers
+
+    tree, model = panda_model()
+    world = wall_world()
+    n = 100 if not config.quick else 16
+    rng = np.random.default_rng(config.seed)
+    side = np.stack(
+        [rng.uniform(0.35, 0.65, n), rng.uniform(0.25, 0.4, n), rng.uniform(0.1, 0.35, n)]
+    )
+    starts, goals = (side * np.array([[1.0], [-1.0], [1.0]])).T, side.T.copy()
+    goals[:, 0] = rng.uniform(0.35, 0.65, n)
+    lock = {"panda_finger_joint1": 0.02}
+    avoid = solvers.CollisionAvoidance(model, world, margin=0.01)
+    start = solvers.solve_ik(
+        tree, [hand_down(tree, starts), avoid], options=solvers.IKOptions(locked_joints=lock)
+    )
+    keep = np.asarray(start.converged)
+    q_start = np.asarray(start.q)[keep]
+    goal = hand_down(tree, goals[keep])
+    waypoints = [(-1, goal), (None, avoid)]
+    kwargs = dict(
+        num_steps=TRAJECTORY_STEPS,
+        duration=TRAJECTORY_SECONDS,
+        locked_joints=("panda_finger_joint1",),
+    )
+    config.log(f"  {GROUP}.trajectory N={len(q_start)}: compile + first solve")
+    started = time.perf_counter()
+    plan = solvers.solve_trajectory(tree, waypoints, q_start, **kwargs)
+    jax.block_until_ready(plan.q)
+    first_s = time.perf_counter() - started
+    started = time.perf_counter()
+    plan = solvers.solve_trajectory(tree, waypoints, q_start, **kwargs)
+    jax.block_until_ready(plan.q)
+    seconds = time.perf_counter() - started
+    converged = np.asarray(plan.converged)
+    q = np.asarray(plan.q, float)
+    checked = np.concatenate([q, 0.5 * (q[:, 1:] + q[:, :-1])], axis=1)
+    least = coal_check(tree, model, world, checked.reshape(-1, tree.dof)).reshape(len(q), -1)
+    least = least.min(axis=1)
+    dt = TRAJECTORY_SECONDS / (TRAJECTORY_STEPS - 1)
+    speed = np.max(np.abs(np.diff(q, axis=1)) / dt / np.asarray(tree.velocity_limit), axis=(1, 2))
+    line = coal_check(tree, model, world, 0.5 * (q[:, 0] + q[:, -1]))
+    good = converged & (least >= 0.0) & (speed <= 1.0 + 1e-4)
+    return [
+        {
+            "group": GROUP,
+            "op": "trajectory",
+            "impl": "geosem_jax",
+            "N": len(q),
+            "dtype": config.dtype,
+            "seconds_median": seconds,
+            "throughput_per_s": len(q) / seconds,
+            "samples": 1,
+            "first_call_s": first_s,
+            "steps": TRAJECTORY_STEPS,
+            "converged": float(np.mean(converged)),
+            "converged_clear_and_within_limits": float(np.mean(good)),
+            "converged_but_failing_the_checks": int(np.sum(converged & ~good)),
+            "least_distance_by_coal": float(least[converged].min()) if converged.any() else None,
+            "max_velocity_ratio": float(speed[converged].max()) if converged.any() else None,
+            "joint_line_midpoint_collides": float(np.mean(line < 0)),
+            "pairs": len(model.pairs(world)),
+        }
+    ]
+
+
 def collision_benchmarks(config: Config) -> list[Row]:
-    """Distances vs a coal loop, and collision-aware IK."""
-    return _distance_rows(config) + _ik_rows(config)
+    """Distances vs a coal loop, collision-aware IK, trajectories."""
+    return _distance_rows(config) + _ik_rows(config) + _trajectory_rows(config)
 
 
 GROUPS = {GROUP: collision_benchmarks}
@@ -296,5 +396,15 @@ def summarize(rows: list[Row], config: Config) -> str:
                 f"{row['converged_and_clear_by_coal']:.1%} (bar 99%), converged but colliding "
                 f"{row['converged_but_colliding_by_coal']} (bar 0); without CollisionAvoidance "
                 f"{row['without_avoidance_colliding_by_coal']:.1%} collide"
+            )
+        if row["op"] == "trajectory":
+            lines.append(
+                f"trajectories N={row['N']} ({row['steps']} steps, {row['pairs']} pairs): "
+                f"{row['seconds_median']:.2f} s warm (bar 2 s; first call "
+                f"{row['first_call_s']:.0f} s), converged {row['converged']:.1%}, converged, "
+                f"clear by coal and within the velocity limits "
+                f"{row['converged_clear_and_within_limits']:.1%}, converged but failing "
+                f"{row['converged_but_failing_the_checks']}; the joint-space line collides in "
+                f"{row['joint_line_midpoint_collides']:.0%} of the problems"
             )
     return "\n".join(lines)

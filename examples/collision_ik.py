@@ -218,9 +218,10 @@ def main(argv: list[str] | None = None) -> None:
     alphas = np.linspace(0.0, 1.0, 2 * steps - 1)[:, None]
     line = (1 - alphas) * q[0] + alphas * q[-1]
     line_least = min(coal_min_distance(model, world, c) for c in line)
+    goal_error = float(trajectory.target_position_errors[0])
     print(
         f"trajectory: {steps} steps over {duration:.0f} s, converged="
-        f"{bool(trajectory.converged)}, goal error {float(trajectory.target_position_errors[0]):.1e}"
+        f"{bool(trajectory.converged)}, goal error {goal_error:.1e}"
         f" m, fastest joint at {float(trajectory.max_velocity_ratio):.0%} of its velocity limit,"
         f" least distance (coal, steps and midpoints) {least:+.4f} m"
     )

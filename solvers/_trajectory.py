@@ -852,7 +852,7 @@ def solve_trajectory(
         free=tuple(bool(f) for f in ~locked),
         band=_band_width(options),
         rest_at_ends=options.rest_at_ends,
-        midpoints=options.collision_midpoints and avoid is not None and avoid_item[0] is None,
+        midpoints=options.collision_midpoints and avoid_item is not None and avoid_item[0] is None,
     )
 
     def flat(value: Any, count: int) -> np.ndarray:

@@ -8,15 +8,16 @@ import jax.numpy as jnp
 import numpy as np
 import pinocchio as pin
 import pytest
+from test_collision_ik import ARM
 
 import geosem_jax as gs
 import solvers
 from geosem_jax import collision
-from test_collision_ik import ARM
 
 VELOCITY = 2.0
 ARM_LIMITED = ARM.replace(
-    '<limit lower="-3" upper="3"/>', f'<limit lower="-3" upper="3" velocity="{VELOCITY}" effort="10"/>'
+    '<limit lower="-3" upper="3"/>',
+    f'<limit lower="-3" upper="3" velocity="{VELOCITY}" effort="10"/>',
 ).replace(
     '<limit lower="-2.5" upper="2.5"/>',
     f'<limit lower="-2.5" upper="2.5" velocity="{VELOCITY}" effort="10"/>',
