@@ -989,7 +989,7 @@ def solve_trajectory(
     finite_limit = np.isfinite(velocity_limit) & (velocity_limit < big)
     if not finite_limit.any():
         ratio = np.zeros_like(ratio)
-    shape = lambda a: a.reshape(*batch, *a.shape[1:])  # noqa: E731
+    shape = lambda a: a.reshape(batch + a.shape[1:])  # noqa: E731
     return Trajectory(
         times=jnp.asarray(np.arange(num_steps) * dt, dtype),
         q=jnp.asarray(shape(q), dtype),

@@ -152,9 +152,13 @@ def test_velocity_limits_bound_the_motion(scene):
     hurried = solvers.solve_trajectory(tree, [(-1, goal)], start, num_steps=8, duration=short)
     assert not np.any(np.asarray(hurried.converged))
     assert np.all(np.asarray(hurried.max_velocity_ratio) > 1.0)
-    relaxed = solvers.solve_trajectory(tree, [(-1, goal)], start, num_steps=8, duration=4.0)
-    assert np.all(np.asarray(relaxed.converged))
-    q = np.asarray(relaxed.q, float)
+    # one problem, unbatched: unbatched results
+    relaxed = solvers.solve_trajectory(
+        tree, [(-1, _tip_position(tree, goal_q[0]))], start[0], num_steps=8, duration=4.0
+    )
+    assert relaxed.q.shape == (8, 3) and relaxed.converged.shape == ()
+    assert bool(relaxed.converged)
+    q = np.asarray(relaxed.q, float)[None]
     assert np.max(np.abs(np.diff(q, axis=1))) / (4.0 / 7) <= VELOCITY * (1 + 1e-4)
     # a smooth trajectory eases in and out (rest at the ends): the first and last moves are
     # the smallest
