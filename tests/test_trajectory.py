@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pinocchio as pin
 import pytest
-from test_collision_ik import ARM
+from test_collision_ik import ARM, _coal
 
 import geosem_jax as gs
 import solvers
@@ -80,16 +80,11 @@ def _coal_least(model, q):
             placement = data.oMf[pmodel.getFrameId(link)].homogeneous @ np.asarray(
                 pose.coordinates.as_matrix(), float
             )
-            coal_shape = (
-                coal.Sphere(shape.radius)
-                if isinstance(shape, collision.Sphere)
-                else coal.Capsule(shape.radius, shape.length)
-            )
             result = coal.DistanceResult()
             least = min(
                 least,
                 coal.distance(
-                    coal_shape,
+                    _coal(shape),
                     coal.Transform3s(placement[:3, :3], placement[:3, 3]),
                     ball,
                     ball_at,
