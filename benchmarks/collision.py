@@ -296,15 +296,16 @@ TRAJECTORY_SECONDS = 3.0
 
 def _trajectory_rows(config: Config) -> list[Row]:
     """100 problems: the hand from a random point on one side of a wall to a random point on
-    the other (pointing down, 10-35 cm above the table), the whole Panda model, 32 steps over
-    3 s, ``CollisionAvoidance`` at every step (margin 1 cm). Converged rate; the converged
+    the other (pointing down, 10-35 cm above the table), 32 steps over
+    3 s, ``CollisionAvoidance`` at every step (margin 1 cm), on the seven link capsules of the
+    ``distances`` row (`capsule_model`: the arm, not the hand). Converged rate; the converged
     plans checked by coal (float64 placements) at every step and halfway between steps, and
     their speeds against the URDF velocity limits; time warm (a second call) and first call."""
     if not config.wants(GROUP, "trajectory"):
         return []
     import solvers
 
-    tree, model = panda_model()
+    tree, model = capsule_model()
     world = wall_world()
     n = 100 if not config.quick else 16
     rng = np.random.default_rng(config.seed)
