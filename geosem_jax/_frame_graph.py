@@ -80,6 +80,42 @@ def _kernel(kernel: Any, *args: SE3) -> SE3:
     return cast(SE3, kernel(*args))
 
 
+FOLDED_PATH = 48
+"""Paths longer than this multiply their edges of one shape and dtype in one ``lax.scan``
+(compile time independent of the length: 1000 edges compiled in 12.6 s unrolled); shorter
+ones unroll the products, which XLA fuses into the hand-written product's HLO."""
+
+
+def _foldable(c: Any, like: Any) -> bool:
+    """Whether ``c`` joins a fold of coordinates like ``like``: JAX SE3 of one shape and
+    dtype (then every partial product has that shape, and the batch shapes broadcast)."""
+    return (
+        isinstance(c, SE3)
+        and isinstance(like, SE3)
+        and c.ops.is_jax
+        and like.ops.is_jax
+        and jnp.shape(c.parameters()) == jnp.shape(like.parameters())
+        and c.dtype == like.dtype
+    )
+
+
+def _fold_product(folded: list[tuple[SE3, bool]]) -> SE3:
+    """``c_k @ … @ c_2 @ c_1`` of ``folded`` ``[(c_1, inverted_1), …]`` (each inverted where
+    marked), by one ``lax.scan`` over the stacked parameters."""
+    parameters = jnp.stack([c.parameters() for c, _ in folded])
+    inverted = np.array([flag for _, flag in folded])
+    stacked = SE3.from_parameters(parameters)
+    if inverted.any():
+        flip = jnp.asarray(inverted).reshape((-1,) + (1,) * (parameters.ndim - 1))
+        parameters = jnp.where(flip, stacked.inverse().parameters(), parameters)
+
+    def multiply(total: Any, p: Any) -> tuple[Any, None]:
+        return (SE3.from_parameters(p) @ SE3.from_parameters(total)).parameters(), None
+
+    total, _ = jax.lax.scan(multiply, parameters[0], parameters[1:])
+    return SE3.from_parameters(total)
+
+
 def _lift(edge: Pose, batch_axes: tuple[int, ...]) -> Pose:
     """``edge`` with its batch axes reshaped to ``batch_axes`` (the same elements, ones
     inserted in front), unchecked."""
@@ -552,6 +588,7 @@ class FrameGraph:
         rank = max((len(self._edges[index].batch_axes) for _, index in path), default=0)
         semantics: Any = None
         coordinates: Any = None
+        folded: list[tuple[SE3, bool]] | None = None  # a long path's edges of one shape
         # From the `of` end towards `wrt`, as the paper's outline: T_w_a @ (T_a_b @ T_b_of).
         for nxt, index in reversed(path):
             edge = self._edges[index]
@@ -574,14 +611,29 @@ class FrameGraph:
             # (gs.inverse's rule on the semantics, SE3.inverse on the coordinates).
             step: Any = edge.semantics
             c = edge.coordinates
-            if _child(step) != nxt:
-                step, c = inverse(step), _kernel(_inverse, c)
+            inverted = _child(step) != nxt
+            if inverted:
+                step = inverse(step)
+            if semantics is not None and folded is not None and _foldable(c, folded[0][0]):
+                # gs.compose's rule in matrix order (step @ result), checked on the semantics;
+                # the coordinates are multiplied after the loop, in one scan
+                semantics = step @ semantics
+                folded.append((c, inverted))
+                continue
+            if inverted:
+                c = _kernel(_inverse, c)
             if semantics is None:
                 semantics, coordinates = step, c
+                if len(path) > FOLDED_PATH and _foldable(edge.coordinates, edge.coordinates):
+                    folded = [(edge.coordinates, inverted)]
             else:
+                if folded is not None:  # an edge of another shape: multiply what is folded
+                    coordinates, folded = _fold_product(folded), None
                 _check_batches(semantics, coordinates, step, c, start, end)
                 # gs.compose's rule in matrix order (step @ result), checked on the semantics.
                 semantics, coordinates = step @ semantics, _kernel(_product, c, coordinates)
+        if folded is not None:
+            coordinates = _fold_product(folded)
         if semantics is None:
             identity = self._identity(start, time)
             return identity if time is None else (identity, valid)

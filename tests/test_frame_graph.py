@@ -686,3 +686,36 @@ def test_lookups_of_sharded_batches_stay_sharded() -> None:
     assert report["semantics"] == "Pose((c,[c])|C,(w,[w])|W,[w])"
     assert report["sharded"] == [True, True, True]
     assert max(report["errors"]) <= tolerance(np.float32).jit
+
+
+def test_a_long_path_multiplies_in_one_scan_and_equals_the_product(x64):
+    """Paths longer than FOLDED_PATH multiply their edges of one shape in a ``lax.scan``; an
+    edge of another shape (batched) on the way ends the fold; the result is the product."""
+    from geosem_jax._frame_graph import FOLDED_PATH
+
+    rng = np.random.default_rng(5)
+    edges = FOLDED_PATH + 20
+    poses, product = [], None
+    for i in range(1, edges + 1):
+        shape = (3, 6) if i == edges - 5 else (6,)
+        T = gs.SE3.exp(jnp.asarray(0.3 * rng.normal(size=shape)))
+        stored_inverted = i % 3 == 0
+        child, parent = (f"f{i - 1}", f"f{i}") if stored_inverted else (f"f{i}", f"f{i - 1}")
+        semantics = gs.PoseCoordinatesSemantics(
+            child, child, child.upper(), parent, parent, parent.upper(), parent
+        )
+        poses.append(gs.Pose(semantics, T))
+        step = T.inverse() if stored_inverted else T
+        product = step if product is None else product @ step
+    graph = gs.FrameGraph(poses)
+    for lookup in (
+        lambda g: g.pose(f"f{edges}", "f0"),
+        jax.jit(lambda g: g.pose(f"f{edges}", "f0")),
+    ):
+        pose = lookup(graph)
+        assert pose.semantics.point == f"f{edges}" and pose.semantics.ref_point == "f0"
+        np.testing.assert_allclose(
+            np.asarray(pose.coordinates.as_matrix()),
+            np.asarray(product.as_matrix()),
+            atol=1e-12,
+        )
