@@ -614,18 +614,18 @@ class FrameGraph:
             inverted = _child(step) != nxt
             if inverted:
                 step = inverse(step)
-            if semantics is not None and folded is not None and _foldable(c, folded[0][0]):
+            starts_fold = semantics is None and len(path) > FOLDED_PATH and _foldable(c, c)
+            if starts_fold or (folded is not None and _foldable(c, folded[0][0])):
                 # gs.compose's rule in matrix order (step @ result), checked on the semantics;
                 # the coordinates are multiplied after the loop, in one scan
-                semantics = step @ semantics
+                semantics = step if semantics is None else step @ semantics
+                folded = [] if folded is None else folded
                 folded.append((c, inverted))
                 continue
             if inverted:
                 c = _kernel(_inverse, c)
             if semantics is None:
                 semantics, coordinates = step, c
-                if len(path) > FOLDED_PATH and _foldable(edge.coordinates, edge.coordinates):
-                    folded = [(edge.coordinates, inverted)]
             else:
                 if folded is not None:  # an edge of another shape: multiply what is folded
                     coordinates, folded = _fold_product(folded), None

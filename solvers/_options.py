@@ -194,10 +194,19 @@ class IKOptions:
 
     def tolerances(self, dtype: Any) -> tuple[float, float]:
         """``(position, rotation)`` tolerances, defaults filled in for ``dtype``."""
-        default = DEFAULT_TOLERANCES.get(np.dtype(dtype), DEFAULT_TOLERANCES[np.dtype(np.float64)])
-        position = self.position_tolerance if self.position_tolerance is not None else default[0]
-        rotation = self.rotation_tolerance if self.rotation_tolerance is not None else default[1]
-        return position, rotation
+        return filled_tolerances(self.position_tolerance, self.rotation_tolerance, dtype)
+
+
+def filled_tolerances(
+    position: float | None, rotation: float | None, dtype: Any
+) -> tuple[float, float]:
+    """``(position, rotation)``, each ``None`` replaced by `DEFAULT_TOLERANCES` of ``dtype``
+    (float64's for other dtypes)."""
+    default = DEFAULT_TOLERANCES.get(np.dtype(dtype), DEFAULT_TOLERANCES[np.dtype(np.float64)])
+    return (
+        position if position is not None else default[0],
+        rotation if rotation is not None else default[1],
+    )
 
 
 _FIELDS = {field.name for field in dataclasses.fields(IKOptions)}

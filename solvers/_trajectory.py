@@ -43,13 +43,13 @@ from solvers._collision import BUFFER, CollisionAvoidance, check_model
 from solvers._configuration import check_vector_space
 from solvers._lm import movable_joints, normal_equations_lm
 from solvers._options import (
-    DEFAULT_TOLERANCES,
     IKOptions,
     _finite,
     _float_array,
     _integer,
     _key,
     _positive,
+    filled_tolerances,
 )
 from solvers._problem import JointLimits
 from solvers._targets import TargetSpec
@@ -167,10 +167,7 @@ class TrajectoryOptions:
 
     def tolerances(self, dtype: Any) -> tuple[float, float]:
         """``(position, rotation)`` tolerances, defaults filled in for ``dtype``."""
-        default = DEFAULT_TOLERANCES.get(np.dtype(dtype), DEFAULT_TOLERANCES[np.dtype(np.float64)])
-        position = self.position_tolerance if self.position_tolerance is not None else default[0]
-        rotation = self.rotation_tolerance if self.rotation_tolerance is not None else default[1]
-        return position, rotation
+        return filled_tolerances(self.position_tolerance, self.rotation_tolerance, dtype)
 
 
 _FIELDS = {field.name for field in dataclasses.fields(TrajectoryOptions)}
@@ -855,15 +852,15 @@ def solve_trajectory(
         midpoints=options.collision_midpoints and avoid_item is not None and avoid_item[0] is None,
     )
 
-    def flat(value: Any, count: int) -> np.ndarray:
+    def flat(value: Any) -> np.ndarray:
         array = np.broadcast_to(values_np[id(value)], (*batch, 7)).reshape(n, 7)
         return array.astype(dtype)
 
     step_parameters = [
-        np.stack([flat(v, n) for v in resolved[s][1]], axis=1) for s in steps
+        np.stack([flat(v) for v in resolved[s][1]], axis=1) for s in steps
     ]  # (n, k, 7) each
     every_parameters = (
-        np.stack([flat(v, n) for v in resolved[None][1]], axis=1)
+        np.stack([flat(v) for v in resolved[None][1]], axis=1)
         if None in resolved
         else np.zeros((n, 0, 7), dtype)
     )
@@ -989,7 +986,10 @@ def solve_trajectory(
     finite_limit = np.isfinite(velocity_limit) & (velocity_limit < big)
     if not finite_limit.any():
         ratio = np.zeros_like(ratio)
-    shape = lambda a: a.reshape(batch + a.shape[1:])  # noqa: E731
+
+    def shape(a: np.ndarray) -> np.ndarray:
+        return a.reshape(batch + a.shape[1:])
+
     return Trajectory(
         times=jnp.asarray(np.arange(num_steps) * dt, dtype),
         q=jnp.asarray(shape(q), dtype),
